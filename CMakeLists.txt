@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(sinter VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+option(SINTER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SINTER_TESTS "Build the test suite" ON)
+if(SINTER_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+
+add_library(sinter_core
+  src/core/sample.cpp
+  src/models/materials.cpp
+  src/models/sintering_law.cpp
+  src/assembly/contact_network.cpp
+  src/assembly/cell_list.cpp
+  src/assembly/block_system.cpp
+  src/assembly/contact_assembly.cpp
+  src/assembly/contact_detection.cpp
+  src/assembly/null_space.cpp
+  src/solvers/linear_solver.cpp
+  src/solvers/cholmod_solver.cpp
+  src/solvers/eigen_cg_solver.cpp
+  src/solvers/petsc_solver.cpp
+  src/solvers/quasi_static_sintering.cpp
+)
+target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus PkgConfig::PETSC
+  PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+target_compile_options(sinter_core PRIVATE -Wall -Wextra)
+
+if(SINTER_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

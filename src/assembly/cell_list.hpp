@@ -1,0 +1,71 @@
+#pragma once
+/// Cell-list neighbour search for spheres, optionally periodic in x and y.
+#include <vector>
+
+#include "core/sample.hpp"
+
+namespace sinter {
+
+/// Bins particle centres into cubic cells; enumerates candidate pairs within one cell of each other.
+class CellList {
+ public:
+  /// Builds the bins. cell >= the largest pair interaction distance (m).
+  /// If periodic, x and y wrap on [0, lx) × [0, ly); otherwise bounds are taken from the positions.
+  void build(const std::vector<Vec3>& x, double cell, bool periodic, double lx, double ly);
+
+  /// Calls fn(i, j, d) once for every pair i < j in neighbouring cells; d = x_j − x_i (minimum image).
+  template <class Fn>
+  void for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const;
+
+ private:
+  int cell_of(const Vec3& p) const;
+  int nx_ = 1, ny_ = 1, nz_ = 1;
+  double cell_x_ = 1, cell_y_ = 1, cell_z_ = 1;
+  Vec3 lo_ = Vec3::Zero();
+  bool periodic_ = false;
+  double lx_ = 0, ly_ = 0;
+  std::vector<int> start_;  // nx*ny*nz + 1
+  std::vector<int> order_;  // particle indices sorted by cell
+  std::vector<int> cell_;   // cell of each particle
+};
+
+template <class Fn>
+void CellList::for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const {
+  const int ncell = nx_ * ny_ * nz_;
+  for (int c = 0; c < ncell; ++c) {
+    const int cz = c / (nx_ * ny_), cy = (c / nx_) % ny_, cx = c % nx_;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z2 = cz + dz;
+      if (z2 < 0 || z2 >= nz_) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        int y2 = cy + dy;
+        if (periodic_) { y2 = (y2 + ny_) % ny_; if (ny_ < 3 && dy != 0 && y2 == cy) continue; }
+        else if (y2 < 0 || y2 >= ny_) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          int x2 = cx + dx;
+          if (periodic_) { x2 = (x2 + nx_) % nx_; if (nx_ < 3 && dx != 0 && x2 == cx) continue; }
+          else if (x2 < 0 || x2 >= nx_) continue;
+          const int c2 = (z2 * ny_ + y2) * nx_ + x2;
+          if (c2 < c) continue;
+          // With fewer than 3 cells along a periodic axis two offsets can hit the same neighbour.
+          if (periodic_ && ((nx_ == 2 && dx == 1) || (ny_ == 2 && dy == 1))) continue;
+          for (int a = start_[c]; a < start_[c + 1]; ++a) {
+            const int pi = order_[a];
+            for (int b = (c2 == c ? a + 1 : start_[c2]); b < start_[c2 + 1]; ++b) {
+              const int pj = order_[b];
+              Vec3 d = x[pj] - x[pi];
+              if (periodic_) {
+                d.x() -= lx_ * std::round(d.x() / lx_);
+                d.y() -= ly_ * std::round(d.y() / ly_);
+              }
+              if (pi < pj) fn(pi, pj, d);
+              else fn(pj, pi, Vec3(-d));
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace sinter

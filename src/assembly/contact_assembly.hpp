@@ -1,0 +1,67 @@
+#pragma once
+/// Assembly of per-contact 3×3 blocks into the global system K V = F (E7); knows no physics.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "assembly/block_system.hpp"
+#include "assembly/contact_network.hpp"
+
+namespace sinter {
+
+/// What a contact model returns for one contact: the block C and the constant force f on i.
+/// The assembler adds C at (i,i), (j,j), −C at (i,j), (j,i), and f to F_i, −f to F_j.
+struct ContactBlock {
+  Eigen::Matrix3d C;
+  Eigen::Vector3d f;
+};
+
+/// Owns the block sparsity pattern of a contact network and reuses it until the topology changes.
+/// Nodes: particles 0..N−1, plate node N; bottom-plane contacts couple to the fixed ground.
+class ContactAssembler {
+ public:
+  /// Rebuilds pattern and block offsets if the network's topology changed since the last call.
+  void prepare(int n_particles, const ContactNetwork& net);
+  /// Zeros K and F, then adds eval(c) for every contact c.
+  template <class Eval>
+  void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
+  CsrMatrix& matrix() { return K_; }
+  const CsrMatrix& matrix() const { return K_; }
+  int n_dofs() const { return K_.n; }
+
+ private:
+  struct Offsets {
+    int ii, jj, ij, ji, si, sj;  // value offsets of the four blocks and row strides; jj < 0: ground
+  };
+  BlockPattern pattern_;
+  CsrMatrix K_;
+  std::vector<Offsets> off_;
+  std::vector<int> node_j_;
+  std::uint64_t version_ = ~std::uint64_t(0);
+  int n_particles_ = -1;
+};
+
+template <class Eval>
+void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F) {
+  std::fill(K_.val.begin(), K_.val.end(), 0.0);
+  F.setZero(K_.n);
+  double* v = K_.val.data();
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const ContactBlock b = eval(c);
+    const Offsets& o = off_[c];
+    const int i = net.i[c], j = node_j_[c];
+    for (int r = 0; r < 3; ++r)
+      for (int s = 0; s < 3; ++s) {
+        v[o.ii + r * o.si + s] += b.C(r, s);
+        if (o.jj >= 0) {
+          v[o.jj + r * o.sj + s] += b.C(r, s);
+          v[o.ij + r * o.si + s] -= b.C(r, s);
+          v[o.ji + r * o.sj + s] -= b.C(r, s);
+        }
+      }
+    F.segment<3>(3 * i) += b.f;
+    if (j >= 0) F.segment<3>(3 * j) -= b.f;
+  }
+}
+
+}  // namespace sinter

@@ -1,0 +1,57 @@
+#pragma once
+/// The state of a sample: particles (structure of arrays), the box and its planes, time.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace sinter {
+
+/// A 3-vector of doubles (positions in m, velocities in m/s).
+using Vec3 = Eigen::Vector3d;
+
+/// Spherical particles as a structure of arrays; index = position in the arrays, `id` = global id.
+struct Particles {
+  std::vector<std::int64_t> id;  ///< global particle id, unique in a run, stable across stages
+  std::vector<Vec3> x;           ///< centre position, m
+  std::vector<double> radius;    ///< radius, m
+  std::vector<int> material;     ///< index into the run's MaterialTable
+  std::vector<int> species;      ///< index into the case's species list
+  std::vector<int> layer;        ///< index of the layer the particle was packed in
+
+  std::size_t size() const { return x.size(); }
+  void add(std::int64_t pid, const Vec3& pos, double r, int mat, int spec, int lay) {
+    id.push_back(pid);
+    x.push_back(pos);
+    radius.push_back(r);
+    material.push_back(mat);
+    species.push_back(spec);
+    layer.push_back(lay);
+  }
+  /// Keeps only the particles with keep[i] true, preserving order.
+  void filter(const std::vector<bool>& keep);
+};
+
+/// What bounds the sample at the top during sintering.
+enum class TopMode { Plate, Free };
+
+/// Simulation box: lateral size (periodic in packing), bottom plane z = 0, top plane z = top_z.
+struct Box {
+  double lx = 0.0;           ///< lateral period in x, m
+  double ly = 0.0;           ///< lateral period in y, m
+  double top_z = 0.0;        ///< height of the top plane/plate, m
+  bool periodic_xy = true;   ///< true in packing, false (free lateral surfaces) in sintering
+  TopMode top = TopMode::Plate;
+};
+
+/// A sample: particles plus box plus the clock of the process.
+struct Sample {
+  Particles p;
+  Box box;
+  double time = 0.0;  ///< physical sintering time, s
+  long step = 0;      ///< sintering step counter
+  double mean_radius() const;
+  double max_radius() const;
+  double solid_volume() const;  ///< sum of particle volumes (overlaps counted twice), m^3
+};
+
+}  // namespace sinter

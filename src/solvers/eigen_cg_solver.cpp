@@ -1,0 +1,56 @@
+#include "solvers/eigen_cg_solver.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+struct EigenCgSolver::Impl {
+  using Mat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  SolverOptions opts;
+  Mat A;
+  Eigen::ConjugateGradient<Mat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> ic;
+  Eigen::ConjugateGradient<Mat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> jac;
+  bool use_ic = true;
+};
+
+EigenCgSolver::EigenCgSolver(const SolverOptions& opts) : impl_(std::make_unique<Impl>()) {
+  impl_->opts = opts;
+  SINTER_VERIFY(opts.eigen_preconditioner == "ic" || opts.eigen_preconditioner == "jacobi", InputError,
+                "solver.eigen_preconditioner must be \"ic\" or \"jacobi\", got \"" << opts.eigen_preconditioner << "\"");
+  impl_->use_ic = opts.eigen_preconditioner == "ic";
+}
+EigenCgSolver::~EigenCgSolver() = default;
+
+void EigenCgSolver::set_matrix(const CsrMatrix& K) {
+  // CSR of a symmetric matrix is its CSC: map it without conversion, then copy into Eigen storage.
+  Eigen::Map<const Impl::Mat> view(K.n, K.n, int(K.val.size()), K.rowptr.data(), K.col.data(), K.val.data());
+  impl_->A = view;
+  auto setup = [&](auto& s) {
+    s.setTolerance(impl_->opts.rtol);
+    s.setMaxIterations(impl_->opts.max_iterations);
+    s.compute(impl_->A);
+    SINTER_VERIFY(s.info() == Eigen::Success, NumericalError, "Eigen CG preconditioner setup failed");
+  };
+  if (impl_->use_ic) setup(impl_->ic);
+  else setup(impl_->jac);
+}
+
+SolveReport EigenCgSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  SolveReport rep;
+  auto run = [&](auto& s) {
+    x = s.solveWithGuess(b, x.size() == b.size() ? x : Eigen::VectorXd::Zero(b.size()).eval());
+    rep.iterations = int(s.iterations());
+    rep.residual = s.error();
+    SINTER_VERIFY(s.info() == Eigen::Success, NumericalError,
+                  "Eigen CG did not converge in " << s.iterations() << " iterations (residual " << s.error() << ")");
+  };
+  if (impl_->use_ic) run(impl_->ic);
+  else run(impl_->jac);
+  rep.factorized = true;
+  return rep;
+}
+
+}  // namespace sinter

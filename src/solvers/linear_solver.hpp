@@ -1,0 +1,48 @@
+#pragma once
+/// The one narrow interface behind which the linear-solver backends live.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "assembly/block_system.hpp"
+
+namespace sinter {
+
+/// What a solve did: iterations (0 for a direct solve), relative residual, whether it refactored.
+struct SolveReport {
+  int iterations = 0;
+  double residual = 0.0;       ///< ||F - K V|| / ||F||
+  bool factorized = false;     ///< a (re)factorization happened in this solve
+};
+
+/// Options shared by the backends (from the case file's [solver] table).
+struct SolverOptions {
+  std::string backend = "cholmod";  ///< cholmod | petsc | eigen-cg
+  double rtol = 1e-10;              ///< relative residual target of iterative solves
+  int max_iterations = 2000;
+  /// CHOLMOD: reuse a factorization as CG preconditioner for later matrices ("lagged"), refactoring
+  /// when CG needs more than this many iterations; 0 = factorize every matrix ("fresh").
+  int lag_max_iterations = 30;
+  std::string petsc_options;        ///< PETSc options database string from the case file
+  std::string eigen_preconditioner = "ic";  ///< ic | jacobi
+};
+
+/// A symmetric positive definite solver: set the matrix, then solve any number of right-hand sides.
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  /// Takes the matrix; the solver may keep a reference until the next call (the caller keeps it alive).
+  virtual void set_matrix(const CsrMatrix& K) = 0;
+  /// Solves K x = b; x holds the initial guess on entry for iterative methods.
+  virtual SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
+  /// Forget any reused factorization/preconditioner (next solve starts fresh).
+  virtual void invalidate() {}
+  /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes.
+  virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
+  virtual std::string name() const = 0;
+};
+
+/// Creates the backend named in opts; throws InputError for an unknown name.
+std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts);
+
+}  // namespace sinter

@@ -1,0 +1,201 @@
+#include "solvers/petsc_solver.hpp"
+
+#include <petscksp.h>
+
+#include <cstring>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+namespace {
+void check(PetscErrorCode ierr, const char* what) {
+  SINTER_VERIFY(ierr == 0, NumericalError, "PETSc call failed: " << what << " (error " << int(ierr) << ")");
+}
+bool g_owns_petsc = false;  // true when PetscEnvironment initialized PETSc (finalizes it)
+
+void ensure_initialized() {
+  PetscBool init = PETSC_FALSE;
+  PetscInitialized(&init);
+  if (!init) {
+    check(PetscInitializeNoArguments(), "PetscInitializeNoArguments");
+    // Library use without PetscEnvironment (tests): finalize at exit.
+    std::atexit([] { PetscFinalize(); });
+  }
+}
+}  // namespace
+
+PetscEnvironment::PetscEnvironment(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  static char prog[] = "sinter";
+  argv.push_back(prog);
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int argc = int(argv.size()) - 1;
+  char** pargv = argv.data();
+  check(PetscInitialize(&argc, &pargv, nullptr, nullptr), "PetscInitialize");
+  g_owns_petsc = true;
+}
+
+PetscEnvironment::~PetscEnvironment() {
+  if (g_owns_petsc) PetscFinalize();
+  g_owns_petsc = false;
+}
+
+void insert_default_petsc_options(const std::string& options) {
+  ensure_initialized();
+  std::istringstream in(options);
+  std::vector<std::string> tok;
+  for (std::string t; in >> t;) tok.push_back(t);
+  for (std::size_t k = 0; k < tok.size(); ++k) {
+    SINTER_VERIFY(tok[k].size() > 1 && tok[k][0] == '-', InputError,
+                  "PETSc option string: expected an option starting with '-', got \"" << tok[k] << "\"");
+    std::string value;
+    if (k + 1 < tok.size() && !(tok[k + 1][0] == '-' && tok[k + 1].size() > 1 && std::isalpha(tok[k + 1][1])))
+      value = tok[++k];
+    PetscBool set = PETSC_FALSE;
+    PetscOptionsHasName(nullptr, nullptr, tok[k - (value.empty() ? 0 : 1)].c_str(), &set);
+    if (!set)
+      check(PetscOptionsSetValue(nullptr, tok[k - (value.empty() ? 0 : 1)].c_str(),
+                                 value.empty() ? nullptr : value.c_str()),
+            "PetscOptionsSetValue");
+  }
+}
+
+std::vector<std::string> unused_petsc_options() {
+  std::vector<std::string> out;
+  PetscInt n = 0;
+  char** names = nullptr;
+  char** values = nullptr;
+  if (PetscOptionsLeftGet(nullptr, &n, &names, &values) != 0) return out;
+  for (PetscInt k = 0; k < n; ++k) out.push_back(std::string("-") + names[k]);
+  PetscOptionsLeftRestore(nullptr, &n, &names, &values);
+  return out;
+}
+
+struct PetscSolver::Impl {
+  SolverOptions opts;
+  Mat A = nullptr;
+  KSP ksp = nullptr;
+  Vec b = nullptr, x = nullptr;
+  std::uint64_t pattern = 0;
+  int n = 0;
+  Eigen::VectorXd coords;
+  ~Impl() {
+    if (A) MatDestroy(&A);
+    if (ksp) KSPDestroy(&ksp);
+    if (b) VecDestroy(&b);
+    if (x) VecDestroy(&x);
+  }
+  void attach_near_null_space() {
+    if (coords.size() != n) return;
+    Vec c;
+    check(VecCreateSeq(PETSC_COMM_SELF, n, &c), "VecCreateSeq");
+    check(VecSetBlockSize(c, 3), "VecSetBlockSize");
+    PetscScalar* pc;
+    VecGetArray(c, &pc);
+    std::memcpy(pc, coords.data(), sizeof(double) * std::size_t(n));
+    VecRestoreArray(c, &pc);
+    MatNullSpace ns;
+    // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
+    check(MatNullSpaceCreateRigidBody(c, &ns), "MatNullSpaceCreateRigidBody");
+    check(MatSetNearNullSpace(A, ns), "MatSetNearNullSpace");
+    MatNullSpaceDestroy(&ns);
+    VecDestroy(&c);
+  }
+};
+
+PetscSolver::PetscSolver(const SolverOptions& opts) : impl_(std::make_unique<Impl>()) {
+  ensure_initialized();
+  impl_->opts = opts;
+  insert_default_petsc_options(opts.petsc_options);
+  check(KSPCreate(PETSC_COMM_SELF, &impl_->ksp), "KSPCreate");
+  check(KSPSetType(impl_->ksp, KSPCG), "KSPSetType");
+  PC pc;
+  KSPGetPC(impl_->ksp, &pc);
+  check(PCSetType(pc, PCGAMG), "PCSetType");
+  check(KSPSetTolerances(impl_->ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
+  check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+  check(KSPSetFromOptions(impl_->ksp), "KSPSetFromOptions");  // last: the options database wins
+}
+
+PetscSolver::~PetscSolver() = default;
+
+std::string PetscSolver::name() const {
+  KSPType kt;
+  PCType pt;
+  PC pc;
+  KSPGetType(impl_->ksp, &kt);
+  KSPGetPC(impl_->ksp, &pc);
+  PCGetType(pc, &pt);
+  return std::string("petsc(") + (kt ? kt : "?") + "+" + (pt ? pt : "?") + ")";
+}
+
+void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) { impl_->coords = xyz; }
+
+void PetscSolver::set_matrix(const CsrMatrix& K) {
+  Impl& m = *impl_;
+  if (!m.A || m.pattern != K.pattern_version || m.n != K.n) {
+    if (m.A) MatDestroy(&m.A);
+    if (m.n != K.n) {
+      if (m.b) VecDestroy(&m.b);
+      if (m.x) VecDestroy(&m.x);
+      check(VecCreateSeq(PETSC_COMM_SELF, K.n, &m.b), "VecCreateSeq");
+      check(VecDuplicate(m.b, &m.x), "VecDuplicate");
+    }
+    m.n = K.n;
+    check(MatCreate(PETSC_COMM_SELF, &m.A), "MatCreate");
+    check(MatSetSizes(m.A, K.n, K.n, K.n, K.n), "MatSetSizes");
+    check(MatSetType(m.A, MATSEQAIJ), "MatSetType");
+    check(MatSetBlockSize(m.A, 3), "MatSetBlockSize");
+    check(MatSeqAIJSetPreallocationCSR(m.A, K.rowptr.data(), K.col.data(), K.val.data()),
+          "MatSeqAIJSetPreallocationCSR");
+    check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
+    check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
+    m.pattern = K.pattern_version;
+  } else {
+    PetscScalar* v;
+    check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
+    std::memcpy(v, K.val.data(), sizeof(double) * K.val.size());
+    check(MatSeqAIJRestoreArray(m.A, &v), "MatSeqAIJRestoreArray");
+    check(MatAssemblyBegin(m.A, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+    check(MatAssemblyEnd(m.A, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+  }
+  m.attach_near_null_space();
+  check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+}
+
+SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  Impl& m = *impl_;
+  PetscScalar* p;
+  VecGetArray(m.b, &p);
+  std::memcpy(p, b.data(), sizeof(double) * std::size_t(m.n));
+  VecRestoreArray(m.b, &p);
+  if (x.size() != m.n) x.setZero(m.n);
+  VecGetArray(m.x, &p);
+  std::memcpy(p, x.data(), sizeof(double) * std::size_t(m.n));
+  VecRestoreArray(m.x, &p);
+  check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(m.ksp, &reason);
+  PetscInt its;
+  KSPGetIterationNumber(m.ksp, &its);
+  const PetscScalar* q;
+  VecGetArrayRead(m.x, &q);
+  std::memcpy(x.data(), q, sizeof(double) * std::size_t(m.n));
+  VecRestoreArrayRead(m.x, &q);
+  SolveReport rep;
+  rep.iterations = int(its);
+  rep.factorized = true;
+  PetscReal rnorm = 0, bnorm = 0;
+  KSPGetResidualNorm(m.ksp, &rnorm);
+  VecNorm(m.b, NORM_2, &bnorm);
+  rep.residual = bnorm > 0 ? rnorm / bnorm : 0.0;
+  SINTER_VERIFY(reason > 0, NumericalError,
+                "PETSc KSP did not converge: reason " << KSPConvergedReasons[reason] << " after " << its << " iterations");
+  return rep;
+}
+
+}  // namespace sinter

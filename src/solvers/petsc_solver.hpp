@@ -1,0 +1,43 @@
+#pragma once
+/// PETSc KSP backend: defaults (CG + GAMG, block size 3, rigid-body near-null space) are set first,
+/// then the case file's options, then PETSC_OPTIONS and the command line override them.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "solvers/linear_solver.hpp"
+
+namespace sinter {
+
+/// Owns PetscInitialize/PetscFinalize for the program; args are PETSc options ("-ksp_type", "cg", ...).
+class PetscEnvironment {
+ public:
+  explicit PetscEnvironment(const std::vector<std::string>& args);
+  ~PetscEnvironment();
+  PetscEnvironment(const PetscEnvironment&) = delete;
+  PetscEnvironment& operator=(const PetscEnvironment&) = delete;
+};
+
+/// Inserts the options of a case-file string that are not already set (command line and env win).
+/// Throws InputError if the string is not a sequence of "-name [value]".
+void insert_default_petsc_options(const std::string& options);
+
+/// Lists options in the PETSc database that no object has used (typos, options of another solver).
+std::vector<std::string> unused_petsc_options();
+
+/// PETSc KSP backend.
+class PetscSolver final : public LinearSolver {
+ public:
+  explicit PetscSolver(const SolverOptions& opts);
+  ~PetscSolver() override;
+  void set_matrix(const CsrMatrix& K) override;
+  SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
+  void set_coordinates(const Eigen::VectorXd& xyz) override;
+  std::string name() const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sinter

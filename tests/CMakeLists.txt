@@ -1,0 +1,7 @@
+function(sinter_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE sinter_core GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endfunction()
+include(GoogleTest)
+sinter_test(test_two_particle)

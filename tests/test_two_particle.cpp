@@ -1,0 +1,106 @@
+// E6: two free spheres and a sphere on a fixed plane follow h^3 = h0^3 + (27/8) Δb γs t / R*.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solvers/quasi_static_sintering.hpp"
+
+using namespace sinter;
+
+namespace {
+
+constexpr double R = 0.25e-6;
+
+Sample two_spheres(double h0) {
+  Sample s;
+  s.box.periodic_xy = false;
+  s.box.top = TopMode::Free;
+  s.box.lx = s.box.ly = 10 * R;
+  s.box.top_z = 100 * R;
+  const double z = 10 * R;  // far from the bottom plane
+  s.p.add(0, Vec3(0, 0, z), R, 0, 0, 0);
+  s.p.add(1, Vec3(2 * R - h0, 0, z), R, 0, 0, 0);
+  return s;
+}
+
+Sample sphere_on_plane(double h0) {
+  Sample s;
+  s.box.periodic_xy = false;
+  s.box.top = TopMode::Free;
+  s.box.lx = s.box.ly = 10 * R;
+  s.box.top_z = 100 * R;
+  s.p.add(0, Vec3(0, 0, R - h0), R, 0, 0, 0);
+  return s;
+}
+
+double analytic_h(double h0, double t, double r_star, const SinteringLaw& law) {
+  return std::cbrt(h0 * h0 * h0 + 27.0 / 8.0 * law.delta_b() * law.params().gamma_s * t / r_star);
+}
+
+double indentation(const Sample& s) {
+  if (s.p.size() == 2) return 2 * R - (s.p.x[1] - s.p.x[0]).norm();
+  return R - s.p.x[0].z();
+}
+
+// Runs to time t_end with a fixed or adaptive step; returns h(t_end).
+double run(Sample s, double t_end, double fixed_dt, Integrator integ, double max_dh = 0.05) {
+  SinteringLaw law{SinteringParams{}};
+  StepControl ctl;
+  ctl.integrator = integ;
+  ctl.max_dh = max_dh;
+  SolverOptions so;
+  QuasiStaticSinterer q(law, ctl, make_linear_solver(so));
+  ContactNetwork net;
+  q.update_contacts(s, net);
+  EXPECT_EQ(net.size(), 1u);
+  while (s.time < t_end * (1 - 1e-14)) {
+    double cap = t_end - s.time;
+    if (fixed_dt > 0) cap = std::min(cap, fixed_dt);
+    StepControl c2 = ctl;
+    q.step(s, net, cap);
+  }
+  return indentation(s);
+}
+
+}  // namespace
+
+TEST(TwoParticle, FreePairFollowsE6) {
+  SinteringLaw law{SinteringParams{}};
+  const double h0 = 1e-3 * R, rs = R / 2;
+  const double t_end = 2e-4 * law.params().tau(R);
+  Sample s = two_spheres(h0);
+  const double h = run(s, t_end, 0.0, Integrator::Midpoint);
+  const double ref = analytic_h(h0, t_end, rs, law);
+  EXPECT_GT(ref / h0, 10.0);  // the test spans a real neck growth
+  EXPECT_NEAR(h / ref, 1.0, 1e-3);
+}
+
+TEST(TwoParticle, SphereOnPlaneFollowsE6) {
+  SinteringLaw law{SinteringParams{}};
+  const double h0 = 1e-3 * R;
+  const double t_end = 2e-4 * law.params().tau(R);
+  const double h = run(sphere_on_plane(h0), t_end, 0.0, Integrator::Midpoint);
+  const double ref = analytic_h(h0, t_end, R, law);
+  EXPECT_NEAR(h / ref, 1.0, 1e-3);
+}
+
+// Observed order of time-step convergence, fixed dt, against the analytic solution.
+TEST(TwoParticle, ObservedOrder) {
+  SinteringLaw law{SinteringParams{}};
+  const double h0 = 0.05 * R, rs = R / 2;
+  const double t_end = 2e-4 * law.params().tau(R);
+  const double ref = analytic_h(h0, t_end, rs, law);
+  for (Integrator integ : {Integrator::Euler, Integrator::Midpoint}) {
+    double err[3];
+    for (int k = 0; k < 3; ++k) {
+      const double dt = t_end / (80.0 * std::pow(2.0, k));
+      err[k] = std::abs(run(two_spheres(h0), t_end, dt, integ, 1e9) - ref) / ref;
+    }
+    const double p1 = std::log2(err[0] / err[1]), p2 = std::log2(err[1] / err[2]);
+    const double expected = integ == Integrator::Euler ? 1.0 : 2.0;
+    RecordProperty(integ == Integrator::Euler ? "order_euler" : "order_midpoint", std::to_string(p2));
+    std::printf("integrator %s: errors %.3e %.3e %.3e, observed order %.3f %.3f\n",
+                integ == Integrator::Euler ? "euler" : "midpoint", err[0], err[1], err[2], p1, p2);
+    EXPECT_NEAR(p2, expected, 0.15);
+  }
+}
