@@ -40,11 +40,26 @@ add_library(sinter_core
   src/solvers/eigen_cg_solver.cpp
   src/solvers/petsc_solver.cpp
   src/solvers/quasi_static_sintering.cpp
+  src/solvers/step_control.cpp
+  src/solvers/explicit_sintering.cpp
+  src/solvers/green_packing.cpp
+  src/models/powder.cpp
+  src/analysis/porosity.cpp
+  src/io/toml_reader.cpp
+  src/io/case_file.cpp
+  src/io/snapshot.cpp
+  src/io/history.cpp
+  src/app/pipeline.cpp
+  src/app/progress.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus PkgConfig::PETSC
   PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 target_compile_options(sinter_core PRIVATE -Wall -Wextra)
+
+add_executable(sinter src/app/main.cpp)
+target_link_libraries(sinter PRIVATE sinter_core CLI11::CLI11)
+install(TARGETS sinter)
 
 if(SINTER_TESTS)
   enable_testing()

@@ -43,10 +43,14 @@ double indentation(const Sample& s) {
 }
 
 // Runs to time t_end with a fixed or adaptive step; returns h(t_end).
-double run(Sample s, double t_end, double fixed_dt, Integrator integ, double max_dh = 0.05) {
+double run(Sample s, double t_end, double fixed_dt, Integrator integ, double max_dh = 0.05,
+           BondIntegration bonds = BondIntegration::Frozen, int* steps = nullptr) {
   SinteringLaw law{SinteringParams{}};
   StepControl ctl;
   ctl.integrator = integ;
+  ctl.bond_integration = bonds;
+  ctl.h_floor = 1e-3;
+  ctl.fixed_dt = fixed_dt;
   ctl.max_dh = max_dh;
   SolverOptions so;
   QuasiStaticSinterer q(law, ctl, make_linear_solver(so));
@@ -56,8 +60,8 @@ double run(Sample s, double t_end, double fixed_dt, Integrator integ, double max
   while (s.time < t_end * (1 - 1e-14)) {
     double cap = t_end - s.time;
     if (fixed_dt > 0) cap = std::min(cap, fixed_dt);
-    StepControl c2 = ctl;
     q.step(s, net, cap);
+    if (steps) ++*steps;
   }
   return indentation(s);
 }
@@ -84,7 +88,23 @@ TEST(TwoParticle, SphereOnPlaneFollowsE6) {
   EXPECT_NEAR(h / ref, 1.0, 1e-3);
 }
 
-// Observed order of time-step convergence, fixed dt, against the analytic solution.
+// The default local-exact bond integration advances an isolated pair exactly, whatever the step.
+TEST(TwoParticle, LocalExactIsExactInOneStep) {
+  SinteringLaw law{SinteringParams{}};
+  const double h0 = 1e-3 * R;
+  const double t_end = 2e-4 * law.params().tau(R);
+  for (Integrator integ : {Integrator::Euler, Integrator::Midpoint}) {
+    int steps = 0;
+    const double h = run(two_spheres(h0), t_end, t_end, integ, 0.05, BondIntegration::LocalExact, &steps);
+    EXPECT_EQ(steps, 1);
+    EXPECT_NEAR(h / analytic_h(h0, t_end, R / 2, law), 1.0, 1e-10);
+    steps = 0;
+    const double hp = run(sphere_on_plane(h0), t_end, t_end, integ, 0.05, BondIntegration::LocalExact, &steps);
+    EXPECT_NEAR(hp / analytic_h(h0, t_end, R, law), 1.0, 1e-10);
+  }
+}
+
+// Observed order of time-step convergence of the frozen-bond scheme, fixed dt, against the analytic solution.
 TEST(TwoParticle, ObservedOrder) {
   SinteringLaw law{SinteringParams{}};
   const double h0 = 0.05 * R, rs = R / 2;

@@ -21,11 +21,33 @@ struct UnionFind {
 };
 }  // namespace
 
-NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_present) {
-  // Union-find nodes: particles 0..n-1, plate n, ground (bottom plane) n+1.
+namespace {
+// Labels the union-find roots of nodes [0, n) that have a bond; returns the anchors (smallest index).
+std::vector<int> label(UnionFind& uf, int n, const std::vector<int>& degree, std::vector<int>& cluster,
+                       std::vector<int>& size) {
+  std::vector<int> root_label(uf.parent.size(), -1), anchor;
+  cluster.assign(n, -1);
+  for (int a = 0; a < n; ++a) {
+    if (degree[a] == 0) continue;
+    const int r = uf.find(a);
+    if (root_label[r] < 0) {
+      root_label[r] = int(anchor.size());
+      anchor.push_back(a);
+      size.push_back(0);
+    }
+    cluster[a] = root_label[r];
+    ++size[root_label[r]];
+  }
+  return anchor;
+}
+}  // namespace
+
+NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_present, bool tangential_planes) {
+  // xy: particles only, through particle bonds. z: particles, plate n, ground n+1, through all bonds.
   const int plate = n, ground = n + 1;
-  UnionFind uf(n + 2);
+  UnionFind uxy(n), uz(n + 2);
   std::vector<int> degree(n, 0);
+  std::vector<char> plane_bonded(n, 0);
   bool plate_bonded = false;
   for (std::size_t c = 0; c < net.size(); ++c) {
     const int a = net.i[c];
@@ -33,35 +55,38 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
     switch (net.kind[c]) {
       case ContactKind::Pair:
         ++degree[net.j[c]];
-        uf.unite(a, net.j[c]);
+        uxy.unite(a, net.j[c]);
+        uz.unite(a, net.j[c]);
         break;
-      case ContactKind::Bottom: uf.unite(a, ground); break;
+      case ContactKind::Bottom:
+        uz.unite(a, ground);
+        plane_bonded[a] = 1;
+        break;
       case ContactKind::Top:
         if (plate_present) {
-          uf.unite(a, plate);
+          uz.unite(a, plate);
           plate_bonded = true;
+          plane_bonded[a] = 1;
         }
         break;
     }
   }
   NullSpaceInfo info;
   info.plate_free = !(plate_present && plate_bonded);
-  info.component.assign(n + 1, -1);
-  std::vector<int> root_label(n + 2, -1);
-  std::vector<int> anchor;
-  for (int a = 0; a < n; ++a) {
-    if (degree[a] == 0) continue;
-    const int r = uf.find(a);
-    if (root_label[r] < 0) {
-      root_label[r] = int(info.grounded.size());
-      info.grounded.push_back(uf.find(ground) == r);
-      info.cluster_size.push_back(0);
-      anchor.push_back(a);  // smallest particle index of the cluster
-    }
-    info.component[a] = root_label[r];
-    ++info.cluster_size[root_label[r]];
+  const std::vector<int> axy = label(uxy, n, degree, info.xy_cluster, info.xy_size);
+  const std::vector<int> az = label(uz, n, degree, info.z_cluster, info.z_size);
+  info.xy_fixed.assign(axy.size(), false);
+  if (tangential_planes)
+    for (int a = 0; a < n; ++a)
+      if (plane_bonded[a]) info.xy_fixed[info.xy_cluster[a]] = true;
+  info.z_grounded.assign(az.size(), false);
+  const int ground_root = uz.find(ground);
+  for (std::size_t k = 0; k < az.size(); ++k) info.z_grounded[k] = uz.find(az[k]) == ground_root;
+  info.z_cluster.push_back(-1);  // plate
+  if (!info.plate_free) {
+    for (std::size_t k = 0; k < az.size(); ++k)
+      if (uz.find(az[k]) == uz.find(plate)) info.z_cluster[n] = int(k);
   }
-  if (!info.plate_free) info.component[n] = root_label[uf.find(plate)];
 
   std::vector<int>& pin = info.pinned_dofs;
   for (int a = 0; a < n; ++a)
@@ -69,14 +94,16 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
       ++info.isolated_particles;
       for (int d = 0; d < 3; ++d) pin.push_back(3 * a + d);
     }
-  for (std::size_t k = 0; k < anchor.size(); ++k) {
-    pin.push_back(3 * anchor[k]);
-    pin.push_back(3 * anchor[k] + 1);
-    if (!info.grounded[k]) {
-      pin.push_back(3 * anchor[k] + 2);
-      if (info.cluster_size[k] >= 2) ++info.floating_clusters;
+  for (std::size_t k = 0; k < axy.size(); ++k)
+    if (!info.xy_fixed[k]) {
+      pin.push_back(3 * axy[k]);
+      pin.push_back(3 * axy[k] + 1);
     }
-  }
+  for (std::size_t k = 0; k < az.size(); ++k)
+    if (!info.z_grounded[k]) {
+      pin.push_back(3 * az[k] + 2);
+      if (info.z_size[k] >= 2) ++info.floating_clusters;
+    }
   pin.push_back(3 * plate);
   pin.push_back(3 * plate + 1);
   if (info.plate_free) pin.push_back(3 * plate + 2);
@@ -106,20 +133,19 @@ void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F) 
 }
 
 void remove_null_modes(const NullSpaceInfo& info, int n, Eigen::VectorXd& V) {
-  const std::size_t ncl = info.grounded.size();
-  std::vector<Eigen::Vector3d> mean(ncl, Eigen::Vector3d::Zero());
-  for (int a = 0; a < n; ++a)
-    if (info.component[a] >= 0) mean[info.component[a]] += V.segment<3>(3 * a);
-  for (std::size_t k = 0; k < ncl; ++k) {
-    mean[k] /= double(info.cluster_size[k]);
-    if (info.grounded[k]) mean[k].z() = 0.0;
-  }
+  std::vector<Eigen::Vector2d> mxy(info.xy_size.size(), Eigen::Vector2d::Zero());
+  std::vector<double> mz(info.z_size.size(), 0.0);
   for (int a = 0; a < n; ++a) {
-    const int k = info.component[a];
-    if (k >= 0) V.segment<3>(3 * a) -= mean[k];
+    if (info.xy_cluster[a] >= 0) mxy[info.xy_cluster[a]] += V.segment<2>(3 * a);
+    if (info.z_cluster[a] >= 0) mz[info.z_cluster[a]] += V[3 * a + 2];
   }
-  const int kp = info.component[n];
-  if (kp >= 0) V[3 * n + 2] -= mean[kp].z();
+  for (std::size_t k = 0; k < mxy.size(); ++k) mxy[k] = info.xy_fixed[k] ? Eigen::Vector2d::Zero().eval() : Eigen::Vector2d(mxy[k] / info.xy_size[k]);
+  for (std::size_t k = 0; k < mz.size(); ++k) mz[k] = info.z_grounded[k] ? 0.0 : mz[k] / info.z_size[k];
+  for (int a = 0; a < n; ++a) {
+    if (info.xy_cluster[a] >= 0) V.segment<2>(3 * a) -= mxy[info.xy_cluster[a]];
+    if (info.z_cluster[a] >= 0) V[3 * a + 2] -= mz[info.z_cluster[a]];
+  }
+  if (info.z_cluster[n] >= 0) V[3 * n + 2] -= mz[info.z_cluster[n]];
   for (int d : info.pinned_dofs)
     if (d >= 3 * n) V[d] = 0.0;  // plate x, y (and z when free) stay put
 }

@@ -4,11 +4,12 @@
 /// Nodes 0..N-1 are particles and node N is the top plate (3 dofs, x and y always pinned).
 /// The null space of K has three sources, each treated deliberately:
 ///  - a particle with no bond: its 3 dofs are pinned (velocity 0);
-///  - rigid x/y translation of every connected cluster (planes carry no tangential force):
-///    one anchor particle's x and y are pinned, then the cluster's mean x/y velocity is removed;
-///  - a cluster bonded to neither the bottom plane (nor, through the plate, to a grounded
-///    cluster): its anchor's z is pinned too and the cluster's mean z velocity is removed
-///    (such a cluster carries no net force, so its centroid does not move).
+///  - rigid x/y translation of every cluster connected through particle–particle bonds (planes
+///    carry no tangential force when eta_plane = 0): one anchor particle's x and y are pinned, then
+///    the cluster's mean x/y velocity is removed;
+///  - rigid z translation of a cluster (connected through bonds and planes) that reaches neither
+///    the bottom plane nor, through the plate, a grounded cluster: its anchor's z is pinned and its
+///    mean z velocity is removed (it carries no net force, so its centroid does not move).
 /// Pinning replaces a dof's row and column by the mean diagonal of K and its right-hand side by 0,
 /// which leaves the sparsity pattern unchanged.
 #include <Eigen/Core>
@@ -21,23 +22,28 @@ namespace sinter {
 
 /// What the null-space analysis found, and how it is treated.
 struct NullSpaceInfo {
-  std::vector<int> component;    ///< cluster label per node (particles, then the plate)
-  std::vector<bool> grounded;    ///< per cluster: bonded (maybe through the plate) to the bottom
-  std::vector<int> cluster_size; ///< particles per cluster
+  std::vector<int> xy_cluster;   ///< per particle: cluster through particle bonds (-1: no bond)
+  std::vector<int> xy_size;      ///< particles per xy cluster
+  std::vector<bool> xy_fixed;    ///< xy cluster held laterally by a tangential plane bond
+  std::vector<int> z_cluster;    ///< per node (particles, then the plate): cluster through all bonds
+  std::vector<int> z_size;       ///< particles per z cluster
+  std::vector<bool> z_grounded;  ///< z cluster bonded (maybe through the plate) to the bottom
   std::vector<int> pinned_dofs;  ///< sorted list of pinned scalar dofs
   int isolated_particles = 0;    ///< particles with no bond at all
   int floating_clusters = 0;     ///< clusters of >= 2 particles bonded to no grounded plane
-  bool plate_free = true;        ///< plate has no bond (its z is pinned, it is moved separately)
+  bool plate_free = true;        ///< plate has no bond (its z is pinned)
 };
 
-/// Builds the clusters and the pinned dofs. plate_present: the sample has a top plate node.
-NullSpaceInfo analyze_null_space(int n_particles, const ContactNetwork& net, bool plate_present);
+/// Builds the clusters and the pinned dofs. plate_present: the sample has a top plate node;
+/// tangential_planes: plane bonds carry tangential force (eta_plane > 0).
+NullSpaceInfo analyze_null_space(int n_particles, const ContactNetwork& net, bool plate_present,
+                                 bool tangential_planes = false);
 
 /// Replaces pinned rows/columns of K by the mean diagonal and zeros F there.
 void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F);
 
-/// Removes the null-space components from a solution V (mean x/y velocity of each cluster,
-/// and mean z velocity of floating clusters), so V does not depend on which dof was pinned.
+/// Removes the null-space components from a solution V (mean x/y velocity of each laterally free
+/// cluster, mean z velocity of each floating cluster), so V does not depend on which dof was pinned.
 void remove_null_modes(const NullSpaceInfo& info, int n_particles, Eigen::VectorXd& V);
 
 }  // namespace sinter

@@ -1,6 +1,7 @@
 #pragma once
 /// Bouvard–McMeeking viscous sintering contact law with Coble bond growth (SPEC E1–E4).
 #include <Eigen/Core>
+#include <cmath>
 
 namespace sinter {
 
@@ -44,6 +45,28 @@ class SinteringLaw {
     t.c_t = eta * M_PI * a2 * r_star * r_star / (2.0 * delta_b_);
     t.f_s = 2.25 * M_PI * r_star * p_.gamma_s;
     return t;
+  }
+  /// Terms averaged over a step of length dt (s) along the force-free path of E2+E4 ("local-exact"
+  /// bond integration): the bond grows as (a²)³ = (a₀²)³ + 216 R*² γs Δb t, and c_n is replaced by
+  /// c_eff = f_s dt / Δh so that a force-free contact advances exactly; c_t uses the mean a² of the
+  /// step. As dt → 0 this tends to evaluate(); an isolated pair (E6) is exact for any dt, and a new
+  /// contact (a → 0) gets a finite stiffness instead of the singular c_n ∝ a⁴.
+  SinteringContactTerms evaluate_over_step(double a2, double r_star, bool plane, double dt) const {
+    if (dt <= 0) return evaluate(a2, r_star, plane);
+    SinteringContactTerms t;
+    t.f_s = 2.25 * M_PI * r_star * p_.gamma_s;
+    const double du = force_free_growth(a2, r_star, dt);
+    const double dh = du / (4.0 * r_star);
+    t.c_n = t.f_s * dt / dh;
+    const double eta = plane ? p_.eta_plane : p_.eta_particle;
+    t.c_t = eta * M_PI * (a2 + 0.5 * du) * r_star * r_star / (2.0 * delta_b_);
+    return t;
+  }
+  /// Increment of a² (m²) over dt (s) of a force-free bond (E2 with N = 0, E4).
+  double force_free_growth(double a2, double r_star, double dt) const {
+    const double k = 216.0 * r_star * r_star * p_.gamma_s * delta_b_ * dt;  // increment of (a²)³, m⁶
+    if (a2 > 0) return a2 * std::expm1(std::log1p(k / (a2 * a2 * a2)) / 3.0);
+    return std::cbrt(k);
   }
   /// Normal force N (compression positive, E2) for indentation rate dhdt (m/s).
   double normal_force(double a2, double r_star, double dhdt) const {

@@ -15,15 +15,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactGeometry& g,
-                        const Eigen::VectorXd& V, int n) {
-  const Vec3 vi = V.segment<3>(3 * net.i[c]);
-  Vec3 vj = Vec3::Zero();
-  if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * net.j[c]);
-  else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
-  return -g.n.dot(vj - vi);
-}
-
 QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaw& law, const StepControl& ctl,
                                          std::unique_ptr<LinearSolver> solver)
     : law_(law), ctl_(ctl), solver_(std::move(solver)) {
@@ -39,7 +30,7 @@ int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
 }
 
 StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,
-                                         const std::vector<double>& a2, Eigen::VectorXd& V) {
+                                         const std::vector<double>& a2, Eigen::VectorXd& V, double dt_bond) {
   StepRecord rec;
   const int n = int(s.p.size());
   auto t0 = std::chrono::steady_clock::now();
@@ -50,7 +41,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
       [&](std::size_t c) {
         const ContactGeometry g = contact_geometry(s, net, c);
         const bool plane = net.kind[c] != ContactKind::Pair;
-        const SinteringContactTerms t = law_.evaluate(a2[c], g.r_star, plane);
+        const SinteringContactTerms t = law_.evaluate_over_step(a2[c], g.r_star, plane, dt_bond);
         fmax = std::max(fmax, t.f_s);
         return ContactBlock{t.block(g.n), t.f_s * g.n};
       },
@@ -58,7 +49,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   CsrMatrix& K = asm_.matrix();
   K_unpinned_ = K.val;
   Eigen::VectorXd F0 = F_;
-  ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate);
+  ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.params().eta_plane > 0);
   apply_pinning(ns_, K, F_);
   rec.isolated = ns_.isolated_particles;
   rec.floating = ns_.floating_clusters;
@@ -93,62 +84,57 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   return rec;
 }
 
-double QuasiStaticSinterer::choose_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V) const {
-  const int n = int(s.p.size());
-  double dt = std::numeric_limits<double>::infinity();
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    const double rate = std::abs(indentation_rate(net, c, g, V, n));
-    const double scale = std::max(std::abs(g.h), ctl_.h_floor * g.r_star);
-    if (rate > 0) dt = std::min(dt, ctl_.max_dh * scale / rate);
-  }
-  double vmax = 0.0;
-  for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
-  if (vmax > 0) dt = std::min(dt, ctl_.max_displacement * s.mean_radius() / vmax);
-  if (ctl_.dt_max > 0) dt = std::min(dt, ctl_.dt_max);
-  if (dt_next_ > 0) dt = std::min(dt, dt_next_);
-  SINTER_VERIFY(std::isfinite(dt) && dt > 0, NumericalError,
-                "no finite time step at step " << s.step << ": nothing moves (no bonded contacts?)");
-  return dt;
+namespace {
+void accumulate(StepRecord& total, const StepRecord& r) {
+  total.iterations += r.iterations;
+  total.factorizations += r.factorizations;
+  total.residual = std::max(total.residual, r.residual);
+  total.t_assembly += r.t_assembly;
+  total.t_solve += r.t_solve;
+  total.isolated = r.isolated;
+  total.floating = r.floating;
 }
-
-void QuasiStaticSinterer::move(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                               std::vector<double>& a2, std::vector<double>& h) const {
-  const int n = int(s.p.size());
-  for (int a = 0; a < n; ++a) s.p.x[a] += dt * V.segment<3>(3 * a);
-  s.box.top_z += dt * V[3 * n + 2];
-  a2.resize(net.size());
-  h.resize(net.size());
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    a2[c] = coble_bond_radius2(net.a2[c], g.r_star, g.h - net.h[c]);
-    h[c] = g.h;
-  }
-}
+}  // namespace
 
 StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_cap) {
   auto t0 = std::chrono::steady_clock::now();
-  const int added = update_contacts(s, net);
-  const double t_contacts = seconds_since(t0);
-  StepRecord rec = solve_velocities(s, net, V_);
-  rec.new_contacts = added;
-  rec.t_contacts = t_contacts;
-  double dt = ctl_.fixed_dt > 0 ? ctl_.fixed_dt : choose_dt(s, net, V_);
-  if (dt_cap > 0) dt = std::min(dt, dt_cap);
+  StepRecord rec;
+  rec.new_contacts = update_contacts(s, net);
+  rec.t_contacts = seconds_since(t0);
+  const bool local = ctl_.bond_integration == BondIntegration::LocalExact;
+  const bool fixed = ctl_.fixed_dt > 0;
+  double dt = 0.0, ratio = 0.0;
+  if (local) {
+    // The viscosities depend on dt: propose dt, solve, check a posteriori, shrink if needed.
+    dt = fixed ? ctl_.fixed_dt : dt_next_;
+    if (dt <= 0) {
+      accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
+      dt = accuracy_dt(s, net, V_, ctl_, 0.0);
+    }
+    if (dt_cap > 0) dt = std::min(dt, dt_cap);
+    for (int attempt = 0;; ++attempt) {
+      accumulate(rec, solve_at(s, net, net.a2, V_, dt));
+      if (fixed) break;
+      ratio = step_error_ratio(s, net, V_, dt, law_, ctl_);
+      if (ratio <= 1.0 || attempt >= ctl_.max_retries) break;
+      dt *= std::max(0.1, 0.9 / ratio);
+    }
+  } else {
+    accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
+    dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, V_, ctl_, dt_next_);
+    if (dt_cap > 0) dt = std::min(dt, dt_cap);
+  }
   const Eigen::VectorXd* Vuse = &V_;
   if (ctl_.integrator == Integrator::Midpoint) {
     half_ = s;
-    move(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
+    move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
     V_half_ = V_;
-    const StepRecord r2 = solve_at(half_, net, a2_half_, V_half_);
-    rec.iterations += r2.iterations;
-    rec.factorizations += r2.factorizations;
-    rec.residual = std::max(rec.residual, r2.residual);
-    rec.t_assembly += r2.t_assembly;
-    rec.t_solve += r2.t_solve;
+    // Corrector at the mid-step geometry; local-exact keeps the step-averaged bond of the start.
+    if (local) accumulate(rec, solve_at(half_, net, net.a2, V_half_, dt));
+    else accumulate(rec, solve_at(half_, net, a2_half_, V_half_, 0.0));
     Vuse = &V_half_;
   }
-  move(s, net, *Vuse, dt, a2_new_, h_new_);
+  move_geometry(s, net, *Vuse, dt, a2_new_, h_new_);
   net.a2.swap(a2_new_);
   net.h.swap(h_new_);
   if (Vuse != &V_) V_ = *Vuse;
@@ -156,6 +142,7 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
   ++s.step;
   rec.dt = dt;
   dt_next_ = ctl_.growth * dt;
+  if (local && !fixed && ratio > 0) dt_next_ = std::min(dt_next_, 0.9 * dt / ratio);
   return rec;
 }
 

@@ -1,0 +1,90 @@
+#include "analysis/porosity.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+Region measuring_region(const Sample& s, double margin, double top_margin) {
+  Region r;
+  if (s.box.periodic_xy) {
+    r.lo = Vec3(0, 0, 0);
+    r.hi = Vec3(s.box.lx, s.box.ly, s.box.top_z);
+    return r;
+  }
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    lo = lo.cwiseMin(s.p.x[a] - Vec3::Constant(s.p.radius[a]));
+    hi = hi.cwiseMax(s.p.x[a] + Vec3::Constant(s.p.radius[a]));
+  }
+  r.lo = Vec3(lo.x() + margin, lo.y() + margin, 0.0);
+  const double top = s.box.top == TopMode::Plate ? s.box.top_z : hi.z() - top_margin;
+  r.hi = Vec3(hi.x() - margin, hi.y() - margin, top);
+  SINTER_VERIFY(r.hi.x() > r.lo.x() && r.hi.y() > r.lo.y() && r.hi.z() > r.lo.z(), InputError,
+                "measuring region is empty: the lateral margin " << margin << " m is too large for the sample");
+  return r;
+}
+
+double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel) {
+  const Vec3 ext = reg.hi - reg.lo;
+  const int nx = std::max(1, int(std::ceil(ext.x() / voxel)));
+  const int ny = std::max(1, int(std::ceil(ext.y() / voxel)));
+  const int nz = std::max(1, int(std::ceil(ext.z() / voxel)));
+  const double dx = ext.x() / nx, dy = ext.y() / ny, dz = ext.z() / nz;
+  const int words = (nx + 63) / 64;
+  bits_.assign(std::size_t(words) * ny * nz, 0);
+  auto mark = [&](const Vec3& c, double r) {
+    const int z0 = std::max(0, int(std::ceil((c.z() - r - reg.lo.z()) / dz - 0.5)));
+    const int z1 = std::min(nz - 1, int(std::floor((c.z() + r - reg.lo.z()) / dz - 0.5)));
+    const int y0 = std::max(0, int(std::ceil((c.y() - r - reg.lo.y()) / dy - 0.5)));
+    const int y1 = std::min(ny - 1, int(std::floor((c.y() + r - reg.lo.y()) / dy - 0.5)));
+    for (int iz = z0; iz <= z1; ++iz) {
+      const double pz = reg.lo.z() + (iz + 0.5) * dz - c.z();
+      const double rz2 = r * r - pz * pz;
+      if (rz2 <= 0) continue;
+      for (int iy = y0; iy <= y1; ++iy) {
+        const double py = reg.lo.y() + (iy + 0.5) * dy - c.y();
+        const double rr2 = rz2 - py * py;
+        if (rr2 <= 0) continue;
+        const double hw = std::sqrt(rr2);
+        const int x0 = std::max(0, int(std::ceil((c.x() - hw - reg.lo.x()) / dx - 0.5)));
+        const int x1 = std::min(nx - 1, int(std::floor((c.x() + hw - reg.lo.x()) / dx - 0.5)));
+        if (x1 < x0) continue;
+        std::uint64_t* row = &bits_[(std::size_t(iz) * ny + iy) * words];
+        const int w0 = x0 >> 6, w1 = x1 >> 6;
+        const std::uint64_t m0 = ~std::uint64_t(0) << (x0 & 63);
+        const std::uint64_t m1 = ~std::uint64_t(0) >> (63 - (x1 & 63));
+        if (w0 == w1) row[w0] |= (m0 & m1);
+        else {
+          row[w0] |= m0;
+          for (int w = w0 + 1; w < w1; ++w) row[w] = ~std::uint64_t(0);
+          row[w1] |= m1;
+        }
+      }
+    }
+  };
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    const Vec3& c = s.p.x[a];
+    const double r = s.p.radius[a];
+    if (!s.box.periodic_xy) {
+      mark(c, r);
+      continue;
+    }
+    for (int ix = -1; ix <= 1; ++ix)
+      for (int iy = -1; iy <= 1; ++iy) {
+        const Vec3 ci = c + Vec3(ix * s.box.lx, iy * s.box.ly, 0);
+        if (ci.x() + r < reg.lo.x() || ci.x() - r > reg.hi.x() || ci.y() + r < reg.lo.y() || ci.y() - r > reg.hi.y())
+          continue;
+        mark(ci, r);
+      }
+  }
+  std::size_t filled = 0;
+  for (std::uint64_t w : bits_) filled += std::size_t(__builtin_popcountll(w));
+  return 1.0 - double(filled) / (double(nx) * ny * nz);
+}
+
+double mean_coordination(std::size_t n, std::size_t pairs) { return n ? 2.0 * double(pairs) / double(n) : 0.0; }
+
+}  // namespace sinter

@@ -1,0 +1,38 @@
+#pragma once
+/// Porosity of a sphere packing: 1 − (union volume of the spheres inside a box region) / (region
+/// volume). The union is measured on a grid of voxel centres: each sphere marks the centres it
+/// covers row by row (exact in x within a row), so overlaps are never counted twice. The estimate is
+/// unbiased for random placement; its error shrinks as O(voxel^2) for smooth union surfaces
+/// (checked in tests/test_porosity.cpp against closed forms).
+#include <cstdint>
+#include <vector>
+
+#include "core/sample.hpp"
+
+namespace sinter {
+
+/// An axis-aligned box region, m.
+struct Region {
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  double volume() const { return (hi - lo).prod(); }
+};
+
+/// Measuring region of SPEC §7: periodic samples use the whole box; samples with free lateral
+/// surfaces use the bounding box of the particle surfaces shrunk by lateral_margin (m) on each side,
+/// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
+Region measuring_region(const Sample& s, double lateral_margin, double top_margin);
+
+/// Reusable porosity evaluator (keeps its bit grid between calls).
+class PorosityMeter {
+ public:
+  /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
+  double porosity(const Sample& s, const Region& r, double voxel);
+
+ private:
+  std::vector<std::uint64_t> bits_;
+};
+
+/// Mean coordination number: 2 × particle–particle contacts / particles.
+double mean_coordination(std::size_t n_particles, std::size_t n_pair_contacts);
+
+}  // namespace sinter

@@ -1,0 +1,313 @@
+#include "app/pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "analysis/porosity.hpp"
+#include "app/progress.hpp"
+#include "core/error.hpp"
+#include "io/history.hpp"
+#include "io/snapshot.hpp"
+#include "solvers/explicit_sintering.hpp"
+#include "solvers/quasi_static_sintering.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sinter {
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+/// Output folder of a run: log, history, snapshots.
+struct OutputFolder {
+  fs::path root;
+  explicit OutputFolder(const std::string& dir) : root(dir) {
+    std::error_code ec;
+    fs::create_directories(root / "snapshots", ec);
+    SINTER_VERIFY(!ec, IoError, "cannot create output folder " << (root / "snapshots").string() << ": " << ec.message());
+    const fs::path probe = root / ".write_test";
+    std::FILE* f = std::fopen(probe.c_str(), "w");
+    SINTER_VERIFY(f, IoError, "output folder " << root.string() << " is not writable");
+    std::fclose(f);
+    fs::remove(probe, ec);
+  }
+  fs::path snapshot(int index, const std::string& what) const {
+    char b[32];
+    std::snprintf(b, sizeof b, "%03d_", index);
+    return root / "snapshots" / (std::string(b) + what + ".h5");
+  }
+  /// Snapshots in order of their index prefix.
+  std::vector<fs::path> snapshots() const {
+    std::vector<fs::path> v;
+    for (const auto& e : fs::directory_iterator(root / "snapshots"))
+      if (e.path().extension() == ".h5" && e.path().filename().string().size() > 4 &&
+          std::isdigit(static_cast<unsigned char>(e.path().filename().string()[0])))
+        v.push_back(e.path());
+    std::sort(v.begin(), v.end());
+    return v;
+  }
+};
+
+/// Rewrites snapshots.xdmf listing every snapshot of the folder.
+void update_collection(const OutputFolder& out) {
+  std::vector<std::string> names;
+  std::vector<std::size_t> n;
+  std::vector<double> times;
+  for (const auto& p : out.snapshots()) {
+    if (p.filename().string().find("failed") != std::string::npos) continue;
+    Sample s;
+    ContactNetwork net;
+    MaterialTable m;
+    SnapshotMeta meta;
+    read_snapshot(p.string(), s, net, m, meta);
+    names.push_back("snapshots/" + p.filename().string());
+    n.push_back(s.p.size());
+    times.push_back(s.time);
+  }
+  write_collection_xdmf((out.root / "snapshots.xdmf").string(), names, n, times);
+}
+
+void save(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
+          const MaterialTable& mats, const SnapshotMeta& meta) {
+  write_snapshot(file.string(), s, net, mats, meta);
+  write_snapshot_xdmf(file.string(), s.p.size(), s.time);
+  update_collection(out);
+}
+
+/// Prints and logs a line.
+struct Reporter {
+  LogFile log;
+  bool quiet;
+  Reporter(const fs::path& p, bool append, bool q) : log(p.string(), append), quiet(q) {}
+  void operator()(const std::string& line) {
+    if (!quiet) std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+    log.line(line);
+  }
+};
+
+const char* kHistoryHeader =
+    "step,time_s,normalized_time,dt_s,porosity,mean_coordination,contacts,new_contacts,top_z_m,iterations,"
+    "factorizations,residual,isolated,floating_clusters,t_contacts_s,t_assembly_s,t_solve_s,t_porosity_s";
+
+std::size_t pair_contacts(const ContactNetwork& net) {
+  return std::size_t(std::count(net.kind.begin(), net.kind.end(), ContactKind::Pair));
+}
+
+/// Sinters s from its current state through the remaining stops; writes snapshots and history.
+int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
+                 const OutputFolder& out, Reporter& say, const MaterialTable& mats) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::unique_ptr<SinteringStepper> stepper = make_stepper(cs);
+  const bool fresh = meta.stage == "green";
+  const long resume_step = fresh ? -1 : s.step;
+  if (fresh) {
+    prepare_sintering(s, net, cs, *stepper);
+    meta.stage = "sintering";
+    meta.stops_done = 0;
+    meta.eps_rate = 0.0;
+  } else {
+    stepper->set_dt_next(meta.dt_next);
+  }
+  const double tau = cs.sintering.tau(s.mean_radius());
+  meta.tau = tau;
+  PorosityMeter meter;
+  const double margin = cs.lateral_margin * 2.0 * s.max_radius();
+  const double voxel = 2.0 * s.mean_radius() / cs.voxels_per_diameter;
+  auto measure = [&](double* seconds) {
+    auto t0 = std::chrono::steady_clock::now();
+    const double e = meter.porosity(s, measuring_region(s, margin, margin), voxel);
+    if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return e;
+  };
+  double t_por = 0.0;
+  double eps = measure(&t_por);
+  const double eps_start = eps;
+  HistoryWriter hist((out.root / "history.csv").string(), kHistoryHeader, resume_step);
+  auto row = [&](const StepRecord& r) {
+    std::ostringstream os;
+    os.precision(10);
+    os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << eps << ","
+       << mean_coordination(s.p.size(), pair_contacts(net)) << "," << net.size() << "," << r.new_contacts << ","
+       << s.box.top_z << "," << r.iterations << "," << r.factorizations << "," << r.residual << "," << r.isolated
+       << "," << r.floating << "," << r.t_contacts << "," << r.t_assembly << "," << r.t_solve << "," << t_por;
+    hist.row(os.str());
+  };
+  if (fresh) row(StepRecord{});
+  const bool by_porosity = !cs.stop_porosities.empty();
+  const std::size_t nstops = by_porosity ? cs.stop_porosities.size() : cs.stop_times.size();
+  say("sintering: " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) + " bonds, " +
+      stepper->describe() + ", tau = " + fmt("%.4g", tau) + " s, porosity " + fmt("%.4f", eps) + ", " +
+      std::to_string(nstops - std::size_t(meta.stops_done)) + " stops to go");
+  Progress bar(opt.quiet, cs.progress_every);
+  const double land_tol = 1e-4;
+  double eps_rate = meta.eps_rate;
+  long steps_here = 0;
+  auto fraction = [&] {
+    if (by_porosity) return (eps_start - eps) / std::max(1e-12, eps_start - cs.stop_porosities.back());
+    return s.time / (cs.stop_times.back() * tau);
+  };
+  while (std::size_t(meta.stops_done) < nstops) {
+    const std::size_t k = std::size_t(meta.stops_done);
+    const bool reached = by_porosity ? eps <= cs.stop_porosities[k] + land_tol
+                                     : s.time >= cs.stop_times[k] * tau * (1 - 1e-12);
+    if (reached) {
+      bar.finish();
+      meta.stops_done = int(k + 1);
+      meta.dt_next = stepper->dt_next();
+      meta.porosity = eps;
+      meta.eps_rate = eps_rate;
+      meta.label = "stop " + std::to_string(k + 1) + " (porosity " + fmt("%.4f", eps) + ", t/tau " +
+                   fmt("%.5g", s.time / tau) + ")";
+      const fs::path file = out.snapshot(int(k + 1), "stop");
+      save(out, file, s, net, mats, meta);
+      stepper->reset_solver_state();
+      say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
+          fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
+      continue;
+    }
+    SINTER_VERIFY(s.step < cs.max_steps, NumericalError,
+                  "reached sintering.max_steps = " << cs.max_steps << " before stop " << k + 1 << " (porosity "
+                                                   << eps << ")");
+    double cap = 0.0;
+    if (by_porosity) {
+      if (eps_rate > 0) cap = 1.05 * (eps - cs.stop_porosities[k]) / eps_rate;
+    } else {
+      cap = cs.stop_times[k] * tau - s.time;
+    }
+    StepRecord rec;
+    try {
+      rec = stepper->step(s, net, cap);
+    } catch (const NumericalError&) {
+      bar.finish();
+      meta.label = "last good state before a numerical failure";
+      meta.dt_next = stepper->dt_next();
+      meta.porosity = eps;
+      const fs::path file = out.root / "snapshots" / "failed_last_good.h5";
+      write_snapshot(file.string(), s, net, mats, meta);
+      say("numerical failure at step " + std::to_string(s.step) + "; last good state saved to " + file.string());
+      throw;
+    }
+    const double eps_new = measure(&t_por);
+    if (rec.dt > 0) eps_rate = (eps - eps_new) / rec.dt;
+    eps = eps_new;
+    ++steps_here;
+    row(rec);
+    bar.update(fraction(), s.step,
+               "eps " + fmt("%.4f", eps) + " t/tau " + fmt("%.4g", s.time / tau) + " it " +
+                   std::to_string(rec.iterations));
+    SINTER_VERIFY(std::isfinite(eps), NumericalError, "porosity is not finite at step " << s.step);
+  }
+  bar.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final porosity " +
+      fmt("%.4f", eps));
+  return 0;
+}
+
+}  // namespace
+
+Sample pack_stage(const CaseSettings& cs, std::string* summary) {
+  PackingReport rep;
+  Sample s = pack_layer(cs.layer, cs.materials, cs.packing, &rep);
+  if (summary) {
+    std::ostringstream os;
+    os << "packing: " << s.p.size() << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "
+       << s.box.top_z << " m, green porosity " << fmt("%.4f", rep.porosity) << " (without pore formers), "
+       << rep.bonded_pairs << " adhesive bonds, max overlap error " << fmt("%.3g", rep.max_overlap) << " R*, "
+       << rep.sweeps << " sweeps, " << fmt("%.2f", rep.seconds) << " s";
+    *summary = os.str();
+  }
+  return s;
+}
+
+void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper) {
+  remove_fugitive(s, cs.materials);
+  s.box.periodic_xy = false;  // free lateral surfaces: bonds across the former boundary are not formed
+  s.box.top = cs.top;
+  s.time = 0.0;
+  s.step = 0;
+  net.clear();
+  stepper.update_contacts(s, net);
+}
+
+std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
+  SinteringLaw law(cs.sintering);
+  if (cs.method == SinteringMethod::Explicit)
+    return std::make_unique<ExplicitSinterer>(law, cs.control, cs.materials, cs.explicit_integrator.mass_scaling,
+                                              cs.explicit_integrator.safety, cs.explicit_integrator.damping);
+  return std::make_unique<QuasiStaticSinterer>(law, cs.control, make_linear_solver(cs.solver));
+}
+
+int run_case(const CaseSettings& cs, const RunOptions& opt) {
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
+  const std::string hash = case_hash(cs.file);
+  const auto snaps = out.snapshots();
+  const bool resuming = opt.resume && !snaps.empty();
+  Reporter say(out.root / "log.txt", resuming, opt.quiet);
+  say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
+  Sample s;
+  ContactNetwork net;
+  SnapshotMeta meta;
+  MaterialTable mats = cs.materials;
+  if (resuming) {
+    const fs::path last = snaps.back();
+    read_snapshot(last.string(), s, net, mats, meta);
+    SINTER_VERIFY(meta.case_hash == hash, InputError,
+                  "cannot resume from " << last.string() << ": it was written for a different case file (hash "
+                                        << meta.case_hash << ", case.toml now " << hash << ")");
+    say("resuming from " + last.string() + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
+  } else {
+    for (const auto& p : snaps) fs::remove(p);
+    std::string summary;
+    s = pack_stage(cs, &summary);
+    say(summary);
+    meta.stage = "green";
+    meta.case_hash = hash;
+    meta.label = "green packing";
+    meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+    save(out, out.snapshot(0, "green"), s, net, mats, meta);
+  }
+  return sinter_stops(cs, opt, s, net, meta, out, say, mats);
+}
+
+int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
+  Reporter say(out.root / "log.txt", false, opt.quiet);
+  std::string summary;
+  Sample s = pack_stage(cs, &summary);
+  say(summary);
+  SnapshotMeta meta;
+  meta.stage = "green";
+  meta.case_hash = case_hash(cs.file);
+  meta.label = "green packing";
+  meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+  const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);
+  save(out, file, s, ContactNetwork{}, cs.materials, meta);
+  say("green snapshot: " + file.string());
+  return 0;
+}
+
+int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
+  Reporter say(out.root / "log.txt", true, opt.quiet);
+  Sample s;
+  ContactNetwork net;
+  SnapshotMeta meta;
+  MaterialTable mats;
+  read_snapshot(from, s, net, mats, meta);
+  meta.case_hash = case_hash(cs.file);
+  say("sintering from " + from + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
+  return sinter_stops(cs, opt, s, net, meta, out, say, mats);
+}
+
+}  // namespace sinter

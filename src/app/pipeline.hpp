@@ -1,0 +1,39 @@
+#pragma once
+/// The stages of a run (pack → burn-out → sinter), each a function from a state and its settings
+/// to a new state, plus the drivers behind the command-line subcommands.
+#include <memory>
+#include <string>
+
+#include "assembly/contact_network.hpp"
+#include "io/case_file.hpp"
+#include "solvers/sintering_stepper.hpp"
+
+namespace sinter {
+
+/// How a run reports progress.
+struct RunOptions {
+  bool resume = false;
+  bool quiet = false;
+  std::string output_override;  ///< replaces the case's output directory if not empty
+};
+
+/// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.
+Sample pack_stage(const CaseSettings& cs, std::string* summary);
+
+/// Stage 2: removes pore formers, replaces periodic x/y by free lateral surfaces (dropping contacts
+/// across the former boundary), sets the top mode and finds the initial bonds.
+void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper);
+
+/// Creates the stepper the case asks for (implicit with its solver backend, or explicit).
+std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs);
+
+/// `sinter run`: packing, sintering to every stop, snapshots, history and log in the output folder.
+int run_case(const CaseSettings& cs, const RunOptions& opt);
+
+/// `sinter pack`: writes the green snapshot only.
+int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file);
+
+/// `sinter sinter`: sinters from a snapshot (green or a stop) to the case's stops.
+int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from);
+
+}  // namespace sinter

@@ -1,0 +1,273 @@
+#include "io/case_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "io/toml_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sinter {
+
+namespace {
+
+Phase parse_phase(TomlSection& t) {
+  const std::string p = t.choice("phase", "inert", {"electronic", "ionic", "fugitive", "inert"});
+  if (p == "electronic") return Phase::Electronic;
+  if (p == "ionic") return Phase::Ionic;
+  if (p == "fugitive") return Phase::Fugitive;
+  return Phase::Inert;
+}
+
+double positive(TomlSection& t, const std::string& key, double def) {
+  const double v = t.number(key, def);
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + std::to_string(v));
+  return v;
+}
+double positive(TomlSection& t, const std::string& key) {
+  const double v = t.number(key);
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + std::to_string(v));
+  return v;
+}
+double nonnegative(TomlSection& t, const std::string& key, double def) {
+  const double v = t.number(key, def);
+  if (v < 0) t.fail(key, "must be >= 0, got " + std::to_string(v));
+  return v;
+}
+
+}  // namespace
+
+std::string case_hash(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+
+CaseSettings load_case(const std::string& path) {
+  CaseSettings cs;
+  fs::path p(path);
+  if (fs::is_directory(p)) p /= "case.toml";
+  SINTER_VERIFY(fs::exists(p), InputError, "case file not found: " << p.string());
+  cs.file = p.string();
+  cs.directory = p.parent_path().empty() ? "." : p.parent_path().string();
+  toml::table root;
+  try {
+    root = toml::parse_file(cs.file);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << cs.file << ":" << e.source().begin.line << ":" << e.source().begin.column << ": syntax error: "
+       << e.description();
+    throw InputError(os.str());
+  }
+  TomlSection top(&root, "", cs.file, 1);
+
+  TomlSection c = top.table("case");
+  cs.name = c.string("name", p.parent_path().filename().string());
+  cs.description = c.string("description", "");
+  const long seed = c.integer("seed", 1);
+  if (seed < 0) c.fail("seed", "must be >= 0");
+  cs.seed = std::uint64_t(seed);
+  c.check_unknown();
+
+  // Materials.
+  auto mats = top.tables("materials");
+  if (mats.empty()) top.fail("materials", "at least one [[materials]] entry is required");
+  for (auto& m : mats) {
+    Material mat;
+    mat.name = m.string("name");
+    if (mat.name.empty()) m.fail("name", "must not be empty");
+    if (cs.materials.find(mat.name) >= 0) m.fail("name", "duplicate material \"" + mat.name + "\"");
+    mat.phase = parse_phase(m);
+    mat.density = positive(m, "density", 6000.0);
+    cs.materials.items.push_back(mat);
+    m.check_unknown();
+  }
+
+  // Species of the (single) layer.
+  auto species = top.tables("species");
+  if (species.empty()) top.fail("species", "at least one [[species]] entry is required");
+  double fsum = 0.0;
+  for (auto& t : species) {
+    Species sp;
+    const std::string mname = t.string("material");
+    sp.material = cs.materials.find(mname);
+    if (sp.material < 0) t.fail("material", "unknown material \"" + mname + "\" (declare it in [[materials]])");
+    sp.name = t.string("name", mname);
+    const std::string dist = t.choice("distribution", "uniform", {"uniform", "lognormal", "table"});
+    sp.distribution = dist == "uniform" ? SizeDistribution::Uniform
+                      : dist == "lognormal" ? SizeDistribution::Lognormal : SizeDistribution::Table;
+    if (sp.distribution == SizeDistribution::Table) {
+      sp.table_diameters = t.numbers("diameters");
+      sp.table_fractions = t.numbers("fractions");
+      if (sp.table_diameters.empty() || sp.table_diameters.size() != sp.table_fractions.size())
+        t.fail("diameters", "table distribution needs 'diameters' and 'fractions' of equal, non-zero length");
+      double s = 0.0;
+      for (std::size_t k = 0; k < sp.table_diameters.size(); ++k) {
+        if (!(sp.table_diameters[k] > 0)) t.fail("diameters", "diameters must be > 0");
+        if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
+        s += sp.table_fractions[k];
+      }
+      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + std::to_string(s));
+      sp.diameter = sp.table_diameters[0];
+    } else {
+      sp.diameter = positive(t, "diameter");
+      sp.spread = nonnegative(t, "spread", 0.0);
+      if (sp.distribution == SizeDistribution::Uniform && sp.spread >= 1.0)
+        t.fail("spread", "uniform spread must be < 1 (relative half-width)");
+    }
+    sp.volume_fraction = positive(t, "volume_fraction");
+    if (sp.volume_fraction > 1.0) t.fail("volume_fraction", "must be <= 1");
+    fsum += sp.volume_fraction;
+    cs.layer.species.push_back(sp);
+    t.check_unknown();
+  }
+  if (std::abs(fsum - 1.0) > 1e-6)
+    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + std::to_string(fsum));
+
+  // Box.
+  TomlSection b = top.table("box");
+  cs.packing.lx = positive(b, "lateral_size");
+  cs.packing.ly = positive(b, "lateral_size_y", cs.packing.lx);
+  const bool has_n = b.has("particles"), has_h = b.has("green_height");
+  if (has_n == has_h) b.fail(has_n ? "green_height" : "particles", "give exactly one of 'particles' and 'green_height'");
+  if (has_n) {
+    cs.packing.n_particles = b.integer("particles");
+    if (cs.packing.n_particles < 1) b.fail("particles", "must be >= 1");
+    if (cs.packing.n_particles > 50000000) b.fail("particles", "more than 5e7 particles is not supported serially");
+  } else {
+    cs.packing.green_height = positive(b, "green_height");
+  }
+  b.check_unknown();
+
+  // Packing.
+  TomlSection pk = top.table("packing");
+  cs.packing.seed = cs.seed;
+  cs.packing.porosity = pk.number("porosity", 0.5);
+  if (!(cs.packing.porosity > 0.26 && cs.packing.porosity < 0.95))
+    pk.fail("porosity", "green porosity must be in (0.26, 0.95) (a sphere packing cannot be denser), got " +
+                            std::to_string(cs.packing.porosity));
+  cs.packing.initial_porosity = pk.number("initial_porosity", std::max(0.8, cs.packing.porosity + 0.05));
+  if (!(cs.packing.initial_porosity > cs.packing.porosity && cs.packing.initial_porosity < 1))
+    pk.fail("initial_porosity", "must be between packing.porosity and 1");
+  cs.packing.compaction_steps = int(pk.integer("compaction_steps", 120));
+  if (cs.packing.compaction_steps < 1) pk.fail("compaction_steps", "must be >= 1");
+  cs.packing.relax_iterations = int(pk.integer("relax_iterations", 25));
+  if (cs.packing.relax_iterations < 1) pk.fail("relax_iterations", "must be >= 1");
+  cs.packing.final_iterations = int(pk.integer("final_iterations", 2000));
+  cs.packing.max_overlap = positive(pk, "max_overlap", 0.02);
+  cs.packing.law.adhesion_overlap = positive(pk, "adhesion_overlap", 0.005);
+  cs.packing.law.break_gap = positive(pk, "bond_break_gap", 0.05);
+  pk.check_unknown();
+
+  // Sintering.
+  TomlSection s = top.table("sintering");
+  SinteringParams& sp = cs.sintering;
+  sp.temperature = positive(s, "temperature", sp.temperature);
+  sp.dbD0b = positive(s, "dbD0b", sp.dbD0b);
+  sp.omega = positive(s, "omega", sp.omega);
+  sp.Qb = nonnegative(s, "Qb", sp.Qb);
+  sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
+  sp.eta_particle = positive(s, "eta", sp.eta_particle);
+  sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
+  cs.top = s.choice("top", "plate", {"plate", "free"}) == "plate" ? TopMode::Plate : TopMode::Free;
+  cs.method = s.choice("method", "implicit", {"implicit", "explicit"}) == "implicit" ? SinteringMethod::Implicit
+                                                                                  : SinteringMethod::Explicit;
+  cs.control.initial_bond = s.choice("initial_bond", "coble", {"coble", "geometric"}) == "coble"
+                                ? InitialBond::Coble : InitialBond::Geometric;
+  cs.control.integrator = s.choice("integrator", "midpoint", {"midpoint", "euler"}) == "midpoint"
+                              ? Integrator::Midpoint : Integrator::Euler;
+  cs.control.bond_integration = s.choice("bond_integration", "local-exact", {"local-exact", "frozen"}) == "frozen"
+                                    ? BondIntegration::Frozen : BondIntegration::LocalExact;
+  cs.control.max_retries = int(s.integer("max_retries", cs.control.max_retries));
+  if (cs.control.max_retries < 0) s.fail("max_retries", "must be >= 0");
+  cs.control.max_dh = positive(s, "max_dh", cs.control.max_dh);
+  cs.control.h_floor = positive(s, "h_floor", cs.control.h_floor);
+  cs.control.max_displacement = positive(s, "max_displacement", cs.control.max_displacement);
+  cs.control.growth = s.number("dt_growth", cs.control.growth);
+  if (cs.control.growth < 1.0) s.fail("dt_growth", "must be >= 1");
+  cs.control.dt_max = nonnegative(s, "dt_max", 0.0);
+  cs.control.fixed_dt = nonnegative(s, "fixed_dt", 0.0);
+  cs.control.equilibrium_tol = positive(s, "equilibrium_tol", cs.control.equilibrium_tol);
+  cs.max_steps = s.integer("max_steps", cs.max_steps);
+  if (cs.max_steps < 1) s.fail("max_steps", "must be >= 1");
+  cs.stop_porosities = s.numbers("stops");
+  cs.stop_times = s.numbers("stop_times");
+  if (cs.stop_porosities.empty() && cs.stop_times.empty())
+    s.fail("stops", "give a list of porosity 'stops' or normalized 'stop_times'");
+  if (!cs.stop_porosities.empty() && !cs.stop_times.empty())
+    s.fail("stop_times", "give either 'stops' (porosities) or 'stop_times', not both");
+  for (std::size_t k = 0; k < cs.stop_porosities.size(); ++k) {
+    const double e = cs.stop_porosities[k];
+    if (!(e > 0 && e < cs.packing.porosity))
+      s.fail("stops", "stop porosity " + std::to_string(e) + " must be in (0, green porosity " +
+                          std::to_string(cs.packing.porosity) + ")");
+    if (k && !(e < cs.stop_porosities[k - 1])) s.fail("stops", "stop porosities must be strictly decreasing");
+  }
+  for (std::size_t k = 0; k < cs.stop_times.size(); ++k) {
+    if (!(cs.stop_times[k] > 0)) s.fail("stop_times", "normalized stop times must be > 0");
+    if (k && !(cs.stop_times[k] > cs.stop_times[k - 1])) s.fail("stop_times", "stop times must be strictly increasing");
+  }
+  TomlSection ex = s.table("explicit");
+  cs.explicit_integrator.mass_scaling = positive(ex, "mass_scaling", cs.explicit_integrator.mass_scaling);
+  cs.explicit_integrator.safety = positive(ex, "safety", cs.explicit_integrator.safety);
+  if (cs.explicit_integrator.safety > 1.0) ex.fail("safety", "must be <= 1 (fraction of the stability limit)");
+  cs.explicit_integrator.damping = nonnegative(ex, "damping", 0.0);
+  ex.check_unknown();
+  s.check_unknown();
+
+  // Analysis.
+  TomlSection an = top.table("analysis");
+  cs.lateral_margin = nonnegative(an, "lateral_margin", 2.0);
+  cs.voxels_per_diameter = positive(an, "voxels_per_diameter", 10.0);
+  if (cs.voxels_per_diameter < 2) an.fail("voxels_per_diameter", "must be >= 2");
+  an.check_unknown();
+
+  // Solver.
+  TomlSection so = top.table("solver");
+  cs.solver.backend = so.choice("backend", "cholmod", {"cholmod", "petsc", "eigen-cg"});
+  cs.solver.rtol = positive(so, "rtol", cs.solver.rtol);
+  if (cs.solver.rtol >= 1e-2) so.fail("rtol", "must be < 1e-2");
+  cs.solver.max_iterations = int(so.integer("max_iterations", cs.solver.max_iterations));
+  if (cs.solver.max_iterations < 1) so.fail("max_iterations", "must be >= 1");
+  const std::string reuse = so.choice("cholmod_reuse", "lagged", {"lagged", "fresh"});
+  cs.solver.lag_max_iterations = reuse == "fresh" ? 0 : int(so.integer("lag_max_iterations", 30));
+  if (reuse == "lagged" && cs.solver.lag_max_iterations < 1) so.fail("lag_max_iterations", "must be >= 1");
+  cs.solver.petsc_options = so.string("petsc_options", "");
+  {
+    std::istringstream in(cs.solver.petsc_options);
+    std::string tok;
+    bool prev_value = true;  // a value may follow only an option
+    while (in >> tok) {
+      const bool is_opt = tok.size() > 1 && tok[0] == '-' && std::isalpha(static_cast<unsigned char>(tok[1]));
+      if (!is_opt && prev_value)
+        so.fail("petsc_options", "\"" + tok + "\" is not a PETSc option (options start with '-')");
+      prev_value = !is_opt;
+    }
+  }
+  cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
+  so.check_unknown();
+
+  // Output.
+  TomlSection out = top.table("output");
+  cs.output_directory = out.string("directory", "output");
+  cs.progress_every = int(out.integer("progress_every", 10));
+  if (cs.progress_every < 1) out.fail("progress_every", "must be >= 1");
+  out.check_unknown();
+
+  top.check_unknown();
+  if (!fs::path(cs.output_directory).is_absolute())
+    cs.output_directory = (fs::path(cs.directory) / cs.output_directory).string();
+  return cs;
+}
+
+}  // namespace sinter

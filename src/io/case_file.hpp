@@ -1,0 +1,56 @@
+#pragma once
+/// The case file (case.toml), parsed once into typed, validated settings.
+#include <string>
+#include <vector>
+
+#include "models/materials.hpp"
+#include "models/powder.hpp"
+#include "models/sintering_law.hpp"
+#include "solvers/green_packing.hpp"
+#include "solvers/linear_solver.hpp"
+#include "solvers/quasi_static_sintering.hpp"
+
+namespace sinter {
+
+/// Which integrator runs the sintering stage.
+enum class SinteringMethod { Implicit, Explicit };
+
+/// Settings of the explicit reference integrator (damped, mass-scaled).
+struct ExplicitSettings {
+  double mass_scaling = 1e21;   ///< factor on the physical particle masses
+  double safety = 0.5;          ///< fraction of the stability limit used as time step
+  double damping = 0.0;         ///< global viscous damping, 1/s relative to the mass (0 = none)
+};
+
+/// Everything a run needs, validated.
+struct CaseSettings {
+  std::string file;                 ///< path of case.toml
+  std::string directory;            ///< case directory
+  std::string name, description;
+  std::uint64_t seed = 1;
+  MaterialTable materials;
+  Layer layer;
+  PackingSettings packing;
+  SinteringParams sintering;
+  StepControl control;
+  TopMode top = TopMode::Plate;
+  SinteringMethod method = SinteringMethod::Implicit;
+  ExplicitSettings explicit_integrator;
+  std::vector<double> stop_porosities;  ///< decreasing porosities at which to stop and write
+  std::vector<double> stop_times;       ///< increasing normalized times t/τ at which to stop
+  long max_steps = 1000000;
+  SolverOptions solver;
+  double lateral_margin = 2.0;          ///< measuring-region margin, in largest-particle diameters
+  double voxels_per_diameter = 10.0;    ///< porosity grid resolution, voxels per mean diameter
+  std::string output_directory;         ///< absolute or relative to the case directory
+  int progress_every = 10;              ///< steps between progress lines on a non-terminal
+};
+
+/// Reads and validates a case; `path` is a case directory (containing case.toml) or a file.
+/// Throws InputError naming the file, line and key.
+CaseSettings load_case(const std::string& path);
+
+/// Hash of the case file's bytes (hex), stored in snapshots so a resume can check its input.
+std::string case_hash(const std::string& file);
+
+}  // namespace sinter

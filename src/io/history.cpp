@@ -1,0 +1,59 @@
+#include "io/history.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "core/error.hpp"
+#include "io/snapshot.hpp"
+
+namespace sinter {
+
+HistoryWriter::HistoryWriter(const std::string& path, const std::string& header, long resume_step) {
+  if (resume_step >= 0) {
+    std::ifstream in(path);
+    std::string text = header + "\n", line;
+    bool first = true;
+    while (std::getline(in, line)) {
+      if (first) {
+        first = false;
+        continue;  // old header
+      }
+      if (line.empty()) continue;
+      const long step = std::atol(line.c_str());
+      if (step <= resume_step) text += line + "\n";
+    }
+    write_text_atomic(path, text);
+    f_ = std::fopen(path.c_str(), "a");
+  } else {
+    f_ = std::fopen(path.c_str(), "w");
+    if (f_) std::fprintf(f_, "%s\n", header.c_str());
+  }
+  SINTER_VERIFY(f_, IoError, "cannot open history file " << path);
+  std::fflush(f_);
+}
+
+HistoryWriter::~HistoryWriter() {
+  if (f_) std::fclose(f_);
+}
+
+void HistoryWriter::row(const std::string& line) {
+  std::fprintf(f_, "%s\n", line.c_str());
+  SINTER_VERIFY(std::fflush(f_) == 0, IoError, "cannot write the history (disk full?)");
+}
+
+LogFile::LogFile(const std::string& path, bool append) {
+  f_ = std::fopen(path.c_str(), append ? "a" : "w");
+  SINTER_VERIFY(f_, IoError, "cannot open log file " << path);
+}
+
+LogFile::~LogFile() {
+  if (f_) std::fclose(f_);
+}
+
+void LogFile::line(const std::string& text) {
+  std::fprintf(f_, "%s\n", text.c_str());
+  std::fflush(f_);
+}
+
+}  // namespace sinter

@@ -1,0 +1,342 @@
+#include "io/snapshot.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sinter {
+
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+/// Owns one HDF5 identifier and closes it with the matching function.
+class H5Id {
+ public:
+  H5Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~H5Id() {
+    if (id_ >= 0) close_(id_);
+  }
+  H5Id(const H5Id&) = delete;
+  H5Id& operator=(const H5Id&) = delete;
+  operator hid_t() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+template <class T> hid_t h5type();
+template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> hid_t h5type<int>() { return H5T_NATIVE_INT; }
+template <> hid_t h5type<std::int64_t>() { return H5T_NATIVE_INT64; }
+
+template <class T>
+void write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsize_t cols, const std::string& path) {
+  hsize_t dims[2] = {rows, cols};
+  H5Id space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose);
+  H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
+  if (rows * cols > 0)
+    SINTER_VERIFY(H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, IoError,
+                  "cannot write dataset " << name << " in " << path);
+}
+
+template <class T>
+std::vector<T> read_dataset(hid_t loc, const char* name, hsize_t cols, const std::string& path) {
+  SINTER_VERIFY(H5Lexists(loc, name, H5P_DEFAULT) > 0, InputError,
+                path << ": not a complete sinter snapshot (dataset " << name << " missing)");
+  H5Id ds(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+  SINTER_VERIFY(ds.ok(), InputError, path << ": cannot open dataset " << name);
+  H5Id space(H5Dget_space(ds), H5Sclose);
+  hsize_t dims[2] = {0, 1};
+  const int nd = H5Sget_simple_extent_dims(space, dims, nullptr);
+  SINTER_VERIFY((cols == 1 && nd == 1) || (cols > 1 && nd == 2 && dims[1] == cols), InputError,
+                path << ": dataset " << name << " has the wrong shape");
+  std::vector<T> v(dims[0] * cols);
+  if (!v.empty())
+    SINTER_VERIFY(H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0, InputError,
+                  path << ": cannot read dataset " << name << " (file corrupted?)");
+  return v;
+}
+
+void attr_double(hid_t loc, const char* name, double v) {
+  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Id a(H5Acreate2(loc, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+}
+void attr_long(hid_t loc, const char* name, long v) {
+  std::int64_t w = v;
+  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Id a(H5Acreate2(loc, name, H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(a, H5T_NATIVE_INT64, &w);
+}
+void attr_string(hid_t loc, const char* name, const std::string& v) {
+  H5Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, v.size() + 1);
+  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Id a(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(a, type, v.c_str());
+}
+double read_attr_double(hid_t loc, const char* name, const std::string& path) {
+  SINTER_VERIFY(H5Aexists(loc, name) > 0, InputError, path << ": attribute " << name << " missing");
+  H5Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+  double v = 0;
+  H5Aread(a, H5T_NATIVE_DOUBLE, &v);
+  return v;
+}
+long read_attr_long(hid_t loc, const char* name, const std::string& path) {
+  SINTER_VERIFY(H5Aexists(loc, name) > 0, InputError, path << ": attribute " << name << " missing");
+  H5Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+  std::int64_t v = 0;
+  H5Aread(a, H5T_NATIVE_INT64, &v);
+  return long(v);
+}
+std::string read_attr_string(hid_t loc, const char* name, const std::string& path) {
+  SINTER_VERIFY(H5Aexists(loc, name) > 0, InputError, path << ": attribute " << name << " missing");
+  H5Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+  H5Id type(H5Aget_type(a), H5Tclose);
+  SINTER_VERIFY(H5Tget_class(type) == H5T_STRING, InputError, path << ": attribute " << name << " is not a string");
+  std::string s(H5Tget_size(type), '\0');
+  H5Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem, s.size());
+  H5Aread(a, mem, s.data());
+  return std::string(s.c_str());
+}
+
+}  // namespace
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    SINTER_VERIFY(out.good(), IoError, "cannot write " << tmp);
+    out << text;
+    out.flush();
+    SINTER_VERIFY(out.good(), IoError, "write failed (disk full?): " << tmp);
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+}
+
+void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
+                    const MaterialTable& mats, const SnapshotMeta& meta) {
+  const std::string tmp = path + ".tmp";
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  {
+    H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp);
+    attr_string(f, "format", "sinter-snapshot");
+    attr_long(f, "version", kFormatVersion);
+    attr_string(f, "stage", meta.stage);
+    attr_string(f, "label", meta.label);
+    attr_string(f, "case_hash", meta.case_hash);
+    attr_long(f, "stops_done", meta.stops_done);
+    attr_long(f, "step", s.step);
+    attr_double(f, "time", s.time);
+    attr_double(f, "tau", meta.tau);
+    attr_double(f, "normalized_time", meta.tau > 0 ? s.time / meta.tau : 0.0);
+    attr_double(f, "dt_next", meta.dt_next);
+    attr_double(f, "porosity", meta.porosity);
+    attr_double(f, "eps_rate", meta.eps_rate);
+    attr_double(f, "lx", s.box.lx);
+    attr_double(f, "ly", s.box.ly);
+    attr_double(f, "top_z", s.box.top_z);
+    attr_long(f, "periodic_xy", s.box.periodic_xy ? 1 : 0);
+    attr_string(f, "top", s.box.top == TopMode::Plate ? "plate" : "free");
+
+    const std::size_t n = s.p.size();
+    H5Id gp(H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    write_dataset(gp, "id", s.p.id.data(), n, 1, tmp);
+    std::vector<double> pos(3 * n);
+    for (std::size_t a = 0; a < n; ++a)
+      for (int d = 0; d < 3; ++d) pos[3 * a + d] = s.p.x[a][d];
+    write_dataset(gp, "position", pos.data(), n, 3, tmp);
+    write_dataset(gp, "radius", s.p.radius.data(), n, 1, tmp);
+    write_dataset(gp, "material", s.p.material.data(), n, 1, tmp);
+    write_dataset(gp, "species", s.p.species.data(), n, 1, tmp);
+    write_dataset(gp, "layer", s.p.layer.data(), n, 1, tmp);
+
+    const std::size_t m = net.size();
+    H5Id gc(H5Gcreate2(f, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    std::vector<std::int64_t> pair(2 * m);
+    std::vector<int> kind(m);
+    std::vector<double> a(m);
+    for (std::size_t c = 0; c < m; ++c) {
+      pair[2 * c] = s.p.id[std::size_t(net.i[c])];
+      pair[2 * c + 1] = net.kind[c] == ContactKind::Pair ? s.p.id[std::size_t(net.j[c])]
+                        : net.kind[c] == ContactKind::Bottom ? -1 : -2;
+      kind[c] = int(net.kind[c]);
+      a[c] = std::sqrt(net.a2[c]);
+    }
+    write_dataset(gc, "pair", pair.data(), m, 2, tmp);
+    write_dataset(gc, "kind", kind.data(), m, 1, tmp);
+    write_dataset(gc, "bond_radius", a.data(), m, 1, tmp);
+    write_dataset(gc, "bond_radius_squared", net.a2.data(), m, 1, tmp);
+    write_dataset(gc, "indentation", net.h.data(), m, 1, tmp);
+
+    H5Id gm(H5Gcreate2(f, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    std::string names, phases;
+    for (const auto& mt : mats.items) {
+      names += (names.empty() ? "" : ",") + mt.name;
+      phases += (phases.empty() ? "" : ",") + std::string(phase_name(mt.phase));
+    }
+    attr_string(gm, "names", names);
+    attr_string(gm, "phases", phases);
+    std::vector<double> dens;
+    for (const auto& mt : mats.items) dens.push_back(mt.density);
+    write_dataset(gm, "density", dens.data(), dens.size(), 1, tmp);
+    SINTER_VERIFY(H5Fflush(f, H5F_SCOPE_GLOBAL) >= 0, IoError, "cannot flush " << tmp << " (disk full?)");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+}
+
+void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats, SnapshotMeta& meta) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  SINTER_VERIFY(fs::exists(path), InputError, "snapshot not found: " << path);
+  SINTER_VERIFY(H5Fis_hdf5(path.c_str()) > 0, InputError, path << ": not an HDF5 file (truncated or corrupted?)");
+  H5Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  SINTER_VERIFY(f.ok(), InputError, path << ": cannot open as HDF5");
+  SINTER_VERIFY(H5Aexists(f, "format") > 0 && read_attr_string(f, "format", path) == "sinter-snapshot",
+                InputError, path << ": not a sinter snapshot");
+  const long version = read_attr_long(f, "version", path);
+  SINTER_VERIFY(version == kFormatVersion, InputError,
+                path << ": snapshot format version " << version << ", this program reads version " << kFormatVersion);
+  meta.stage = read_attr_string(f, "stage", path);
+  meta.label = read_attr_string(f, "label", path);
+  meta.case_hash = read_attr_string(f, "case_hash", path);
+  meta.stops_done = int(read_attr_long(f, "stops_done", path));
+  meta.dt_next = read_attr_double(f, "dt_next", path);
+  meta.porosity = read_attr_double(f, "porosity", path);
+  meta.tau = read_attr_double(f, "tau", path);
+  meta.eps_rate = read_attr_double(f, "eps_rate", path);
+  s = Sample();
+  s.step = read_attr_long(f, "step", path);
+  s.time = read_attr_double(f, "time", path);
+  s.box.lx = read_attr_double(f, "lx", path);
+  s.box.ly = read_attr_double(f, "ly", path);
+  s.box.top_z = read_attr_double(f, "top_z", path);
+  s.box.periodic_xy = read_attr_long(f, "periodic_xy", path) != 0;
+  s.box.top = read_attr_string(f, "top", path) == "free" ? TopMode::Free : TopMode::Plate;
+
+  H5Id gp(H5Gopen2(f, "particles", H5P_DEFAULT), H5Gclose);
+  SINTER_VERIFY(gp.ok(), InputError, path << ": group /particles missing");
+  s.p.id = read_dataset<std::int64_t>(gp, "id", 1, path);
+  const auto pos = read_dataset<double>(gp, "position", 3, path);
+  s.p.radius = read_dataset<double>(gp, "radius", 1, path);
+  s.p.material = read_dataset<int>(gp, "material", 1, path);
+  s.p.species = read_dataset<int>(gp, "species", 1, path);
+  s.p.layer = read_dataset<int>(gp, "layer", 1, path);
+  const std::size_t n = s.p.id.size();
+  SINTER_VERIFY(pos.size() == 3 * n && s.p.radius.size() == n && s.p.material.size() == n &&
+                    s.p.species.size() == n && s.p.layer.size() == n,
+                InputError, path << ": particle datasets have inconsistent lengths");
+  s.p.x.resize(n);
+  std::unordered_map<std::int64_t, int> index;
+  for (std::size_t a = 0; a < n; ++a) {
+    s.p.x[a] = Vec3(pos[3 * a], pos[3 * a + 1], pos[3 * a + 2]);
+    SINTER_VERIFY(std::isfinite(pos[3 * a]) && std::isfinite(pos[3 * a + 1]) && std::isfinite(pos[3 * a + 2]) &&
+                      s.p.radius[a] > 0,
+                  InputError, path << ": particle " << s.p.id[a] << " has a non-finite position or radius <= 0");
+    index[s.p.id[a]] = int(a);
+  }
+
+  H5Id gm(H5Gopen2(f, "materials", H5P_DEFAULT), H5Gclose);
+  SINTER_VERIFY(gm.ok(), InputError, path << ": group /materials missing");
+  mats.items.clear();
+  std::stringstream names(read_attr_string(gm, "names", path)), phases(read_attr_string(gm, "phases", path));
+  const auto dens = read_dataset<double>(gm, "density", 1, path);
+  for (std::string nm, ph; std::getline(names, nm, ',') && std::getline(phases, ph, ',');) {
+    Material mt;
+    mt.name = nm;
+    mt.phase = ph == "electronic" ? Phase::Electronic : ph == "ionic" ? Phase::Ionic
+               : ph == "fugitive" ? Phase::Fugitive : Phase::Inert;
+    mt.density = mats.items.size() < dens.size() ? dens[mats.items.size()] : 6000.0;
+    mats.items.push_back(mt);
+  }
+  for (std::size_t a = 0; a < n; ++a)
+    SINTER_VERIFY(s.p.material[a] >= 0 && std::size_t(s.p.material[a]) < mats.size(), InputError,
+                  path << ": particle " << s.p.id[a] << " refers to unknown material " << s.p.material[a]);
+
+  H5Id gc(H5Gopen2(f, "contacts", H5P_DEFAULT), H5Gclose);
+  SINTER_VERIFY(gc.ok(), InputError, path << ": group /contacts missing");
+  const auto pair = read_dataset<std::int64_t>(gc, "pair", 2, path);
+  const auto kind = read_dataset<int>(gc, "kind", 1, path);
+  const auto a2 = read_dataset<double>(gc, "bond_radius_squared", 1, path);
+  const auto h = read_dataset<double>(gc, "indentation", 1, path);
+  const std::size_t m = kind.size();
+  SINTER_VERIFY(pair.size() == 2 * m && a2.size() == m && h.size() == m, InputError,
+                path << ": contact datasets have inconsistent lengths");
+  net.clear();
+  for (std::size_t c = 0; c < m; ++c) {
+    auto it = index.find(pair[2 * c]);
+    SINTER_VERIFY(it != index.end() && kind[c] >= 0 && kind[c] <= 2, InputError,
+                  path << ": contact " << c << " refers to an unknown particle or kind");
+    int j = -1;
+    if (kind[c] == 0) {
+      auto jt = index.find(pair[2 * c + 1]);
+      SINTER_VERIFY(jt != index.end(), InputError, path << ": contact " << c << " refers to an unknown particle");
+      j = jt->second;
+    }
+    net.add(ContactKind(kind[c]), it->second, j, a2[c], h[c]);
+  }
+}
+
+void write_snapshot_xdmf(const std::string& h5_path, std::size_t n, double time) {
+  const std::string base = fs::path(h5_path).filename().string();
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"particles\" GridType=\"Uniform\">\n   <Time Value=\"" << time << "\"/>\n"
+    << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+    << "   <Geometry GeometryType=\"XYZ\">\n    <DataItem Dimensions=\"" << n
+    << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base << ":/particles/position</DataItem>\n"
+    << "   </Geometry>\n";
+  auto attr = [&](const char* name, const char* ds, const char* type, int prec) {
+    x << "   <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem Dimensions=\""
+      << n << "\" NumberType=\"" << type << "\" Precision=\"" << prec << "\" Format=\"HDF\">" << base << ":" << ds
+      << "</DataItem>\n   </Attribute>\n";
+  };
+  attr("radius", "/particles/radius", "Float", 8);
+  attr("material", "/particles/material", "Int", 4);
+  attr("id", "/particles/id", "Int", 8);
+  attr("layer", "/particles/layer", "Int", 4);
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  fs::path xp(h5_path);
+  xp.replace_extension(".xdmf");
+  write_text_atomic(xp.string(), x.str());
+}
+
+void write_collection_xdmf(const std::string& path, const std::vector<std::string>& names,
+                           const std::vector<std::size_t>& n, const std::vector<double>& times) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n <Domain>\n"
+    << "  <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    std::string b = names[k];
+    x << "   <Grid Name=\"" << b << "\" GridType=\"Uniform\">\n    <Time Value=\"" << times[k] << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n[k] << "\"/>\n"
+      << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n[k]
+      << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << b << ":/particles/position</DataItem></Geometry>\n"
+      << "    <Attribute Name=\"radius\" Center=\"Node\"><DataItem Dimensions=\"" << n[k]
+      << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << b << ":/particles/radius</DataItem></Attribute>\n"
+      << "    <Attribute Name=\"material\" Center=\"Node\"><DataItem Dimensions=\"" << n[k]
+      << "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << b << ":/particles/material</DataItem></Attribute>\n"
+      << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text_atomic(path, x.str());
+}
+
+}  // namespace sinter

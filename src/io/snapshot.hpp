@@ -1,0 +1,43 @@
+#pragma once
+/// HDF5 snapshots (complete restart points) and their XDMF companions for ParaView.
+/// Layout: docs/snapshot-format.md.
+#include <string>
+#include <vector>
+
+#include "assembly/contact_network.hpp"
+#include "core/sample.hpp"
+#include "models/materials.hpp"
+
+namespace sinter {
+
+/// Metadata stored with a snapshot (root attributes).
+struct SnapshotMeta {
+  std::string stage = "green";  ///< "green" (packed, before sintering) or "sintering"
+  std::string label;            ///< e.g. "stop 2 (porosity 0.40)"
+  std::string case_hash;        ///< hash of the case file that produced it
+  int stops_done = 0;           ///< sintering stops completed when written
+  double dt_next = 0.0;         ///< s, time-step controller state
+  double porosity = 0.0;        ///< measured porosity when written
+  double tau = 0.0;             ///< normalized-time unit of the run, s
+  double eps_rate = 0.0;        ///< last d(porosity)/dt, 1/s (stop landing state)
+};
+
+/// Writes s, its contacts and meta to path atomically (path.tmp, then rename).
+void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
+                    const MaterialTable& mats, const SnapshotMeta& meta);
+
+/// Reads a snapshot; throws InputError (not a snapshot, wrong version, missing data) or IoError.
+void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats,
+                   SnapshotMeta& meta);
+
+/// Writes the XDMF file for one snapshot (points with radius, material, id) next to it.
+void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, double time);
+
+/// Writes a temporal collection XDMF listing the given snapshots (paths relative to the file).
+void write_collection_xdmf(const std::string& path, const std::vector<std::string>& h5_names,
+                           const std::vector<std::size_t>& n_particles, const std::vector<double>& times);
+
+/// Writes text to path atomically (path.tmp, then rename).
+void write_text_atomic(const std::string& path, const std::string& text);
+
+}  // namespace sinter

@@ -1,0 +1,40 @@
+#pragma once
+/// Powder description as data: species (material, size distribution, volume fraction) and layers.
+#include <string>
+#include <vector>
+
+#include "core/random.hpp"
+
+namespace sinter {
+
+/// Size distribution of a species' diameters.
+enum class SizeDistribution {
+  Uniform,    ///< uniform on [d (1 − spread), d (1 + spread)]
+  Lognormal,  ///< ln(D) normal with median d and standard deviation `spread`
+  Table       ///< user table of diameters and number fractions
+};
+
+/// One powder species of a layer.
+struct Species {
+  std::string name;
+  int material = 0;             ///< index into the MaterialTable
+  double diameter = 0.0;        ///< mean (uniform) or median (lognormal) diameter, m
+  double spread = 0.0;          ///< relative half-width (uniform) or log standard deviation (lognormal)
+  SizeDistribution distribution = SizeDistribution::Uniform;
+  std::vector<double> table_diameters;  ///< m (Table only)
+  std::vector<double> table_fractions;  ///< number fractions (Table only), sum 1
+  double volume_fraction = 0.0;  ///< fraction of the layer's total solid volume (pore formers included)
+
+  /// Draws one diameter (m).
+  double draw_diameter(Rng& rng) const;
+  /// Mean particle volume of the distribution (m^3), by quadrature/closed form.
+  double mean_volume() const;
+};
+
+/// A layer of the stack (a later issue stacks several; the data already allows it).
+struct Layer {
+  std::string name;
+  std::vector<Species> species;
+};
+
+}  // namespace sinter

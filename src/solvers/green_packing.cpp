@@ -1,0 +1,284 @@
+#include "solvers/green_packing.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <unordered_set>
+
+#include "assembly/cell_list.hpp"
+#include "core/error.hpp"
+
+namespace sinter {
+
+std::vector<long> species_counts(const Layer& layer, long n_total, double solid_volume) {
+  const std::size_t ns = layer.species.size();
+  std::vector<double> ideal(ns);
+  double wsum = 0.0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    ideal[k] = layer.species[k].volume_fraction / layer.species[k].mean_volume();
+    wsum += ideal[k];
+  }
+  const double total = n_total > 0 ? double(n_total) : solid_volume * wsum;
+  std::vector<long> n(ns);
+  std::vector<std::pair<double, std::size_t>> rem;
+  long assigned = 0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    const double x = ideal[k] / wsum * total;
+    n[k] = long(std::floor(x));
+    assigned += n[k];
+    rem.emplace_back(x - std::floor(x), k);
+  }
+  const long target = long(std::llround(total));
+  std::stable_sort(rem.begin(), rem.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  for (std::size_t k = 0; assigned < target && k < rem.size(); ++k, ++assigned) ++n[rem[k].second];
+  return n;
+}
+
+namespace {
+
+bool is_fugitive(const MaterialTable& m, int mat) { return m.items[std::size_t(mat)].phase == Phase::Fugitive; }
+
+std::uint64_t pair_key(int i, int j) { return (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j); }
+
+// Random sequential addition of spheres (largest first) into [0,lx)×[0,ly)×[0,h].
+void place_random(Sample& s, double h, Rng& rng) {
+  const std::size_t n = s.p.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return s.p.radius[a] > s.p.radius[b]; });
+  const double rmax = s.max_radius();
+  const double cell = 2.0 * rmax;
+  const int nx = std::max(1, int(s.box.lx / cell)), ny = std::max(1, int(s.box.ly / cell));
+  const int nz = std::max(1, int(h / cell));
+  std::vector<std::vector<int>> grid(std::size_t(nx) * ny * nz);
+  auto cell_of = [&](const Vec3& x, int& cx, int& cy, int& cz) {
+    cx = std::min(nx - 1, int(x.x() / s.box.lx * nx));
+    cy = std::min(ny - 1, int(x.y() / s.box.ly * ny));
+    cz = std::clamp(int(x.z() / h * nz), 0, nz - 1);
+  };
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t a = order[q];
+    const double r = s.p.radius[a];
+    bool ok = false;
+    for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
+      Vec3 x(rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(r, std::max(r, h - r)));
+      int cx, cy, cz;
+      cell_of(x, cx, cy, cz);
+      ok = true;
+      for (int dz = -1; dz <= 1 && ok; ++dz) {
+        const int z2 = cz + dz;
+        if (z2 < 0 || z2 >= nz) continue;
+        for (int dy = -1; dy <= 1 && ok; ++dy)
+          for (int dx = -1; dx <= 1 && ok; ++dx) {
+            const int x2 = (cx + dx + nx) % nx, y2 = (cy + dy + ny) % ny;
+            for (int b : grid[(std::size_t(z2) * ny + y2) * nx + x2]) {
+              Vec3 d = s.p.x[b] - x;
+              d.x() -= s.box.lx * std::round(d.x() / s.box.lx);
+              d.y() -= s.box.ly * std::round(d.y() / s.box.ly);
+              const double rr = r + s.p.radius[b];
+              if (d.squaredNorm() < rr * rr) {
+                ok = false;
+                break;
+              }
+            }
+          }
+      }
+      if (ok) {
+        s.p.x[a] = x;
+        grid[(std::size_t(cz) * ny + cy) * nx + cx].push_back(int(a));
+      }
+    }
+    SINTER_VERIFY(ok, InputError, "random placement failed: the box is too small for the particles");
+  }
+}
+
+// Jacobi relaxation of the adhesive-repulsive network with Verlet lists.
+class Relaxer {
+ public:
+  Relaxer(Sample& s, const RepulsionLaw& law) : s_(s), law_(law) {}
+
+  void rebuild() {
+    // Keep bond states of the old list.
+    for (std::size_t k = 0; k < pi_.size(); ++k) {
+      if (bonded_[k]) bonds_.insert(pair_key(pi_[k], pj_[k]));
+      else bonds_.erase(pair_key(pi_[k], pj_[k]));
+    }
+    pi_.clear();
+    pj_.clear();
+    bonded_.clear();
+    skin_ = 0.3 * s_.mean_radius();
+    cells_.build(s_.p.x, 2.0 * s_.max_radius() + skin_, true, s_.box.lx, s_.box.ly);
+    const auto& r = s_.p.radius;
+    cells_.for_each_pair(s_.p.x, [&](int i, int j, const Vec3& d) {
+      const double rr = r[i] + r[j] + skin_;
+      if (d.squaredNorm() < rr * rr) {
+        pi_.push_back(i);
+        pj_.push_back(j);
+        bonded_.push_back(bonds_.count(pair_key(i, j)) ? 1 : 0);
+      }
+    });
+    x_ref_ = s_.p.x;
+  }
+
+  // One sweep; returns the largest |excess| / R*.
+  double sweep(double top) {
+    const std::size_t n = s_.p.size();
+    disp_.assign(n, Vec3::Zero());
+    count_.assign(n, 0);
+    double worst = 0.0;
+    const auto& r = s_.p.radius;
+    const double lx = s_.box.lx, ly = s_.box.ly;
+    for (std::size_t k = 0; k < pi_.size(); ++k) {
+      const int i = pi_[k], j = pj_[k];
+      Vec3 d = s_.p.x[j] - s_.p.x[i];
+      d.x() -= lx * std::round(d.x() / lx);
+      d.y() -= ly * std::round(d.y() / ly);
+      const double dist = d.norm();
+      const double rs = r[i] * r[j] / (r[i] + r[j]);
+      bool b = bonded_[k];
+      const double e = law_.excess(r[i] + r[j] - dist, rs, b);
+      bonded_[k] = b;
+      if (e == 0.0) continue;
+      worst = std::max(worst, std::abs(e) / rs);
+      const Vec3 nrm = d / dist;
+      // Split the correction by size: the smaller particle moves more.
+      const double wi = r[j] / (r[i] + r[j]), wj = r[i] / (r[i] + r[j]);
+      disp_[i] -= e * wi * nrm;
+      disp_[j] += e * wj * nrm;
+      ++count_[i];
+      ++count_[j];
+    }
+    wall_bottom_.resize(n, 0);
+    wall_top_.resize(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      bool b = wall_bottom_[i];
+      double e = law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
+      wall_bottom_[i] = b;
+      if (e != 0.0) {
+        disp_[i].z() += e;
+        ++count_[i];
+        worst = std::max(worst, std::abs(e) / r[i]);
+      }
+      b = wall_top_[i];
+      e = law_.excess(r[i] - (top - s_.p.x[i].z()), r[i], b);
+      wall_top_[i] = b;
+      if (e != 0.0) {
+        disp_[i].z() -= e;
+        ++count_[i];
+        worst = std::max(worst, std::abs(e) / r[i]);
+      }
+    }
+    double maxmove = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!count_[i]) continue;
+      const Vec3 dx = disp_[i] * (0.8 / (1.0 + count_[i]));
+      s_.p.x[i] += dx;
+      maxmove = std::max(maxmove, (s_.p.x[i] - x_ref_[i]).norm());
+    }
+    if (maxmove > 0.5 * skin_) rebuild();
+    return worst;
+  }
+  long bonded_pairs() const { return std::count(bonded_.begin(), bonded_.end(), 1); }
+  void reset_top_bonds() { std::fill(wall_top_.begin(), wall_top_.end(), 0); }
+
+ private:
+  Sample& s_;
+  RepulsionLaw law_;
+  CellList cells_;
+  std::vector<int> pi_, pj_;
+  std::vector<char> bonded_, wall_bottom_, wall_top_;
+  std::unordered_set<std::uint64_t> bonds_;
+  std::vector<Vec3> disp_, x_ref_;
+  std::vector<int> count_;
+  double skin_ = 0.0;
+};
+
+}  // namespace
+
+Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep) {
+  auto t0 = std::chrono::steady_clock::now();
+  SINTER_VERIFY(set.lx > 0 && set.ly > 0, InputError, "box lateral size must be > 0");
+  SINTER_VERIFY(set.porosity > 0 && set.porosity < 1, InputError, "green porosity must be in (0, 1)");
+  SINTER_VERIFY(set.initial_porosity > set.porosity && set.initial_porosity < 1, InputError,
+                "initial (placement) porosity must be between the green porosity and 1");
+  Rng rng(set.seed);
+  Sample s;
+  s.box.lx = set.lx;
+  s.box.ly = set.ly;
+  s.box.periodic_xy = true;
+  // Solid volume that the green height implies (non-fugitive solid + fugitive share).
+  double fug_frac = 0.0;
+  for (const auto& sp : layer.species)
+    if (is_fugitive(mats, sp.material)) fug_frac += sp.volume_fraction;
+  const double vs_target = set.green_height > 0
+                               ? (1 - set.porosity) * set.lx * set.ly * set.green_height / (1 - fug_frac)
+                               : 0.0;
+  const std::vector<long> counts = species_counts(layer, set.n_particles, vs_target);
+  std::int64_t next_id = 0;
+  for (std::size_t k = 0; k < layer.species.size(); ++k)
+    for (long q = 0; q < counts[k]; ++q)
+      s.p.add(next_id++, Vec3::Zero(), 0.5 * layer.species[k].draw_diameter(rng), layer.species[k].material,
+              int(k), 0);
+  SINTER_VERIFY(s.p.size() > 0, InputError, "the packing has no particles");
+  double v_keep = 0.0, v_all = 0.0;
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    const double v = 4.0 / 3.0 * M_PI * std::pow(s.p.radius[a], 3);
+    v_all += v;
+    if (!is_fugitive(mats, s.p.material[a])) v_keep += v;
+  }
+  SINTER_VERIFY(v_keep > 0, InputError, "the packing has no non-fugitive particles");
+  SINTER_VERIFY(2.0 * s.max_radius() * 3.0 <= std::min(set.lx, set.ly), InputError,
+                "box lateral size must be at least 3 largest-particle diameters");
+  // Height at which the particles that stay occupy (1 − eps0) of the box.
+  const double h_final = v_keep / ((1 - set.porosity) * set.lx * set.ly);
+  const double h_place = v_all / ((1 - set.initial_porosity) * set.lx * set.ly);
+  SINTER_VERIFY(h_final > 2.0 * s.max_radius(), InputError,
+                "green height " << h_final << " m is smaller than one particle diameter");
+  SINTER_VERIFY(v_all / (set.lx * set.ly * h_final) < 0.74, InputError,
+                "impossible green porosity " << set.porosity << ": the solid (with pore formers) would fill "
+                                             << v_all / (set.lx * set.ly * h_final) << " of the box");
+  place_random(s, std::max(h_place, h_final), rng);
+
+  RepulsionLaw law{set.law};
+  Relaxer relax(s, law);
+  relax.rebuild();
+  double top = std::max(h_place, h_final);
+  int sweeps = 0;
+  for (int k = 1; k <= set.compaction_steps; ++k) {
+    const double h_new = std::max(h_place, h_final) + (h_final - std::max(h_place, h_final)) * double(k) / set.compaction_steps;
+    const double f = h_new / top;
+    for (auto& x : s.p.x) x.z() *= f;
+    top = h_new;
+    relax.rebuild();
+    for (int it = 0; it < set.relax_iterations; ++it, ++sweeps) relax.sweep(top);
+  }
+  double worst = 1e300;
+  for (int it = 0; it < set.final_iterations && worst > set.max_overlap; ++it, ++sweeps) worst = relax.sweep(top);
+  for (auto& x : s.p.x) {
+    x.x() -= set.lx * std::floor(x.x() / set.lx);
+    x.y() -= set.ly * std::floor(x.y() / set.ly);
+  }
+  s.box.top_z = top;
+  if (rep) {
+    rep->porosity = 1.0 - v_keep / (set.lx * set.ly * top);
+    rep->max_overlap = worst;
+    rep->sweeps = sweeps;
+    rep->bonded_pairs = relax.bonded_pairs();
+    rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return s;
+}
+
+std::size_t remove_fugitive(Sample& s, const MaterialTable& mats) {
+  std::vector<bool> keep(s.p.size());
+  std::size_t removed = 0;
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    keep[a] = !is_fugitive(mats, s.p.material[a]);
+    if (!keep[a]) ++removed;
+  }
+  s.p.filter(keep);
+  return removed;
+}
+
+}  // namespace sinter

@@ -1,0 +1,49 @@
+#pragma once
+/// Green packing (SPEC §3): random placement at low density, then uniaxial compaction of a
+/// laterally periodic box by the top plane with stiff (adhesive) repulsion, to a target porosity.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/sample.hpp"
+#include "models/materials.hpp"
+#include "models/powder.hpp"
+#include "models/repulsion_law.hpp"
+
+namespace sinter {
+
+/// Settings of the packing stage.
+struct PackingSettings {
+  double lx = 0.0, ly = 0.0;       ///< lateral box size, m
+  long n_particles = 0;            ///< total particle count (pore formers included), or 0 ...
+  double green_height = 0.0;       ///< ... the green height (m) after compaction
+  double porosity = 0.5;           ///< green porosity target, measured without fugitive particles
+  std::uint64_t seed = 1;
+  double initial_porosity = 0.8;   ///< porosity of the random placement
+  int compaction_steps = 120;      ///< affine compaction increments
+  int relax_iterations = 25;       ///< relaxation sweeps per increment
+  int final_iterations = 2000;     ///< max sweeps after the last increment
+  double max_overlap = 0.02;       ///< final |h − h_target| / R* tolerance
+  RepulsionParams law;
+};
+
+/// Figures of a packing run.
+struct PackingReport {
+  double porosity = 0.0;       ///< 1 − (non-fugitive volume) / (box volume)
+  double max_overlap = 0.0;    ///< largest |h − h_target| / R* at the end
+  int sweeps = 0;
+  long bonded_pairs = 0;
+  double seconds = 0.0;
+};
+
+/// Particle counts per species for a layer (largest-remainder rounding), given a total count
+/// or a solid volume.
+std::vector<long> species_counts(const Layer& layer, long n_total, double solid_volume);
+
+/// Packs one layer into a new sample (periodic x/y, planes at z = 0 and z = top).
+Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep);
+
+/// Removes fugitive (pore-former) particles; returns how many were removed.
+std::size_t remove_fugitive(Sample& s, const MaterialTable& mats);
+
+}  // namespace sinter

@@ -1,0 +1,25 @@
+#pragma once
+/// The interface shared by the implicit (default) and explicit (reference) sintering steppers.
+#include <string>
+
+#include "solvers/step_control.hpp"
+
+namespace sinter {
+
+/// Advances a sample and its contact network by one (macro) step of sintering.
+class SinteringStepper {
+ public:
+  virtual ~SinteringStepper() = default;
+  /// Adds contacts whose surfaces touch now; returns how many.
+  virtual int update_contacts(const Sample& s, ContactNetwork& net) = 0;
+  /// One step, bounded by dt_cap (s, 0 = none).
+  virtual StepRecord step(Sample& s, ContactNetwork& net, double dt_cap) = 0;
+  /// Time-step controller state (restart data).
+  virtual double dt_next() const = 0;
+  virtual void set_dt_next(double dt) = 0;
+  /// Drops reused solver state so that a resumed run continues exactly like an uninterrupted one.
+  virtual void reset_solver_state() {}
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace sinter

@@ -1,0 +1,76 @@
+#include "solvers/step_control.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactGeometry& g,
+                        const Eigen::VectorXd& V, int n) {
+  const Vec3 vi = V.segment<3>(3 * net.i[c]);
+  Vec3 vj = Vec3::Zero();
+  if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * net.j[c]);
+  else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
+  return -g.n.dot(vj - vi);
+}
+
+double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
+                        const SinteringLaw& law, const StepControl& ctl) {
+  const int n = int(s.p.size());
+  double worst = 0.0;
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const ContactGeometry g = contact_geometry(s, net, c);
+    const bool plane = net.kind[c] != ContactKind::Pair;
+    // Force error of the step-averaged viscosity against the viscosity at mid-step on the actual
+    // path, relative to the sintering force: |c_eff − c_n(a²_mid)| |dh/dt| / f_s.
+    const double rate = indentation_rate(net, c, g, V, n);
+    const double du_act = rate > 0 ? 4.0 * g.r_star * rate * dt : 0.0;
+    const SinteringContactTerms used = law.evaluate_over_step(net.a2[c], g.r_star, plane, dt);
+    const SinteringContactTerms mid = law.evaluate(net.a2[c] + 0.5 * du_act, g.r_star, plane);
+    worst = std::max(worst, std::abs(used.c_n - mid.c_n) * std::abs(rate) / (ctl.max_dh * used.f_s));
+  }
+  double vmax = 0.0;
+  for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
+  return std::max(worst, vmax * dt / (ctl.max_displacement * s.mean_radius()));
+}
+
+double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,
+                   double dt_cap_growth) {
+  const int n = int(s.p.size());
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const ContactGeometry g = contact_geometry(s, net, c);
+    const double rate = std::abs(indentation_rate(net, c, g, V, n));
+    // Relative change of the bond (a², E4) per step: |Δh| ≤ max_dh · a²/(4R*), which for a Coble
+    // contact (a² = 4R*h) is |Δh| ≤ max_dh · h.
+    const double scale = std::max(net.a2[c] / (4.0 * g.r_star), ctl.h_floor * g.r_star);
+    if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
+  }
+  double vmax = 0.0;
+  for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
+  if (vmax > 0) dt = std::min(dt, ctl.max_displacement * s.mean_radius() / vmax);
+  if (ctl.dt_max > 0) dt = std::min(dt, ctl.dt_max);
+  if (dt_cap_growth > 0) dt = std::min(dt, dt_cap_growth);
+  SINTER_VERIFY(std::isfinite(dt) && dt > 0, NumericalError,
+                "no finite time step at step " << s.step << ": nothing moves (no bonded contacts?)");
+  return dt;
+}
+
+void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
+                   std::vector<double>& a2, std::vector<double>& h) {
+  const int n = int(s.p.size());
+  for (int a = 0; a < n; ++a) s.p.x[a] += dt * V.segment<3>(3 * a);
+  s.box.top_z += dt * V[3 * n + 2];
+  a2.resize(net.size());
+  h.resize(net.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const ContactGeometry g = contact_geometry(s, net, c);
+    a2[c] = coble_bond_radius2(net.a2[c], g.r_star, g.h - net.h[c]);
+    h[c] = g.h;
+  }
+}
+
+}  // namespace sinter

@@ -1,0 +1,73 @@
+#pragma once
+/// Shared pieces of the sintering steppers: step-size control by the change of geometry per step,
+/// indentation rates, and the geometry/bond update of E4.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "assembly/contact_network.hpp"
+#include "core/sample.hpp"
+#include "models/sintering_law.hpp"
+
+namespace sinter {
+
+/// Time-integration scheme of the quasi-static stepper.
+enum class Integrator { Euler, Midpoint };
+
+/// How the bond growth (E4) enters the contact viscosity within a step.
+enum class BondIntegration {
+  LocalExact,  ///< c_n averaged over the step along the force-free E2+E4 path (default; see SinteringLaw)
+  Frozen       ///< c_n from the bond radius at the start of the (sub)step: the textbook scheme
+};
+
+/// Step-size control: accuracy limits on the change of geometry per step (no stability limit).
+struct StepControl {
+  Integrator integrator = Integrator::Midpoint;
+  double max_dh = 0.5;          ///< frozen bonds: max |Δh| per step relative to max(a²/(4R*), h_floor·R*)
+                                ///< (= Δh/h for a Coble bond); local-exact: max relative deviation of
+                                ///< the bond growth from the force-free law (see step_error_ratio)
+  double h_floor = 1e-3;        ///< frozen bonds: floor of the indentation scale, relative to R*
+  double max_displacement = 0.05;  ///< max particle displacement per step relative to the mean radius
+  double growth = 2.0;          ///< max ratio dt_new / dt_old
+  double dt_max = 0.0;          ///< s; 0 = no limit
+  double fixed_dt = 0.0;        ///< s; > 0 disables adaptivity (time-step convergence studies)
+  double equilibrium_tol = 1e-6;  ///< max force residual relative to the largest sintering force
+  InitialBond initial_bond = InitialBond::Coble;
+  BondIntegration bond_integration = BondIntegration::LocalExact;
+  int max_retries = 4;          ///< step-size reductions per step when the a-posteriori check fails
+};
+
+
+/// Rate of indentation dh/dt (m/s) of contact c for velocities V (plate velocity at V[3N+2]).
+double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactGeometry& g,
+                        const Eigen::VectorXd& V, int n_particles);
+
+/// Largest step (s) that keeps |Δh| and particle displacements within ctl's limits for velocities V;
+/// also bounded by ctl.dt_max and by dt_cap_growth (> 0). Throws NumericalError if nothing moves.
+double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,
+                   double dt_cap_growth);
+
+/// A-posteriori error ratio of a local-exact step of length dt with velocities V (accept if <= 1):
+/// the larger of max_c |c_eff − c_n(a²_mid)|·|dh/dt| / (max_dh · f_s) — the normal-force error of the
+/// step-averaged viscosity against the mid-step viscosity on the actual path, relative to the
+/// sintering force — and max_i |v_i| dt / (max_displacement · mean radius).
+double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
+                        const SinteringLaw& law, const StepControl& ctl);
+
+/// Moves particles and plate of s by dt·V and returns the bond radii squared and indentations that
+/// E4 gives for the new geometry (s is modified; net is not).
+void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
+                   std::vector<double>& a2, std::vector<double>& h);
+
+/// Per-step figures for the history.
+struct StepRecord {
+  double dt = 0.0;
+  int iterations = 0;            ///< linear-solver iterations (all solves of the step); explicit: substeps
+  int factorizations = 0;
+  double residual = 0.0;         ///< max force residual / max sintering force, last solve
+  double t_contacts = 0.0, t_assembly = 0.0, t_solve = 0.0;  ///< wall seconds
+  int new_contacts = 0;
+  int isolated = 0, floating = 0;
+};
+
+}  // namespace sinter
