@@ -97,7 +97,8 @@ struct Reporter {
 
 const char* kHistoryHeader =
     "step,time_s,normalized_time,dt_s,porosity,mean_coordination,contacts,new_contacts,top_z_m,iterations,"
-    "factorizations,residual,isolated,floating_clusters,t_contacts_s,t_assembly_s,t_solve_s,t_porosity_s";
+    "factorizations,solves,error_ratio,displacement_ratio,residual,isolated,floating_clusters,t_contacts_s,t_assembly_s,"
+    "t_solve_s,t_porosity_s";
 
 std::size_t pair_contacts(const ContactNetwork& net) {
   return std::size_t(std::count(net.kind.begin(), net.kind.end(), ContactKind::Pair));
@@ -138,7 +139,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     os.precision(10);
     os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << eps << ","
        << mean_coordination(s.p.size(), pair_contacts(net)) << "," << net.size() << "," << r.new_contacts << ","
-       << s.box.top_z << "," << r.iterations << "," << r.factorizations << "," << r.residual << "," << r.isolated
+       << s.box.top_z << "," << r.iterations << "," << r.factorizations << "," << r.solves << "," << r.error_ratio << ","
+       << r.displacement_ratio << "," << r.residual << "," << r.isolated
        << "," << r.floating << "," << r.t_contacts << "," << r.t_assembly << "," << r.t_solve << "," << t_por;
     hist.row(os.str());
   };

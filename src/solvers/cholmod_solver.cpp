@@ -17,6 +17,11 @@ struct CholmodSolver::Impl {
   std::uint64_t analysed_pattern = 0;  // pattern version of the symbolic analysis in L
   const CsrMatrix* analysed_for = nullptr;
   long n_factor = 0, n_analyse = 0;
+  // Reuse policy state (deterministic, so a resumed run makes the same choices): cost of the current
+  // factor in preconditioner applications, applications spent with it, solves done with it.
+  double factor_cost = 0.0, applications = 0.0;
+  int solves_with_factor = 0;
+  bool refactor_next = false;
   cholmod_dense* Y = nullptr;  // workspaces of cholmod_solve2
   cholmod_dense* E = nullptr;
   cholmod_dense* X = nullptr;
@@ -25,6 +30,9 @@ struct CholmodSolver::Impl {
   Impl() {
     cholmod_start(&common);
     common.supernodal = CHOLMOD_SUPERNODAL;
+    // Nested dissection (METIS) gives ~25 % less fill than AMD on sintered pillars (bench/README).
+    common.nmethods = 1;
+    common.method[0].ordering = CHOLMOD_METIS;
     common.print = 0;
   }
   ~Impl() {
@@ -65,6 +73,11 @@ struct CholmodSolver::Impl {
                   "CHOLMOD factorization failed: matrix not positive definite (status "
                       << common.status << ", column " << L->minor << ")");
     ++n_factor;
+    // A factorization costs fl flops at roughly twice the rate of a solve's 4·lnz flops.
+    factor_cost = common.lnz > 0 ? 0.5 * common.fl / (4.0 * common.lnz) : 50.0;
+    applications = 0.0;
+    solves_with_factor = 0;
+    refactor_next = false;
   }
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) {
     const std::size_t n = std::size_t(r.size());
@@ -86,6 +99,7 @@ void CholmodSolver::set_matrix(const CsrMatrix& K) {
 
 void CholmodSolver::invalidate() {
   if (impl_->L) cholmod_free_factor(&impl_->L, &impl_->common);
+  impl_->refactor_next = false;
   for (cholmod_dense** d : {&impl_->B, &impl_->X})
     if (*d) cholmod_free_dense(d, &impl_->common);
 }
@@ -95,21 +109,25 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   SolveReport rep;
   auto pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { m.apply(r, z); };
   const int lag = m.opts.lag_max_iterations;
-  if (m.L && lag > 0) {  // lagged: an older factor preconditions CG on the new matrix
-    Eigen::VectorXd x0 = x;
+  if (m.L && lag > 0 && !m.refactor_next) {  // lagged: an older factor preconditions CG on the new matrix
     PcgResult r = pcg(*m.K, b, x, pre, m.opts.rtol, lag);
     rep.iterations = r.iterations;
     rep.residual = r.residual;
+    m.applications += r.iterations + 1;
+    ++m.solves_with_factor;
+    // Renewal rule: refactor once the last solve cost more than the running average cost per solve
+    // of this factor (factorization included), i.e. when keeping it no longer pays.
+    if (r.iterations + 1 > (m.factor_cost + m.applications) / m.solves_with_factor) m.refactor_next = true;
     if (r.converged) return rep;
-    x = x0;
   }
   m.factorize();
   rep.factorized = true;
-  // Direct solve, then CG with the fresh factor polishes to rtol (usually 0–2 iterations).
-  m.apply(b, x);
+  // CG with the fresh factor from the current iterate (a direct solve when starting from zero).
   PcgResult r = pcg(*m.K, b, x, pre, m.opts.rtol, 50);
   rep.iterations += r.iterations;
   rep.residual = r.residual;
+  m.applications += r.iterations + 1;
+  ++m.solves_with_factor;
   SINTER_VERIFY(r.converged, NumericalError,
                 "CHOLMOD solve did not reach rtol " << m.opts.rtol << " (residual " << r.residual << ")");
   return rep;

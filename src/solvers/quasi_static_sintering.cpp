@@ -92,6 +92,7 @@ void accumulate(StepRecord& total, const StepRecord& r) {
   total.t_assembly += r.t_assembly;
   total.t_solve += r.t_solve;
   total.isolated = r.isolated;
+  total.solves += 1;
   total.floating = r.floating;
 }
 }  // namespace
@@ -115,7 +116,8 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     for (int attempt = 0;; ++attempt) {
       accumulate(rec, solve_at(s, net, net.a2, V_, dt));
       if (fixed) break;
-      ratio = step_error_ratio(s, net, V_, dt, law_, ctl_);
+      ratio = step_error_ratio(s, net, V_, dt, law_, ctl_, &rec.displacement_ratio);
+      rec.error_ratio = ratio;
       if (ratio <= 1.0 || attempt >= ctl_.max_retries) break;
       dt *= std::max(0.1, 0.9 / ratio);
     }

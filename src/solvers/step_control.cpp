@@ -18,7 +18,7 @@ double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactG
 }
 
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaw& law, const StepControl& ctl) {
+                        const SinteringLaw& law, const StepControl& ctl, double* displacement_ratio) {
   const int n = int(s.p.size());
   double worst = 0.0;
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -34,7 +34,9 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
   }
   double vmax = 0.0;
   for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
-  return std::max(worst, vmax * dt / (ctl.max_displacement * s.mean_radius()));
+  const double disp = vmax * dt / (ctl.max_displacement * s.mean_radius());
+  if (displacement_ratio) *displacement_ratio = disp;
+  return std::max(worst, disp);
 }
 
 double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,

@@ -23,11 +23,11 @@ enum class BondIntegration {
 /// Step-size control: accuracy limits on the change of geometry per step (no stability limit).
 struct StepControl {
   Integrator integrator = Integrator::Midpoint;
-  double max_dh = 0.5;          ///< frozen bonds: max |Δh| per step relative to max(a²/(4R*), h_floor·R*)
+  double max_dh = 1.0;          ///< frozen bonds: max |Δh| per step relative to max(a²/(4R*), h_floor·R*)
                                 ///< (= Δh/h for a Coble bond); local-exact: max relative deviation of
                                 ///< the bond growth from the force-free law (see step_error_ratio)
   double h_floor = 1e-3;        ///< frozen bonds: floor of the indentation scale, relative to R*
-  double max_displacement = 0.05;  ///< max particle displacement per step relative to the mean radius
+  double max_displacement = 0.1;   ///< max particle displacement per step relative to the mean radius
   double growth = 2.0;          ///< max ratio dt_new / dt_old
   double dt_max = 0.0;          ///< s; 0 = no limit
   double fixed_dt = 0.0;        ///< s; > 0 disables adaptivity (time-step convergence studies)
@@ -52,7 +52,7 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
 /// step-averaged viscosity against the mid-step viscosity on the actual path, relative to the
 /// sintering force — and max_i |v_i| dt / (max_displacement · mean radius).
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaw& law, const StepControl& ctl);
+                        const SinteringLaw& law, const StepControl& ctl, double* displacement_ratio = nullptr);
 
 /// Moves particles and plate of s by dt·V and returns the bond radii squared and indentations that
 /// E4 gives for the new geometry (s is modified; net is not).
@@ -68,6 +68,9 @@ struct StepRecord {
   double t_contacts = 0.0, t_assembly = 0.0, t_solve = 0.0;  ///< wall seconds
   int new_contacts = 0;
   int isolated = 0, floating = 0;
+  int solves = 0;                ///< linear solves in the step (predictor, retries, corrector)
+  double error_ratio = 0.0;      ///< a-posteriori error ratio of the accepted step (<= 1)
+  double displacement_ratio = 0.0;  ///< part of error_ratio due to particle displacement
 };
 
 }  // namespace sinter
