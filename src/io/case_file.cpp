@@ -22,19 +22,25 @@ Phase parse_phase(TomlSection& t) {
   return Phase::Inert;
 }
 
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 double positive(TomlSection& t, const std::string& key, double def) {
   const double v = t.number(key, def);
-  if (!(v > 0)) t.fail(key, "must be > 0, got " + std::to_string(v));
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + num(v));
   return v;
 }
 double positive(TomlSection& t, const std::string& key) {
   const double v = t.number(key);
-  if (!(v > 0)) t.fail(key, "must be > 0, got " + std::to_string(v));
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + num(v));
   return v;
 }
 double nonnegative(TomlSection& t, const std::string& key, double def) {
   const double v = t.number(key, def);
-  if (v < 0) t.fail(key, "must be >= 0, got " + std::to_string(v));
+  if (v < 0) t.fail(key, "must be >= 0, got " + num(v));
   return v;
 }
 
@@ -117,7 +123,7 @@ CaseSettings load_case(const std::string& path) {
         if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
         s += sp.table_fractions[k];
       }
-      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + std::to_string(s));
+      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + num(s));
       sp.diameter = sp.table_diameters[0];
     } else {
       sp.diameter = positive(t, "diameter");
@@ -132,7 +138,7 @@ CaseSettings load_case(const std::string& path) {
     t.check_unknown();
   }
   if (std::abs(fsum - 1.0) > 1e-6)
-    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + std::to_string(fsum));
+    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
 
   // Box.
   TomlSection b = top.table("box");
@@ -155,7 +161,7 @@ CaseSettings load_case(const std::string& path) {
   cs.packing.porosity = pk.number("porosity", 0.5);
   if (!(cs.packing.porosity > 0.26 && cs.packing.porosity < 0.95))
     pk.fail("porosity", "green porosity must be in (0.26, 0.95) (a sphere packing cannot be denser), got " +
-                            std::to_string(cs.packing.porosity));
+                            num(cs.packing.porosity));
   cs.packing.initial_porosity = pk.number("initial_porosity", std::max(0.8, cs.packing.porosity + 0.05));
   if (!(cs.packing.initial_porosity > cs.packing.porosity && cs.packing.initial_porosity < 1))
     pk.fail("initial_porosity", "must be between packing.porosity and 1");
@@ -164,7 +170,7 @@ CaseSettings load_case(const std::string& path) {
   cs.packing.relax_iterations = int(pk.integer("relax_iterations", 25));
   if (cs.packing.relax_iterations < 1) pk.fail("relax_iterations", "must be >= 1");
   cs.packing.final_iterations = int(pk.integer("final_iterations", 2000));
-  cs.packing.max_overlap = positive(pk, "max_overlap", 0.02);
+  cs.packing.tolerance = positive(pk, "tolerance", cs.packing.tolerance);
   cs.packing.law.adhesion_overlap = positive(pk, "adhesion_overlap", 0.005);
   cs.packing.law.break_gap = positive(pk, "bond_break_gap", 0.05);
   pk.check_unknown();
@@ -209,8 +215,8 @@ CaseSettings load_case(const std::string& path) {
   for (std::size_t k = 0; k < cs.stop_porosities.size(); ++k) {
     const double e = cs.stop_porosities[k];
     if (!(e > 0 && e < cs.packing.porosity))
-      s.fail("stops", "stop porosity " + std::to_string(e) + " must be in (0, green porosity " +
-                          std::to_string(cs.packing.porosity) + ")");
+      s.fail("stops", "stop porosity " + num(e) + " must be in (0, green porosity " +
+                          num(cs.packing.porosity) + ")");
     if (k && !(e < cs.stop_porosities[k - 1])) s.fail("stops", "stop porosities must be strictly decreasing");
   }
   for (std::size_t k = 0; k < cs.stop_times.size(); ++k) {

@@ -179,6 +179,38 @@ class Relaxer {
     if (maxmove > 0.5 * skin_) rebuild();
     return worst;
   }
+  // Equilibrium residual: largest |net force| / (k R) over particles, and the largest overlap h/R*
+  // of any pair (no motion, bond states unchanged). Adhesive bonds may stay stretched or compressed
+  // at equilibrium, so the residual, not the overlap, says whether the packing has relaxed.
+  double measure(double top, double* max_overlap) const {
+    const std::size_t n = s_.p.size();
+    std::vector<Vec3> f(n, Vec3::Zero());
+    double over = 0.0;
+    const auto& r = s_.p.radius;
+    for (std::size_t k = 0; k < pi_.size(); ++k) {
+      const int i = pi_[k], j = pj_[k];
+      Vec3 d = s_.p.x[j] - s_.p.x[i];
+      d.x() -= s_.box.lx * std::round(d.x() / s_.box.lx);
+      d.y() -= s_.box.ly * std::round(d.y() / s_.box.ly);
+      const double rs = r[i] * r[j] / (r[i] + r[j]);
+      const double dist = d.norm(), h = r[i] + r[j] - dist;
+      over = std::max(over, h / rs);
+      bool b = bonded_[k];
+      const Vec3 e = law_.excess(h, rs, b) * d / dist;
+      f[i] -= e;
+      f[j] += e;
+    }
+    double worst = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      bool b = wall_bottom_[i];
+      f[i].z() += law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
+      b = wall_top_[i];
+      f[i].z() -= law_.excess(r[i] - (top - s_.p.x[i].z()), r[i], b);
+      worst = std::max(worst, f[i].norm() / r[i]);
+    }
+    if (max_overlap) *max_overlap = over;
+    return worst;
+  }
   long bonded_pairs() const { return std::count(bonded_.begin(), bonded_.end(), 1); }
   void reset_top_bonds() { std::fill(wall_top_.begin(), wall_top_.end(), 0); }
 
@@ -253,8 +285,12 @@ Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSe
     relax.rebuild();
     for (int it = 0; it < set.relax_iterations; ++it, ++sweeps) relax.sweep(top);
   }
-  double worst = 1e300;
-  for (int it = 0; it < set.final_iterations && worst > set.max_overlap; ++it, ++sweeps) worst = relax.sweep(top);
+  double overlap = 0.0;
+  double worst = relax.measure(top, &overlap);
+  for (int it = 0; it < set.final_iterations && worst > set.tolerance; ++it, ++sweeps) {
+    relax.sweep(top);
+    worst = relax.measure(top, &overlap);
+  }
   for (auto& x : s.p.x) {
     x.x() -= set.lx * std::floor(x.x() / set.lx);
     x.y() -= set.ly * std::floor(x.y() / set.ly);
@@ -262,7 +298,8 @@ Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSe
   s.box.top_z = top;
   if (rep) {
     rep->porosity = 1.0 - v_keep / (set.lx * set.ly * top);
-    rep->max_overlap = worst;
+    rep->residual = worst;
+    rep->max_overlap = overlap;
     rep->sweeps = sweeps;
     rep->bonded_pairs = relax.bonded_pairs();
     rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

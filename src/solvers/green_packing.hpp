@@ -23,14 +23,15 @@ struct PackingSettings {
   int compaction_steps = 120;      ///< affine compaction increments
   int relax_iterations = 25;       ///< relaxation sweeps per increment
   int final_iterations = 2000;     ///< max sweeps after the last increment
-  double max_overlap = 0.02;       ///< final |h − h_target| / R* tolerance
+  double tolerance = 1e-2;         ///< relaxed when max |net force| / (k R) is below this
   RepulsionParams law;
 };
 
 /// Figures of a packing run.
 struct PackingReport {
   double porosity = 0.0;       ///< 1 − (non-fugitive volume) / (box volume)
-  double max_overlap = 0.0;    ///< largest |h − h_target| / R* at the end
+  double residual = 0.0;       ///< max |net force| / (k R) at the end
+  double max_overlap = 0.0;    ///< largest pair overlap h / R* at the end
   int sweeps = 0;
   long bonded_pairs = 0;
   double seconds = 0.0;

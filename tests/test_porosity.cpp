@@ -1,0 +1,66 @@
+// Porosity of sphere unions on the voxel grid against closed forms, with the observed order in the
+// voxel size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/porosity.hpp"
+
+using namespace sinter;
+
+namespace {
+// Union volume of two spheres of radius r at distance d (lens subtracted once).
+double union_two(double r, double d) {
+  const double lens = M_PI * (4 * r + d) * std::pow(2 * r - d, 2) / 12.0;
+  return 2 * 4.0 / 3.0 * M_PI * r * r * r - lens;
+}
+}  // namespace
+
+TEST(Porosity, TwoOverlappingSpheresInABox) {
+  const double r = 1.0, d = 1.6;
+  Sample s;
+  s.box.periodic_xy = false;
+  s.p.add(0, Vec3(0, 0, 0), r, 0, 0, 0);
+  s.p.add(1, Vec3(d, 0, 0), r, 0, 0, 0);
+  Region box;
+  box.lo = Vec3(-1.5, -1.5, -1.5);
+  box.hi = Vec3(d + 1.5, 1.5, 1.5);
+  const double exact = 1.0 - union_two(r, d) / box.volume();
+  PorosityMeter m;
+  double err[3];
+  for (int k = 0; k < 3; ++k) {
+    const double voxel = 0.2 / std::pow(2.0, k);
+    err[k] = std::abs(m.porosity(s, box, voxel) - exact);
+  }
+  EXPECT_LT(err[2], 5e-4);  // voxel = R/20
+  const double order = std::log2(err[0] / err[2]) / 2.0;
+  std::printf("porosity errors %.2e %.2e %.2e, observed order %.2f\n", err[0], err[1], err[2], order);
+  EXPECT_GT(order, 1.5);
+}
+
+TEST(Porosity, PeriodicImagesAreCounted) {
+  // A sphere straddling the periodic x boundary counts as fully inside the periodic box.
+  Sample s;
+  s.box.periodic_xy = true;
+  s.box.lx = s.box.ly = 4.0;
+  s.box.top_z = 4.0;
+  s.p.add(0, Vec3(0.1, 2.0, 2.0), 1.0, 0, 0, 0);
+  PorosityMeter m;
+  const double eps = m.porosity(s, measuring_region(s, 0.0, 0.0), 0.02);
+  EXPECT_NEAR(eps, 1.0 - 4.0 / 3.0 * M_PI / 64.0, 2e-4);
+}
+
+TEST(Porosity, MeasuringRegionExcludesTheMargin) {
+  Sample s;
+  s.box.periodic_xy = false;
+  s.box.top = TopMode::Plate;
+  s.box.top_z = 10.0;
+  s.p.add(0, Vec3(1, 1, 1), 1.0, 0, 0, 0);
+  s.p.add(1, Vec3(9, 5, 1), 1.0, 0, 0, 0);
+  const Region r = measuring_region(s, 0.5, 0.0);
+  EXPECT_DOUBLE_EQ(r.lo.x(), 0.5);
+  EXPECT_DOUBLE_EQ(r.hi.x(), 9.5);
+  EXPECT_DOUBLE_EQ(r.lo.y(), 0.5);
+  EXPECT_DOUBLE_EQ(r.hi.y(), 5.5);
+  EXPECT_DOUBLE_EQ(r.hi.z(), 10.0);
+}

@@ -1,0 +1,103 @@
+// HDF5 snapshots: exact round trip, and clear errors for truncated, foreign and future files.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "io/snapshot.hpp"
+#include "test_support.hpp"
+
+using namespace sinter;
+namespace fs = std::filesystem;
+
+namespace {
+std::string tmp(const std::string& name) {
+  fs::create_directories(SINTER_TEST_TMP);
+  return std::string(SINTER_TEST_TMP) + "/" + name;
+}
+std::string read_error(const std::string& path) {
+  Sample s;
+  ContactNetwork net;
+  MaterialTable m;
+  SnapshotMeta meta;
+  try {
+    read_snapshot(path, s, net, m, meta);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST(Snapshot, RoundTripIsExact) {
+  Sample s = test::packed(200, 2.5e-6);
+  SinteringLaw law{SinteringParams{}};
+  QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(SolverOptions{}));
+  ContactNetwork net;
+  test::to_sintering(s, net, q);
+  q.step(s, net, 0.0);
+  SnapshotMeta meta;
+  meta.stage = "sintering";
+  meta.dt_next = 1.25;
+  meta.stops_done = 2;
+  const std::string f = tmp("roundtrip.h5");
+  write_snapshot(f, s, net, test::two_materials(), meta);
+  EXPECT_FALSE(fs::exists(f + ".tmp"));
+  Sample r;
+  ContactNetwork rn;
+  MaterialTable rm;
+  SnapshotMeta rmeta;
+  read_snapshot(f, r, rn, rm, rmeta);
+  ASSERT_EQ(r.p.size(), s.p.size());
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    EXPECT_EQ(r.p.x[i], s.p.x[i]);
+    EXPECT_EQ(r.p.id[i], s.p.id[i]);
+    EXPECT_EQ(r.p.radius[i], s.p.radius[i]);
+  }
+  ASSERT_EQ(rn.size(), net.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    EXPECT_EQ(rn.i[c], net.i[c]);
+    EXPECT_EQ(rn.j[c], net.j[c]);
+    EXPECT_EQ(rn.a2[c], net.a2[c]);
+    EXPECT_EQ(rn.h[c], net.h[c]);
+  }
+  EXPECT_EQ(r.time, s.time);
+  EXPECT_EQ(r.step, s.step);
+  EXPECT_EQ(r.box.top_z, s.box.top_z);
+  EXPECT_EQ(rmeta.dt_next, 1.25);
+  EXPECT_EQ(rmeta.stops_done, 2);
+  EXPECT_EQ(rm.items[1].name, "YSZ");
+  EXPECT_EQ(rm.items[1].phase, Phase::Ionic);
+}
+
+TEST(Snapshot, TruncatedFileIsRefused) {
+  const std::string f = tmp("roundtrip.h5"), t = tmp("truncated.h5");
+  std::ifstream in(f, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 100u);
+  std::ofstream(t, std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+  const std::string e = read_error(t);
+  EXPECT_NE(e.find(t), std::string::npos) << e;
+  EXPECT_TRUE(e.find("not an HDF5 file") != std::string::npos || e.find("cannot") != std::string::npos ||
+              e.find("corrupted") != std::string::npos || e.find("missing") != std::string::npos)
+      << e;
+}
+
+TEST(Snapshot, ForeignAndFutureFilesAreRefused) {
+  const std::string foreign = tmp("foreign.h5");
+  hid_t f = H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(f);
+  EXPECT_EQ(read_error(foreign), foreign + ": not a sinter snapshot");
+  const std::string future = tmp("future.h5");
+  fs::copy_file(tmp("roundtrip.h5"), future, fs::copy_options::overwrite_existing);
+  f = H5Fopen(future.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  hid_t a = H5Aopen(f, "version", H5P_DEFAULT);
+  const long long v = 99;
+  H5Awrite(a, H5T_NATIVE_LLONG, &v);
+  H5Aclose(a);
+  H5Fclose(f);
+  EXPECT_EQ(read_error(future), future + ": snapshot format version 99, this program reads version 1");
+  EXPECT_EQ(read_error(tmp("missing.h5")), "snapshot not found: " + tmp("missing.h5"));
+}
