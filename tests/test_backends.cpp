@@ -7,12 +7,10 @@
 using namespace sinter;
 
 TEST(Backends, CholmodPetscGamgAndEigenCgAgree) {
-  Sample s = test::packed(1000, 4e-6);
-  SinteringLaw law{SinteringParams{}};
-  QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(SolverOptions{}));
-  ContactNetwork net;
-  test::to_sintering(s, net, q);
-  for (int k = 0; k < 5; ++k) q.step(s, net, 0.0);  // a real sintering state, not the green one
+  test::SinteringStart st(1000, 4e-6, 5);  // a real sintering state, not the green one
+  const Sample& s = st.s;
+  const ContactNetwork& net = st.net;
+  const SinteringLaw& law = st.law;
   std::vector<Eigen::VectorXd> V;
   for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
     SolverOptions so;

@@ -7,11 +7,11 @@
 using namespace sinter;
 
 TEST(Equilibrium, EveryParticleIsForceFreeAfterEachSolve) {
-  Sample s = test::packed(400, 2.5e-6);
-  SinteringLaw law{SinteringParams{}};
-  QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(SolverOptions{}));
-  ContactNetwork net;
-  test::to_sintering(s, net, q);
+  test::SinteringStart st(400, 2.5e-6, 0);
+  Sample& s = st.s;
+  ContactNetwork& net = st.net;
+  const SinteringLaw& law = st.law;
+  QuasiStaticSinterer& q = st.q;
   const int n = int(s.p.size());
   for (int step = 0; step < 8; ++step) {
     q.step(s, net, 0.0);

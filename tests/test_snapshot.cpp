@@ -32,12 +32,9 @@ std::string read_error(const std::string& path) {
 }  // namespace
 
 TEST(Snapshot, RoundTripIsExact) {
-  Sample s = test::packed(200, 2.5e-6);
-  SinteringLaw law{SinteringParams{}};
-  QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(SolverOptions{}));
-  ContactNetwork net;
-  test::to_sintering(s, net, q);
-  q.step(s, net, 0.0);
+  test::SinteringStart st(200, 2.5e-6, 1);
+  const Sample& s = st.s;
+  const ContactNetwork& net = st.net;
   SnapshotMeta meta;
   meta.stage = "sintering";
   meta.dt_next = 1.25;

@@ -50,6 +50,19 @@ inline void to_sintering(Sample& s, ContactNetwork& net, SinteringStepper& st, T
   st.update_contacts(s, net);
 }
 
+/// A packed sample switched to sintering, with a default implicit stepper (CHOLMOD), after `steps`
+/// sintering steps.
+struct SinteringStart {
+  Sample s;
+  ContactNetwork net;
+  SinteringLaw law{SinteringParams{}};
+  QuasiStaticSinterer q{law, StepControl{}, make_linear_solver(SolverOptions{})};
+  SinteringStart(long n, double lateral, int steps) : s(packed(n, lateral)) {
+    to_sintering(s, net, q);
+    for (int k = 0; k < steps; ++k) q.step(s, net, 0.0);
+  }
+};
+
 /// Path of a file in the source tree's cases/ folder.
 inline std::string case_path(const std::string& name) { return std::string(SINTER_SOURCE_DIR) + "/cases/" + name; }
 

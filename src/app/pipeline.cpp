@@ -216,6 +216,15 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   return 0;
 }
 
+SnapshotMeta green_meta(const Sample& s, const std::string& hash) {
+  SnapshotMeta meta;
+  meta.stage = "green";
+  meta.case_hash = hash;
+  meta.label = "green packing";
+  meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+  return meta;
+}
+
 }  // namespace
 
 Sample pack_stage(const CaseSettings& cs, std::string* summary) {
@@ -271,13 +280,11 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     say("resuming from " + last.string() + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
   } else {
     for (const auto& p : snaps) fs::remove(p);
+    fs::remove(out.root / "snapshots" / "failed_last_good.h5");
     std::string summary;
     s = pack_stage(cs, &summary);
     say(summary);
-    meta.stage = "green";
-    meta.case_hash = hash;
-    meta.label = "green packing";
-    meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+    meta = green_meta(s, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
   }
   return sinter_stops(cs, opt, s, net, meta, out, say, mats);
@@ -289,11 +296,7 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   std::string summary;
   Sample s = pack_stage(cs, &summary);
   say(summary);
-  SnapshotMeta meta;
-  meta.stage = "green";
-  meta.case_hash = case_hash(cs.file);
-  meta.label = "green packing";
-  meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+  const SnapshotMeta meta = green_meta(s, case_hash(cs.file));
   const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);
   save(out, file, s, ContactNetwork{}, cs.materials, meta);
   say("green snapshot: " + file.string());
