@@ -13,8 +13,6 @@ namespace {
 void check(PetscErrorCode ierr, const char* what) {
   SINTER_VERIFY(ierr == 0, NumericalError, "PETSc call failed: " << what << " (error " << int(ierr) << ")");
 }
-bool g_owns_petsc = false;  // true when PetscEnvironment initialized PETSc (finalizes it)
-
 void ensure_initialized() {
   PetscBool init = PETSC_FALSE;
   PetscInitialized(&init);
@@ -35,31 +33,32 @@ PetscEnvironment::PetscEnvironment(const std::vector<std::string>& args) {
   argv.push_back(nullptr);
   int argc = int(argv.size()) - 1;
   char** pargv = argv.data();
+  PetscBool init = PETSC_FALSE;
+  PetscInitialized(&init);
+  SINTER_VERIFY(!init, NumericalError, "PETSc is already initialized");
   check(PetscInitialize(&argc, &pargv, nullptr, nullptr), "PetscInitialize");
-  g_owns_petsc = true;
 }
 
-PetscEnvironment::~PetscEnvironment() {
-  if (g_owns_petsc) PetscFinalize();
-  g_owns_petsc = false;
-}
+PetscEnvironment::~PetscEnvironment() { PetscFinalize(); }
 
 void insert_default_petsc_options(const std::string& options) {
   ensure_initialized();
   std::istringstream in(options);
   std::vector<std::string> tok;
   for (std::string t; in >> t;) tok.push_back(t);
+  auto is_option = [](const std::string& t) {
+    return t.size() > 1 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[1]));
+  };
   for (std::size_t k = 0; k < tok.size(); ++k) {
-    SINTER_VERIFY(tok[k].size() > 1 && tok[k][0] == '-', InputError,
-                  "PETSc option string: expected an option starting with '-', got \"" << tok[k] << "\"");
+    const std::string& name = tok[k];
+    SINTER_VERIFY(is_option(name), InputError,
+                  "PETSc option string: expected an option starting with '-', got \"" << name << "\"");
     std::string value;
-    if (k + 1 < tok.size() && !(tok[k + 1][0] == '-' && tok[k + 1].size() > 1 && std::isalpha(tok[k + 1][1])))
-      value = tok[++k];
+    if (k + 1 < tok.size() && !is_option(tok[k + 1])) value = tok[++k];
     PetscBool set = PETSC_FALSE;
-    PetscOptionsHasName(nullptr, nullptr, tok[k - (value.empty() ? 0 : 1)].c_str(), &set);
+    PetscOptionsHasName(nullptr, nullptr, name.c_str(), &set);
     if (!set)
-      check(PetscOptionsSetValue(nullptr, tok[k - (value.empty() ? 0 : 1)].c_str(),
-                                 value.empty() ? nullptr : value.c_str()),
+      check(PetscOptionsSetValue(nullptr, name.c_str(), value.empty() ? nullptr : value.c_str()),
             "PetscOptionsSetValue");
   }
 }

@@ -17,6 +17,14 @@ double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactG
   return -g.n.dot(vj - vi);
 }
 
+namespace {
+double max_speed(const Sample& s, const Eigen::VectorXd& V) {
+  double vmax = 0.0;
+  for (std::size_t a = 0; a < s.p.size(); ++a) vmax = std::max(vmax, V.segment<3>(3 * long(a)).norm());
+  return vmax;
+}
+}  // namespace
+
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
                         const SinteringLaw& law, const StepControl& ctl, double* displacement_ratio) {
   const int n = int(s.p.size());
@@ -32,9 +40,7 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
     const SinteringContactTerms mid = law.evaluate(net.a2[c] + 0.5 * du_act, g.r_star, plane);
     worst = std::max(worst, std::abs(used.c_n - mid.c_n) * std::abs(rate) / (ctl.max_dh * used.f_s));
   }
-  double vmax = 0.0;
-  for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
-  const double disp = vmax * dt / (ctl.max_displacement * s.mean_radius());
+  const double disp = max_speed(s, V) * dt / (ctl.max_displacement * s.mean_radius());
   if (displacement_ratio) *displacement_ratio = disp;
   return std::max(worst, disp);
 }
@@ -51,8 +57,7 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
     const double scale = std::max(net.a2[c] / (4.0 * g.r_star), ctl.h_floor * g.r_star);
     if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
   }
-  double vmax = 0.0;
-  for (int a = 0; a < n; ++a) vmax = std::max(vmax, V.segment<3>(3 * a).norm());
+  const double vmax = max_speed(s, V);
   if (vmax > 0) dt = std::min(dt, ctl.max_displacement * s.mean_radius() / vmax);
   if (ctl.dt_max > 0) dt = std::min(dt, ctl.dt_max);
   if (dt_cap_growth > 0) dt = std::min(dt, dt_cap_growth);
