@@ -48,7 +48,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
       F_);
   CsrMatrix& K = asm_.matrix();
   K_unpinned_ = K.val;
-  Eigen::VectorXd F0 = F_;
+  F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.params().eta_plane > 0);
   apply_pinning(ns_, K, F_);
   rec.isolated = ns_.isolated_particles;
@@ -57,12 +57,10 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
 
   t0 = std::chrono::steady_clock::now();
   solver_->set_matrix(K);
-  if (solver_->name().rfind("petsc", 0) == 0) {
-    Eigen::VectorXd xyz(3 * (n + 1));
-    for (int a = 0; a < n; ++a) xyz.segment<3>(3 * a) = s.p.x[a];
-    xyz.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
-    solver_->set_coordinates(xyz);
-  }
+  xyz_.resize(3 * (n + 1));  // node coordinates, for backends that build rigid-body modes
+  for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * a) = s.p.x[a];
+  xyz_.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
+  solver_->set_coordinates(xyz_);
   if (V.size() != K.n) V.setZero(K.n);
   for (int d : ns_.pinned_dofs) V[d] = 0.0;
   const SolveReport sr = solver_->solve(F_, V);
@@ -75,7 +73,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   std::swap(K.val, K_unpinned_);
   K.multiply(V, r_);
   std::swap(K.val, K_unpinned_);
-  double rmax = (F0 - r_).lpNorm<Eigen::Infinity>();
+  double rmax = (F_unpinned_ - r_).lpNorm<Eigen::Infinity>();
   rec.residual = fmax > 0 ? rmax / fmax : rmax;
   SINTER_VERIFY(std::isfinite(rec.residual) && rec.residual <= ctl_.equilibrium_tol, NumericalError,
                 "force equilibrium not reached at step " << s.step << ": max residual " << rec.residual

@@ -52,7 +52,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   ContactAssembler asm_;
   ContactDetector det_;
   NullSpaceInfo ns_;
-  Eigen::VectorXd F_, V_, V_half_, r_;
+  Eigen::VectorXd F_, F_unpinned_, V_, V_half_, r_, xyz_;
   std::vector<double> K_unpinned_;
   Sample half_;
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;
