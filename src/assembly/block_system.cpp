@@ -68,6 +68,13 @@ void BlockPattern::build(int n_nodes, const std::vector<std::pair<int, int>>& ed
   ++m.pattern_version;
 }
 
+bool BlockPattern::has(int I, int J) const {
+  if (I < 0 || I >= n_nodes_) return false;
+  auto b = nbr_.begin() + nbr_start_[I], e = nbr_.begin() + nbr_start_[I + 1];
+  auto it = std::lower_bound(b, e, J);
+  return it != e && *it == J;
+}
+
 int BlockPattern::offset(int I, int J) const {
   auto b = nbr_.begin() + nbr_start_[I], e = nbr_.begin() + nbr_start_[I + 1];
   auto it = std::lower_bound(b, e, J);

@@ -25,6 +25,8 @@ class BlockPattern {
   /// Offset, in CsrMatrix::val, of the first entry of block (I, J) in row 3I; row 3I+r starts at
   /// offset(I,J) + r * row_stride(I).
   int offset(int I, int J) const;
+  /// True if block (I, J) is in the pattern.
+  bool has(int I, int J) const;
   int row_stride(int I) const { return 3 * int(nbr_start_[I + 1] - nbr_start_[I]); }
   int n_nodes() const { return n_nodes_; }
 

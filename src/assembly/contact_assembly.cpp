@@ -2,23 +2,62 @@
 
 namespace sinter {
 
-void ContactAssembler::prepare(int n, const ContactNetwork& net) {
-  if (version_ == net.topology_version && n_particles_ == n) return;
-  const int plate = n;
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(net.size());
-  node_j_.resize(net.size());
+namespace {
+int node_j(const ContactNetwork& net, std::size_t c, int plate) {
+  if (net.kind[c] == ContactKind::Pair) return net.j[c];
+  return net.kind[c] == ContactKind::Top ? plate : -1;
+}
+}  // namespace
+
+void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
+  const int n = int(s.p.size());
+  if (n_particles_ != n) {
+    rebuild(s, net);
+    return;
+  }
+  if (version_ == net.topology_version) return;
   for (std::size_t c = 0; c < net.size(); ++c) {
-    int j = -1;
-    if (net.kind[c] == ContactKind::Pair) j = net.j[c];
-    else if (net.kind[c] == ContactKind::Top) j = plate;
-    node_j_[c] = j;
+    const int j = node_j(net, c, n);
+    if (j >= 0 && !pattern_.has(net.i[c], j)) {
+      rebuild(s, net);
+      return;
+    }
+  }
+  compute_offsets(net);
+}
+
+void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
+  const int n = int(s.p.size()), plate = n;
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(2 * net.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const int j = node_j(net, c, plate);
     if (j >= 0) edges.emplace_back(net.i[c], j);
   }
+  if (skin_ > 0 && n > 0) {
+    CellList cells;
+    cells.build(s.p.x, 2.0 * s.max_radius() + skin_, s.box.periodic_xy, s.box.lx, s.box.ly);
+    cells.for_each_pair(s.p.x, [&](int i, int j, const Vec3& d) {
+      const double reach = s.p.radius[i] + s.p.radius[j] + skin_;
+      if (d.squaredNorm() < reach * reach) edges.emplace_back(i, j);
+    });
+    if (s.box.top == TopMode::Plate)
+      for (int i = 0; i < n; ++i)
+        if (s.box.top_z - s.p.x[i].z() < s.p.radius[i] + skin_) edges.emplace_back(i, plate);
+  }
   pattern_.build(n + 1, edges, K_);
+  n_particles_ = n;
+  ++rebuilds_;
+  compute_offsets(net);
+}
+
+void ContactAssembler::compute_offsets(const ContactNetwork& net) {
+  const int plate = n_particles_;
   off_.resize(net.size());
+  node_j_.resize(net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
-    const int i = net.i[c], j = node_j_[c];
+    const int i = net.i[c], j = node_j(net, c, plate);
+    node_j_[c] = j;
     Offsets& o = off_[c];
     o.ii = pattern_.offset(i, i);
     o.si = pattern_.row_stride(i);
@@ -33,7 +72,6 @@ void ContactAssembler::prepare(int n, const ContactNetwork& net) {
     }
   }
   version_ = net.topology_version;
-  n_particles_ = n;
 }
 
 }  // namespace sinter

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "assembly/block_system.hpp"
+#include "assembly/cell_list.hpp"
 #include "assembly/contact_network.hpp"
 
 namespace sinter {
@@ -16,12 +17,23 @@ struct ContactBlock {
   Eigen::Vector3d f;
 };
 
-/// Owns the block sparsity pattern of a contact network and reuses it until the topology changes.
+/// Owns the block sparsity pattern of a contact network and reuses it across steps.
 /// Nodes: particles 0..N−1, plate node N; bottom-plane contacts couple to the fixed ground.
+/// The pattern holds every bonded pair plus every pair whose surfaces are closer than a skin
+/// (stored as explicit zeros), so a new contact usually falls inside it: the pattern, and with it
+/// the solvers' symbolic analyses, then survive contact formation.
 class ContactAssembler {
  public:
-  /// Rebuilds pattern and block offsets if the network's topology changed since the last call.
-  void prepare(int n_particles, const ContactNetwork& net);
+  /// skin: extra gap (m) of the pairs added to the pattern when it is (re)built; 0 = bonds only.
+  explicit ContactAssembler(double skin = 0.0) : skin_(skin) {}
+  void set_skin(double skin) { skin_ = skin; }
+  /// Makes the pattern cover every contact of net (rebuilding it, with the current near pairs of s,
+  /// only if some contact is outside) and recomputes the block offsets when the topology changed.
+  void prepare(const Sample& s, const ContactNetwork& net);
+  /// Forces a rebuild at the next prepare() (a resumed run then sees the same pattern).
+  void invalidate() { n_particles_ = -1; }
+  /// Number of pattern rebuilds so far.
+  long rebuilds() const { return rebuilds_; }
   /// Zeros K and F, then adds eval(c) for every contact c.
   template <class Eval>
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
@@ -37,8 +49,12 @@ class ContactAssembler {
   CsrMatrix K_;
   std::vector<Offsets> off_;
   std::vector<int> node_j_;
+  void rebuild(const Sample& s, const ContactNetwork& net);
+  void compute_offsets(const ContactNetwork& net);
   std::uint64_t version_ = ~std::uint64_t(0);
   int n_particles_ = -1;
+  double skin_ = 0.0;
+  long rebuilds_ = 0;
 };
 
 template <class Eval>

@@ -260,6 +260,7 @@ CaseSettings load_case(const std::string& path) {
       prev_value = !is_opt;
     }
   }
+  cs.control.pattern_skin = nonnegative(so, "pattern_skin", cs.control.pattern_skin);
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
   so.check_unknown();
 

@@ -34,7 +34,8 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   StepRecord rec;
   const int n = int(s.p.size());
   auto t0 = std::chrono::steady_clock::now();
-  asm_.prepare(n, net);
+  asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
+  asm_.prepare(s, net);
   double fmax = 0.0;
   asm_.assemble(
       net,

@@ -41,7 +41,8 @@ class QuasiStaticSinterer final : public SinteringStepper {
   /// Forget reused factorizations (so a resumed run sees the same solver state as an uninterrupted one).
   void reset_solver_state() override {
     solver_->invalidate();
-    V_.resize(0);  // zero initial guess, as after a restart
+    asm_.invalidate();  // the pattern (with its near pairs) is rebuilt from this state, as after a restart
+    V_.resize(0);       // zero initial guess, as after a restart
   }
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
 
