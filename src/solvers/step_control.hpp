@@ -34,7 +34,7 @@ struct StepControl {
   double equilibrium_tol = 1e-6;  ///< max force residual relative to the largest sintering force
   InitialBond initial_bond = InitialBond::Coble;
   BondIntegration bond_integration = BondIntegration::LocalExact;
-  double pattern_skin = 0.3;    ///< pairs closer than this gap (× mean radius) enter the sparsity
+  double pattern_skin = 0.0;    ///< pairs closer than this gap (× mean radius) enter the sparsity
                                 ///< pattern ahead of bonding, so the pattern survives new contacts
   int max_retries = 4;          ///< step-size reductions per step when the a-posteriori check fails
 };
