@@ -67,6 +67,11 @@ TEST(Snapshot, RoundTripIsExact) {
   EXPECT_EQ(rmeta.stops_done, 2);
   EXPECT_EQ(rm.items[1].name, "YSZ");
   EXPECT_EQ(rm.items[1].phase, Phase::Ionic);
+  std::size_t count = 0;
+  double time = -1.0;
+  read_snapshot_header(f, count, time);
+  EXPECT_EQ(count, s.p.size());
+  EXPECT_EQ(time, s.time);
 }
 
 TEST(Snapshot, TruncatedFileIsRefused) {

@@ -64,14 +64,12 @@ void update_collection(const OutputFolder& out) {
   std::vector<double> times;
   for (const auto& p : out.snapshots()) {
     if (p.filename().string().find("failed") != std::string::npos) continue;
-    Sample s;
-    ContactNetwork net;
-    MaterialTable m;
-    SnapshotMeta meta;
-    read_snapshot(p.string(), s, net, m, meta);
+    std::size_t count = 0;
+    double time = 0.0;
+    read_snapshot_header(p.string(), count, time);
     names.push_back("snapshots/" + p.filename().string());
-    n.push_back(s.p.size());
-    times.push_back(s.time);
+    n.push_back(count);
+    times.push_back(time);
   }
   write_collection_xdmf((out.root / "snapshots.xdmf").string(), names, n, times);
 }

@@ -294,6 +294,21 @@ void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, Mate
   }
 }
 
+void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  SINTER_VERIFY(H5Fis_hdf5(path.c_str()) > 0, InputError, path << ": not an HDF5 file (truncated or corrupted?)");
+  H5Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  SINTER_VERIFY(f.ok(), InputError, path << ": cannot open as HDF5");
+  time = read_attr_double(f, "time", path);
+  SINTER_VERIFY(H5Lexists(f, "particles", H5P_DEFAULT) > 0, InputError, path << ": group /particles missing");
+  H5Id ds(H5Dopen2(f, "particles/id", H5P_DEFAULT), H5Dclose);
+  SINTER_VERIFY(ds.ok(), InputError, path << ": dataset /particles/id missing");
+  H5Id space(H5Dget_space(ds), H5Sclose);
+  hsize_t dims[1] = {0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  n_particles = std::size_t(dims[0]);
+}
+
 void write_snapshot_xdmf(const std::string& h5_path, std::size_t n, double time) {
   const std::string base = fs::path(h5_path).filename().string();
   std::ostringstream x;

@@ -30,6 +30,9 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
 void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats,
                    SnapshotMeta& meta);
 
+/// Reads only what a listing needs: particle count and physical time (s).
+void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time);
+
 /// Writes the XDMF file for one snapshot (points with radius, material, id) next to it.
 void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, double time);
 
