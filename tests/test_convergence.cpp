@@ -15,12 +15,14 @@ struct Result {
   double porosity, top;
 };
 
-Result run(const Sample& start, double t_end, double dt, BondIntegration bonds) {
+Result run(const Sample& start, double t_end, double dt, BondIntegration bonds,
+           Integrator integ = Integrator::Midpoint) {
   Sample s = start;
   SinteringLaw law{SinteringParams{}};
   StepControl ctl;
   ctl.fixed_dt = dt;
   ctl.bond_integration = bonds;
+  ctl.integrator = integ;
   QuasiStaticSinterer q(law, ctl, make_linear_solver(SolverOptions{}));
   ContactNetwork net;
   test::to_sintering(s, net, q);
@@ -32,12 +34,13 @@ Result run(const Sample& start, double t_end, double dt, BondIntegration bonds) 
 
 // Runs dt = t_end / (n0 2^k), k = 0..4; returns the observed order of the porosity from the three
 // finest runs (successive differences, so no reference solution is assumed).
-double observed_order(BondIntegration bonds, const char* name, double t_norm, double n0) {
+double observed_order(BondIntegration bonds, const char* name, double t_norm, double n0,
+                      Integrator integ = Integrator::Midpoint) {
   const Sample start = test::packed(150, 2.2e-6, 9);
   SinteringLaw law{SinteringParams{}};
   const double t_end = t_norm * law.params().tau(start.mean_radius());
   std::vector<Result> r;
-  for (int k = 0; k < 5; ++k) r.push_back(run(start, t_end, t_end / (n0 * std::pow(2.0, k)), bonds));
+  for (int k = 0; k < 5; ++k) r.push_back(run(start, t_end, t_end / (n0 * std::pow(2.0, k)), bonds, integ));
   double d[4];
   for (int k = 0; k < 4; ++k) d[k] = std::abs(r[k].porosity - r[k + 1].porosity);
   std::printf("%s: porosity", name);
@@ -55,5 +58,11 @@ double observed_order(BondIntegration bonds, const char* name, double t_norm, do
 // rearranges and new bonds form: porosity differences shrink at least linearly with dt.
 TEST(Convergence, LocalExactMidpointConverges) {
   const double p = observed_order(BondIntegration::LocalExact, "local-exact", 2e-6, 4.0);
+  EXPECT_GT(p, 1.0);
+}
+
+// The lagged midpoint (previous velocities as predictor, one solve per step) converges too.
+TEST(Convergence, LaggedMidpointConverges) {
+  const double p = observed_order(BondIntegration::LocalExact, "midpoint-lagged", 2e-6, 4.0, Integrator::LaggedMidpoint);
   EXPECT_GT(p, 1.0);
 }

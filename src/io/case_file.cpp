@@ -190,8 +190,9 @@ CaseSettings load_case(const std::string& path) {
                                                                                   : SinteringMethod::Explicit;
   cs.control.initial_bond = s.choice("initial_bond", "coble", {"coble", "geometric"}) == "coble"
                                 ? InitialBond::Coble : InitialBond::Geometric;
-  cs.control.integrator = s.choice("integrator", "midpoint", {"midpoint", "euler"}) == "midpoint"
-                              ? Integrator::Midpoint : Integrator::Euler;
+  const std::string integ = s.choice("integrator", "midpoint-lagged", {"midpoint-lagged", "midpoint", "euler"});
+  cs.control.integrator = integ == "midpoint" ? Integrator::Midpoint
+                          : integ == "euler" ? Integrator::Euler : Integrator::LaggedMidpoint;
   cs.control.bond_integration = s.choice("bond_integration", "local-exact", {"local-exact", "frozen"}) == "frozen"
                                     ? BondIntegration::Frozen : BondIntegration::LocalExact;
   cs.control.max_retries = int(s.integer("max_retries", cs.control.max_retries));

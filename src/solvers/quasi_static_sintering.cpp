@@ -104,6 +104,25 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
   const bool local = ctl_.bond_integration == BondIntegration::LocalExact;
   const bool fixed = ctl_.fixed_dt > 0;
   double dt = 0.0, ratio = 0.0;
+  const int ndof = 3 * (int(s.p.size()) + 1);
+  if (ctl_.integrator == Integrator::LaggedMidpoint && local && V_.size() == ndof && dt_next_ > 0) {
+    // Midpoint whose predictor is the previous step's velocity field (no predictor solve): the
+    // mid-step geometry is off by O(dt²), so the step stays second order with one solve.
+    dt = fixed ? ctl_.fixed_dt : dt_next_;
+    if (dt_cap > 0) dt = std::min(dt, dt_cap);
+    V_half_ = V_;
+    for (int attempt = 0;; ++attempt) {
+      half_ = s;
+      move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
+      accumulate(rec, solve_at(half_, net, net.a2, V_half_, dt));
+      if (fixed) break;
+      ratio = step_error_ratio(s, net, V_half_, dt, law_, ctl_, &rec.displacement_ratio);
+      rec.error_ratio = ratio;
+      if (ratio <= 1.0 || attempt >= ctl_.max_retries) break;
+      dt *= std::max(0.1, 0.9 / ratio);
+    }
+    return finish_step(s, net, V_half_, dt, ratio, rec);
+  }
   if (local) {
     // The viscosities depend on dt: propose dt, solve, check a posteriori, shrink if needed.
     dt = fixed ? ctl_.fixed_dt : dt_next_;
@@ -126,7 +145,7 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
   }
   const Eigen::VectorXd* Vuse = &V_;
-  if (ctl_.integrator == Integrator::Midpoint) {
+  if (ctl_.integrator != Integrator::Euler) {  // midpoint, or the first step of lagged midpoint
     half_ = s;
     move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
     V_half_ = V_;
@@ -135,15 +154,21 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     else accumulate(rec, solve_at(half_, net, a2_half_, V_half_, 0.0));
     Vuse = &V_half_;
   }
-  move_geometry(s, net, *Vuse, dt, a2_new_, h_new_);
+  return finish_step(s, net, *Vuse, dt, ratio, rec);
+}
+
+StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt,
+                                            double ratio, StepRecord& rec) {
+  move_geometry(s, net, V, dt, a2_new_, h_new_);
   net.a2.swap(a2_new_);
   net.h.swap(h_new_);
-  if (Vuse != &V_) V_ = *Vuse;
+  if (&V != &V_) V_ = V;
   s.time += dt;
   ++s.step;
   rec.dt = dt;
   dt_next_ = ctl_.growth * dt;
-  if (local && !fixed && ratio > 0) dt_next_ = std::min(dt_next_, 0.9 * dt / ratio);
+  if (ctl_.bond_integration == BondIntegration::LocalExact && ctl_.fixed_dt <= 0 && ratio > 0)
+    dt_next_ = std::min(dt_next_, 0.9 * dt / ratio);
   return rec;
 }
 

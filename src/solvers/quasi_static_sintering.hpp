@@ -47,6 +47,9 @@ class QuasiStaticSinterer final : public SinteringStepper {
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
 
  private:
+  /// Moves s by dt·V, updates bonds, clock and the next step proposal.
+  StepRecord finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt, double ratio,
+                         StepRecord& rec);
   SinteringLaw law_;
   StepControl ctl_;
   std::unique_ptr<LinearSolver> solver_;

@@ -12,7 +12,11 @@
 namespace sinter {
 
 /// Time-integration scheme of the quasi-static stepper.
-enum class Integrator { Euler, Midpoint };
+enum class Integrator {
+  Euler,          ///< one solve per step, first order
+  Midpoint,       ///< predictor and corrector solves, second order
+  LaggedMidpoint  ///< midpoint with the previous step's velocities as predictor: one solve per step
+};
 
 /// How the bond growth (E4) enters the contact viscosity within a step.
 enum class BondIntegration {
@@ -22,7 +26,7 @@ enum class BondIntegration {
 
 /// Step-size control: accuracy limits on the change of geometry per step (no stability limit).
 struct StepControl {
-  Integrator integrator = Integrator::Midpoint;
+  Integrator integrator = Integrator::LaggedMidpoint;
   double max_dh = 1.0;          ///< frozen bonds: max |Δh| per step relative to max(a²/(4R*), h_floor·R*)
                                 ///< (= Δh/h for a Coble bond); local-exact: max relative deviation of
                                 ///< the bond growth from the force-free law (see step_error_ratio)
