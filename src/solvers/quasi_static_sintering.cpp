@@ -96,6 +96,20 @@ void accumulate(StepRecord& total, const StepRecord& r) {
 }
 }  // namespace
 
+template <class Solve>
+double QuasiStaticSinterer::solve_with_retries(const Sample& s, const ContactNetwork& net, double dt,
+                                               const Eigen::VectorXd& V, StepRecord& rec, double& ratio,
+                                               Solve&& solve) {
+  for (int attempt = 0;; ++attempt) {
+    solve(dt);
+    if (ctl_.fixed_dt > 0) return dt;
+    ratio = step_error_ratio(s, net, V, dt, law_, ctl_, &rec.displacement_ratio);
+    rec.error_ratio = ratio;
+    if (ratio <= 1.0 || attempt >= ctl_.max_retries) return dt;
+    dt *= std::max(0.1, 0.9 / ratio);
+  }
+}
+
 StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_cap) {
   auto t0 = std::chrono::steady_clock::now();
   StepRecord rec;
@@ -111,16 +125,11 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     dt = fixed ? ctl_.fixed_dt : dt_next_;
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
     V_half_ = V_;
-    for (int attempt = 0;; ++attempt) {
+    dt = solve_with_retries(s, net, dt, V_half_, rec, ratio, [&](double d) {
       half_ = s;
-      move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
-      accumulate(rec, solve_at(half_, net, net.a2, V_half_, dt));
-      if (fixed) break;
-      ratio = step_error_ratio(s, net, V_half_, dt, law_, ctl_, &rec.displacement_ratio);
-      rec.error_ratio = ratio;
-      if (ratio <= 1.0 || attempt >= ctl_.max_retries) break;
-      dt *= std::max(0.1, 0.9 / ratio);
-    }
+      move_geometry(half_, net, V_, 0.5 * d, a2_half_, h_half_);
+      accumulate(rec, solve_at(half_, net, net.a2, V_half_, d));
+    });
     return finish_step(s, net, V_half_, dt, ratio, rec);
   }
   if (local) {
@@ -131,14 +140,8 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
       dt = accuracy_dt(s, net, V_, ctl_, 0.0);
     }
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
-    for (int attempt = 0;; ++attempt) {
-      accumulate(rec, solve_at(s, net, net.a2, V_, dt));
-      if (fixed) break;
-      ratio = step_error_ratio(s, net, V_, dt, law_, ctl_, &rec.displacement_ratio);
-      rec.error_ratio = ratio;
-      if (ratio <= 1.0 || attempt >= ctl_.max_retries) break;
-      dt *= std::max(0.1, 0.9 / ratio);
-    }
+    dt = solve_with_retries(s, net, dt, V_, rec, ratio,
+                            [&](double d) { accumulate(rec, solve_at(s, net, net.a2, V_, d)); });
   } else {
     accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
     dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, V_, ctl_, dt_next_);

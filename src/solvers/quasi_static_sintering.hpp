@@ -47,6 +47,11 @@ class QuasiStaticSinterer final : public SinteringStepper {
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
 
  private:
+  /// Calls solve(dt) (which fills V) and shrinks dt until the a-posteriori error ratio of V at the
+  /// start state s is <= 1 or max_retries is spent; returns the accepted dt.
+  template <class Solve>
+  double solve_with_retries(const Sample& s, const ContactNetwork& net, double dt, const Eigen::VectorXd& V,
+                            StepRecord& rec, double& ratio, Solve&& solve);
   /// Moves s by dt·V, updates bonds, clock and the next step proposal.
   StepRecord finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt, double ratio,
                          StepRecord& rec);
