@@ -16,10 +16,7 @@ ExplicitSinterer::ExplicitSinterer(const SinteringLaw& law, const StepControl& c
 }
 
 int ExplicitSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
-  const InitialBond rule = ctl_.initial_bond;
-  return add_new_contacts(s, net, det_, [rule](const ContactGeometry& g, bool) {
-    return initial_bond_radius2(rule, g.r_star, g.h);
-  });
+  return form_new_bonds(s, net, det_, ctl_.initial_bond);
 }
 
 double ExplicitSinterer::forces(const Sample& s, const ContactNetwork& net) {
@@ -68,12 +65,10 @@ StepRecord ExplicitSinterer::step(Sample& s, ContactNetwork& net, double dt_cap)
     v_.setZero(3 * (n + 1));
   }
   // Macro step from the current velocity field, with the implicit stepper's accuracy rule.
-  forces(s, net);
-  Eigen::VectorXd vq = v_;
   double macro = ctl_.fixed_dt > 0 ? ctl_.fixed_dt : 0.0;
   if (macro == 0.0) {
-    bool moving = vq.lpNorm<Eigen::Infinity>() > 0;
-    macro = moving ? accuracy_dt(s, net, vq, ctl_, dt_next_) : (dt_next_ > 0 ? dt_next_ : 0.0);
+    const bool moving = v_.lpNorm<Eigen::Infinity>() > 0;
+    macro = moving ? accuracy_dt(s, net, v_, ctl_, dt_next_) : (dt_next_ > 0 ? dt_next_ : 0.0);
   }
   if (dt_cap > 0) macro = macro > 0 ? std::min(macro, dt_cap) : dt_cap;
   double done = 0.0;

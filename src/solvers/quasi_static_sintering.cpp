@@ -23,10 +23,7 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaw& law, const StepCont
 }
 
 int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
-  const InitialBond rule = ctl_.initial_bond;
-  return add_new_contacts(s, net, det_, [rule](const ContactGeometry& g, bool) {
-    return initial_bond_radius2(rule, g.r_star, g.h);
-  });
+  return form_new_bonds(s, net, det_, ctl_.initial_bond);
 }
 
 StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,

@@ -8,6 +8,12 @@
 
 namespace sinter {
 
+int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule) {
+  return add_new_contacts(s, net, det, [rule](const ContactGeometry& g, bool) {
+    return initial_bond_radius2(rule, g.r_star, g.h);
+  });
+}
+
 double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactGeometry& g,
                         const Eigen::VectorXd& V, int n) {
   const Vec3 vi = V.segment<3>(3 * net.i[c]);

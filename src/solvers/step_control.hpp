@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "assembly/contact_detection.hpp"
 #include "assembly/contact_network.hpp"
 #include "core/sample.hpp"
 #include "models/sintering_law.hpp"
@@ -64,6 +65,10 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
 /// E4 gives for the new geometry (s is modified; net is not).
 void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
                    std::vector<double>& a2, std::vector<double>& h);
+
+/// Adds every touching contact not yet in net, with its initial bond radius from `rule`; returns
+/// how many were added (shared by the implicit and explicit steppers).
+int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule);
 
 /// Per-step figures for the history.
 struct StepRecord {
