@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
+#include "solvers/petsc_solver.hpp"
 
 namespace fs = std::filesystem;
 
@@ -255,7 +256,7 @@ CaseSettings load_case(const std::string& path) {
     std::string tok;
     bool prev_value = true;  // a value may follow only an option
     while (in >> tok) {
-      const bool is_opt = tok.size() > 1 && tok[0] == '-' && std::isalpha(static_cast<unsigned char>(tok[1]));
+      const bool is_opt = is_petsc_option_token(tok);
       if (!is_opt && prev_value)
         so.fail("petsc_options", "\"" + tok + "\" is not a PETSc option (options start with '-')");
       prev_value = !is_opt;

@@ -46,15 +46,12 @@ void insert_default_petsc_options(const std::string& options) {
   std::istringstream in(options);
   std::vector<std::string> tok;
   for (std::string t; in >> t;) tok.push_back(t);
-  auto is_option = [](const std::string& t) {
-    return t.size() > 1 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[1]));
-  };
   for (std::size_t k = 0; k < tok.size(); ++k) {
     const std::string& name = tok[k];
-    SINTER_VERIFY(is_option(name), InputError,
+    SINTER_VERIFY(is_petsc_option_token(name), InputError,
                   "PETSc option string: expected an option starting with '-', got \"" << name << "\"");
     std::string value;
-    if (k + 1 < tok.size() && !is_option(tok[k + 1])) value = tok[++k];
+    if (k + 1 < tok.size() && !is_petsc_option_token(tok[k + 1])) value = tok[++k];
     PetscBool set = PETSC_FALSE;
     PetscOptionsHasName(nullptr, nullptr, name.c_str(), &set);
     if (!set)

@@ -1,6 +1,7 @@
 #pragma once
 /// PETSc KSP backend: defaults (CG + GAMG, block size 3, rigid-body near-null space) are set first,
 /// then the case file's options, then PETSC_OPTIONS and the command line override them.
+#include <cctype>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +18,11 @@ class PetscEnvironment {
   PetscEnvironment(const PetscEnvironment&) = delete;
   PetscEnvironment& operator=(const PetscEnvironment&) = delete;
 };
+
+/// True if a token of an option string names an option ("-" followed by a letter; "-1" is a value).
+inline bool is_petsc_option_token(const std::string& t) {
+  return t.size() > 1 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[1]));
+}
 
 /// Inserts the options of a case-file string that are not already set (command line and env win).
 /// Throws InputError if the string is not a sequence of "-name [value]".
