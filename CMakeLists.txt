@@ -18,6 +18,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET petsc)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
@@ -45,15 +46,24 @@ add_library(sinter_core
   src/solvers/green_packing.cpp
   src/models/powder.cpp
   src/analysis/porosity.cpp
+  src/analysis/bonds.cpp
+  src/analysis/percolation.cpp
+  src/analysis/microstructure.cpp
+  src/analysis/voxel_image.cpp
+  src/analysis/section.cpp
   src/io/toml_reader.cpp
   src/io/case_file.cpp
   src/io/snapshot.cpp
   src/io/history.cpp
+  src/io/analysis_record.cpp
+  src/io/voxel_io.cpp
   src/app/pipeline.cpp
   src/app/progress.cpp
+  src/app/analyze.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus PkgConfig::PETSC
+target_compile_definitions(sinter_core PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
+target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PkgConfig::PETSC
   PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 target_compile_options(sinter_core PRIVATE -Wall -Wextra)
 

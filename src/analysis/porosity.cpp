@@ -32,6 +32,15 @@ double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel)
   const int nx = std::max(1, int(std::ceil(ext.x() / voxel)));
   const int ny = std::max(1, int(std::ceil(ext.y() / voxel)));
   const int nz = std::max(1, int(std::ceil(ext.z() / voxel)));
+  std::size_t filled = 0;
+  for (std::size_t c : solid_per_layer(s, reg, nx, ny, nz)) filled += c;
+  return 1.0 - double(filled) / (double(nx) * ny * nz);
+}
+
+const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, const Region& reg, int nx, int ny,
+                                                              int nz, const std::vector<bool>& skip) {
+  SINTER_VERIFY(nx > 0 && ny > 0 && nz > 0, InputError, "porosity grid must have at least one voxel per axis");
+  const Vec3 ext = reg.hi - reg.lo;
   const double dx = ext.x() / nx, dy = ext.y() / ny, dz = ext.z() / nz;
   const int words = (nx + 63) / 64;
   bits_.assign(std::size_t(words) * ny * nz, 0);
@@ -66,6 +75,7 @@ double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel)
     }
   };
   for (std::size_t a = 0; a < s.p.size(); ++a) {
+    if (!skip.empty() && skip[a]) continue;
     const Vec3& c = s.p.x[a];
     const double r = s.p.radius[a];
     if (!s.box.periodic_xy) {
@@ -80,9 +90,15 @@ double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel)
         mark(ci, r);
       }
   }
-  std::size_t filled = 0;
-  for (std::uint64_t w : bits_) filled += std::size_t(__builtin_popcountll(w));
-  return 1.0 - double(filled) / (double(nx) * ny * nz);
+  layer_counts_.assign(std::size_t(nz), 0);
+  const std::size_t per_layer = std::size_t(words) * ny;
+  for (int iz = 0; iz < nz; ++iz) {
+    std::size_t filled = 0;
+    const std::uint64_t* w = &bits_[std::size_t(iz) * per_layer];
+    for (std::size_t k = 0; k < per_layer; ++k) filled += std::size_t(__builtin_popcountll(w[k]));
+    layer_counts_[std::size_t(iz)] = filled;
+  }
+  return layer_counts_;
 }
 
 double mean_coordination(std::size_t n, std::size_t pairs) { return n ? 2.0 * double(pairs) / double(n) : 0.0; }

@@ -28,8 +28,15 @@ class PorosityMeter {
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
   double porosity(const Sample& s, const Region& r, double voxel);
 
+  /// Marks the union of the spheres on an nx × ny × nz grid of voxel centres tiling r and returns
+  /// the number of solid voxel centres in each z layer (index 0 at r.lo.z). Particles with
+  /// skip[i] true are left out (skip may be empty).
+  const std::vector<std::size_t>& solid_per_layer(const Sample& s, const Region& r, int nx, int ny, int nz,
+                                                  const std::vector<bool>& skip = {});
+
  private:
   std::vector<std::uint64_t> bits_;
+  std::vector<std::size_t> layer_counts_;
 };
 
 /// Mean coordination number: 2 × particle–particle contacts / particles.

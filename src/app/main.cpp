@@ -3,14 +3,97 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "app/analyze.hpp"
 #include "app/pipeline.hpp"
+#include "io/snapshot.hpp"
 #include "core/error.hpp"
 #include "solvers/petsc_solver.hpp"
 
 using namespace sinter;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Flags of `sinter analyze` that override the case's [analysis] settings (negative = not given).
+struct AnalyzeFlags {
+  std::string path, case_dir, green, section, image_format;
+  double voxels = -1, margin = -1, slab = -1, image_voxels = -1;
+  bool image = false, level_set = false, no_figures = false, quiet = false;
+};
+
+/// Snapshots of a folder (sorted), skipping voxel images and temporary files.
+std::vector<std::string> snapshots_in(const fs::path& dir) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (is_snapshot_name(e.path().filename().string())) v.push_back(e.path().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+int analyze_main(const AnalyzeFlags& f) {
+  AnalyzeOptions a;
+  fs::path target(f.path), snapshots_dir;
+  std::vector<std::string> files;
+  std::string case_dir = f.case_dir;
+  if (fs::is_directory(target) && fs::exists(target / "case.toml") && case_dir.empty()) case_dir = target.string();
+  if (!case_dir.empty()) {
+    const CaseSettings cs = load_case(case_dir);
+    a.settings = cs.analysis;
+    a.exports = cs.exports;
+    if (fs::is_directory(target) && fs::exists(target / "case.toml")) target = cs.output_directory;
+  }
+  if (fs::is_regular_file(target)) {
+    files.push_back(target.string());
+  } else if (fs::is_directory(target)) {
+    snapshots_dir = fs::is_directory(target / "snapshots") ? target / "snapshots" : target;
+    files = snapshots_in(snapshots_dir);
+    SINTER_VERIFY(!files.empty(), InputError, "no snapshots (NNN_*.h5) in " << snapshots_dir.string());
+  } else {
+    throw InputError(f.path + ": no such snapshot, run folder or case directory");
+  }
+  if (f.voxels > 0) a.settings.voxels_per_diameter = f.voxels;
+  if (f.margin >= 0) a.settings.lateral_margin = f.margin;
+  if (f.slab > 0) a.settings.slab_thickness = f.slab;
+  if (f.image) a.exports.image = true;
+  if (f.image_voxels > 0) a.exports.image_voxels_per_diameter = f.image_voxels;
+  if (f.level_set) a.exports.level_set = true;
+  if (!f.image_format.empty()) {
+    a.exports.formats.hdf5 = f.image_format != "raw";
+    a.exports.formats.raw = f.image_format != "hdf5";
+  }
+  if (!f.section.empty()) {
+    const auto eq = f.section.find('=');
+    SINTER_VERIFY(eq == 1 && (f.section[0] == 'x' || f.section[0] == 'y' || f.section[0] == 'z'), InputError,
+                  "--section: expected AXIS=FRACTION, e.g. z=0.5 or x=0.3, got \"" << f.section << "\"");
+    a.exports.section_axis = f.section[0];
+    try {
+      a.exports.section_position = std::stod(f.section.substr(2));
+    } catch (const std::exception&) {
+      throw InputError("--section: \"" + f.section.substr(2) + "\" is not a number");
+    }
+    SINTER_VERIFY(a.exports.section_position >= 0 && a.exports.section_position <= 1, InputError,
+                  "--section: the position is a fraction of the sample extent, in [0, 1]");
+  }
+  a.green = f.green;
+  a.figures = !f.no_figures;
+  a.quiet = f.quiet;
+  for (const auto& file : files) {
+    const std::string table = analyze_snapshot(file, a);
+    if (!f.quiet) std::printf("%s\n", table.c_str());
+  }
+  if (!snapshots_dir.empty()) {
+    const fs::path csv = (snapshots_dir.filename() == "snapshots" ? snapshots_dir.parent_path() : snapshots_dir) / "analysis.csv";
+    collect_run(snapshots_dir.string(), csv.string(), a);
+    if (!f.quiet) std::printf("series of %zu snapshots: %s\n", files.size(), csv.string().c_str());
+  }
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Everything after "--" is passed to PETSc's options database.
@@ -45,6 +128,26 @@ int main(int argc, char** argv) {
   CLI::App* sint = app.add_subcommand("sinter", "sinter from a snapshot (green or a stop) to the case's stops");
   common(sint);
   sint->add_option("--from", from, "snapshot to start from")->required();
+  bool no_figures = false;
+  for (CLI::App* sc : {run, pack, sint})
+    sc->add_flag("--no-figures", no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
+  AnalyzeFlags af;
+  CLI::App* an = app.add_subcommand("analyze", "characterize snapshots: porosity, pore surface, TPB, contacts, "
+                                               "percolation; records, tables, figures, voxel images");
+  an->add_option("path", af.path, "snapshot file, run output folder, or case directory (all its snapshots)")->required();
+  an->add_option("--case", af.case_dir, "case whose [analysis] settings apply (default: built-in defaults)");
+  an->add_option("--green", af.green, "green snapshot for shrinkage and E11 (default: *_green.h5 beside it)");
+  an->add_option("--voxels", af.voxels, "porosity grid, voxels per mean diameter (default 10)");
+  an->add_option("--margin", af.margin, "lateral measuring margin, largest-particle diameters (default 2)");
+  an->add_option("--slab", af.slab, "z-profile slab thickness, m (default: smallest species' diameter)");
+  an->add_option("--section", af.section, "section plane AXIS=FRACTION of the sample extent (default z=0.5)");
+  an->add_flag("--image", af.image, "write the labelled voxel image (STEM.labels.h5/.xdmf, .raw/.mhd)");
+  an->add_option("--image-voxels", af.image_voxels, "voxel image resolution, voxels per smallest diameter (default 20)");
+  an->add_option("--image-format", af.image_format, "hdf5, raw or both (default both)")
+      ->check(CLI::IsMember({"hdf5", "raw", "both"}));
+  an->add_flag("--level-set", af.level_set, "also store the level-set function phi (float32) in the HDF5 image");
+  an->add_flag("--no-figures", af.no_figures, "do not draw PNG figures");
+  an->add_flag("--quiet,-q", af.quiet, "print nothing but errors");
 
   try {
     app.parse(cli_argc, argv);
@@ -52,6 +155,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   try {
+    if (an->parsed()) return analyze_main(af);
+    opt.figures = !no_figures;
     CaseSettings cs = load_case(case_dir);
     if (!backend.empty()) {
       SINTER_VERIFY(backend == "cholmod" || backend == "petsc" || backend == "eigen-cg", InputError,

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "analysis/porosity.hpp"
+#include "app/analyze.hpp"
 #include "app/progress.hpp"
 #include "core/error.hpp"
 #include "io/history.hpp"
@@ -49,9 +50,7 @@ struct OutputFolder {
   std::vector<fs::path> snapshots() const {
     std::vector<fs::path> v;
     for (const auto& e : fs::directory_iterator(root / "snapshots"))
-      if (e.path().extension() == ".h5" && e.path().filename().string().size() > 4 &&
-          std::isdigit(static_cast<unsigned char>(e.path().filename().string()[0])))
-        v.push_back(e.path());
+      if (is_snapshot_name(e.path().filename().string())) v.push_back(e.path());
     std::sort(v.begin(), v.end());
     return v;
   }
@@ -80,6 +79,25 @@ void save(const OutputFolder& out, const fs::path& file, const Sample& s, const 
   write_snapshot_xdmf(file.string(), s.p.size(), s.time);
   update_collection(out);
 }
+
+/// Analyses a snapshot just written (if the run asks for it) and refreshes the run's analysis.csv.
+struct StopAnalysis {
+  const CaseSettings& cs;
+  const RunOptions& opt;
+  const OutputFolder& out;
+  /// Returns the summary table ("" when analysis is off).
+  std::string operator()(const fs::path& snapshot) const {
+    if (!opt.analyze) return "";
+    AnalyzeOptions a;
+    a.settings = cs.analysis;
+    a.exports = cs.exports;
+    a.figures = opt.figures;
+    a.quiet = true;
+    const std::string table = analyze_snapshot(snapshot.string(), a);
+    collect_run((out.root / "snapshots").string(), (out.root / "analysis.csv").string(), a);
+    return table;
+  }
+};
 
 /// Prints and logs a line.
 struct Reporter {
@@ -120,8 +138,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   const double tau = cs.sintering.tau(s.mean_radius());
   meta.tau = tau;
   PorosityMeter meter;
-  const double margin = cs.lateral_margin * 2.0 * s.max_radius();
-  const double voxel = 2.0 * s.mean_radius() / cs.voxels_per_diameter;
+  const double margin = cs.analysis.lateral_margin * 2.0 * s.max_radius();
+  const double voxel = 2.0 * s.mean_radius() / cs.analysis.voxels_per_diameter;
   auto measure = [&](double* seconds) {
     auto t0 = std::chrono::steady_clock::now();
     const double e = meter.porosity(s, measuring_region(s, margin, margin), voxel);
@@ -173,6 +191,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       stepper->reset_solver_state();
       say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
           fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
+      const std::string table = StopAnalysis{cs, opt, out}(file);
+      if (!table.empty()) say.log.line(table);
       continue;
     }
     SINTER_VERIFY(s.step < cs.max_steps, NumericalError,
@@ -284,6 +304,8 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     say(summary);
     meta = green_meta(s, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
+    const std::string table = StopAnalysis{cs, opt, out}(out.snapshot(0, "green"));
+    if (!table.empty()) say.log.line(table);
   }
   return sinter_stops(cs, opt, s, net, meta, out, say, mats);
 }
@@ -298,6 +320,8 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);
   save(out, file, s, ContactNetwork{}, cs.materials, meta);
   say("green snapshot: " + file.string());
+  const std::string table = StopAnalysis{cs, opt, out}(file);
+  if (!table.empty()) say.log.line(table);
   return 0;
 }
 

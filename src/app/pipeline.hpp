@@ -15,6 +15,8 @@ struct RunOptions {
   bool resume = false;
   bool quiet = false;
   std::string output_override;  ///< replaces the case's output directory if not empty
+  bool analyze = true;          ///< analyse every snapshot written (records, tables, analysis.csv)
+  bool figures = false;         ///< also draw figures (the command line turns this on)
 };
 
 /// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.

@@ -235,9 +235,25 @@ CaseSettings load_case(const std::string& path) {
 
   // Analysis.
   TomlSection an = top.table("analysis");
-  cs.lateral_margin = nonnegative(an, "lateral_margin", 2.0);
-  cs.voxels_per_diameter = positive(an, "voxels_per_diameter", 10.0);
-  if (cs.voxels_per_diameter < 2) an.fail("voxels_per_diameter", "must be >= 2");
+  AnalysisSettings& as = cs.analysis;
+  as.lateral_margin = nonnegative(an, "lateral_margin", as.lateral_margin);
+  as.voxels_per_diameter = positive(an, "voxels_per_diameter", as.voxels_per_diameter);
+  if (as.voxels_per_diameter < 2) an.fail("voxels_per_diameter", "must be >= 2");
+  as.slab_thickness = nonnegative(an, "slab_thickness", 0.0);
+  as.plane_distance = nonnegative(an, "plane_distance", as.plane_distance);
+  as.free_top_depth = positive(an, "free_top_depth", as.free_top_depth);
+  AnalysisExports& xp = cs.exports;
+  xp.image = an.boolean("image", false);
+  xp.image_voxels_per_diameter = positive(an, "image_voxels_per_diameter", xp.image_voxels_per_diameter);
+  if (xp.image_voxels_per_diameter < 2) an.fail("image_voxels_per_diameter", "must be >= 2");
+  const std::string fmt = an.choice("image_format", "both", {"hdf5", "raw", "both"});
+  xp.formats.hdf5 = fmt != "raw";
+  xp.formats.raw = fmt != "hdf5";
+  xp.level_set = an.boolean("image_level_set", false);
+  xp.section_axis = an.choice("section_axis", "z", {"x", "y", "z"})[0];
+  xp.section_position = nonnegative(an, "section_position", xp.section_position);
+  if (xp.section_position > 1) an.fail("section_position", "is a fraction of the sample extent, must be in [0, 1]");
+  xp.figures = an.boolean("figures", true);
   an.check_unknown();
 
   // Solver.

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "analysis/microstructure.hpp"
+#include "io/analysis_record.hpp"
 #include "models/materials.hpp"
 #include "models/powder.hpp"
 #include "models/sintering_law.hpp"
@@ -40,8 +42,8 @@ struct CaseSettings {
   std::vector<double> stop_times;       ///< increasing normalized times t/τ at which to stop
   long max_steps = 1000000;
   SolverOptions solver;
-  double lateral_margin = 2.0;          ///< measuring-region margin, in largest-particle diameters
-  double voxels_per_diameter = 10.0;    ///< porosity grid resolution, voxels per mean diameter
+  AnalysisSettings analysis;            ///< how states are measured ([analysis])
+  AnalysisExports exports;              ///< what each stop's analysis writes besides its record
   std::string output_directory;         ///< absolute or relative to the case directory
   int progress_every = 10;              ///< steps between progress lines on a non-terminal
 };

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "io/h5.hpp"
 
 namespace fs = std::filesystem;
 
@@ -17,23 +19,6 @@ namespace sinter {
 namespace {
 
 constexpr int kFormatVersion = 1;
-
-/// Owns one HDF5 identifier and closes it with the matching function.
-class H5Id {
- public:
-  H5Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~H5Id() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5Id(const H5Id&) = delete;
-  H5Id& operator=(const H5Id&) = delete;
-  operator hid_t() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
 
 template <class T> hid_t h5type();
 template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
@@ -69,24 +54,6 @@ std::vector<T> read_dataset(hid_t loc, const char* name, hsize_t cols, const std
   return v;
 }
 
-void attr_double(hid_t loc, const char* name, double v) {
-  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Id a(H5Acreate2(loc, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
-}
-void attr_long(hid_t loc, const char* name, long v) {
-  std::int64_t w = v;
-  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Id a(H5Acreate2(loc, name, H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(a, H5T_NATIVE_INT64, &w);
-}
-void attr_string(hid_t loc, const char* name, const std::string& v) {
-  H5Id type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type, v.size() + 1);
-  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Id a(H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  H5Awrite(a, type, v.c_str());
-}
 double read_attr_double(hid_t loc, const char* name, const std::string& path) {
   SINTER_VERIFY(H5Aexists(loc, name) > 0, InputError, path << ": attribute " << name << " missing");
   H5Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
@@ -114,6 +81,11 @@ std::string read_attr_string(hid_t loc, const char* name, const std::string& pat
 }
 
 }  // namespace
+
+bool is_snapshot_name(const std::string& n) {
+  return n.size() > 4 && std::isdigit(static_cast<unsigned char>(n[0])) && n.compare(n.size() - 3, 3, ".h5") == 0 &&
+         n.find('.') == n.size() - 3;
+}
 
 void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";

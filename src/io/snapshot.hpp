@@ -40,6 +40,10 @@ void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, do
 void write_collection_xdmf(const std::string& path, const std::vector<std::string>& h5_names,
                            const std::vector<std::size_t>& n_particles, const std::vector<double>& times);
 
+/// True for the file names a run gives its snapshots ("NNN_label.h5", one dot), not for the
+/// voxel images ("NNN_label.labels.h5") or temporary files written beside them.
+bool is_snapshot_name(const std::string& filename);
+
 /// Writes text to path atomically (path.tmp, then rename).
 void write_text_atomic(const std::string& path, const std::string& text);
 

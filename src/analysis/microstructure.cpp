@@ -1,0 +1,389 @@
+#include "analysis/microstructure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double sphere_volume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+double cap_area(double r, double a) { return 2.0 * M_PI * r * (r - std::sqrt(std::max(0.0, r * r - a * a))); }
+
+/// Pore formers are pore: the analysis skips fugitive particles.
+std::vector<bool> fugitive_mask(const Sample& s, const MaterialTable& mats) {
+  std::vector<bool> skip(s.p.size(), false);
+  for (std::size_t k = 0; k < s.p.size(); ++k)
+    skip[k] = mats.items[std::size_t(s.p.material[k])].phase == Phase::Fugitive;
+  return skip;
+}
+
+/// Centre separation x_j − x_i (minimum image when periodic).
+Vec3 separation(const Sample& s, int i, int j) {
+  Vec3 d = s.p.x[std::size_t(j)] - s.p.x[std::size_t(i)];
+  if (s.box.periodic_xy) {
+    d.x() -= s.box.lx * std::round(d.x() / s.box.lx);
+    d.y() -= s.box.ly * std::round(d.y() / s.box.ly);
+  }
+  return d;
+}
+
+bool inside(const Region& r, const Vec3& p) {
+  return p.x() >= r.lo.x() && p.x() < r.hi.x() && p.y() >= r.lo.y() && p.y() < r.hi.y() && p.z() >= r.lo.z() &&
+         p.z() < r.hi.z();
+}
+
+/// Wraps a point into the periodic box (x and y) so region tests see the image inside.
+Vec3 wrap(const Sample& s, Vec3 p) {
+  if (s.box.periodic_xy) {
+    p.x() -= s.box.lx * std::floor(p.x() / s.box.lx);
+    p.y() -= s.box.ly * std::floor(p.y() / s.box.ly);
+  }
+  return p;
+}
+
+struct Size {
+  double height, ex, ey;
+};
+
+Size sample_size(const Sample& s, const std::vector<bool>& skip) {
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    if (skip[k]) continue;
+    lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
+    hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
+  }
+  const double h = s.box.top == TopMode::Plate ? s.box.top_z : hi.z();
+  return {h, hi.x() - lo.x(), hi.y() - lo.y()};
+}
+
+/// Mean diameter and diameter moments of the analysed particles.
+struct Diameters {
+  double mean = 0.0, sauter = 0.0, small = 0.0;
+};
+
+Diameters diameters(const Sample& s, const std::vector<bool>& skip) {
+  double s1 = 0, s2 = 0, s3 = 0;
+  long n = 0;
+  std::map<int, std::pair<double, long>> per_species;
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    if (skip[k]) continue;
+    const double d = 2.0 * s.p.radius[k];
+    s1 += d;
+    s2 += d * d;
+    s3 += d * d * d;
+    ++n;
+    auto& e = per_species[s.p.species[k]];
+    e.first += d;
+    ++e.second;
+  }
+  Diameters out;
+  SINTER_VERIFY(n > 0, InputError, "nothing to analyse: the state has no (non-fugitive) particles");
+  out.mean = s1 / double(n);
+  out.sauter = s3 / s2;
+  out.small = 1e300;
+  for (const auto& [sp, e] : per_species) out.small = std::min(out.small, e.first / double(e.second));
+  return out;
+}
+
+struct Stats {
+  double n = 0, sum = 0, sum2 = 0;
+  void add(double v) {
+    n += 1;
+    sum += v;
+    sum2 += v * v;
+  }
+  double mean() const { return n > 0 ? sum / n : 0.0; }
+  double std() const { return n > 1 ? std::sqrt(std::max(0.0, (sum2 - sum * sum / n) / (n - 1))) : 0.0; }
+};
+
+}  // namespace
+
+double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }
+
+double e11_coordination_form(double eps, double eps0, double z, double phi, double r) {
+  const double ratio = std::cbrt((1.0 - eps0) / (1.0 - eps));
+  return 3.0 * (1.0 - eps) * z * phi * (1.0 - phi) / (r * r) * std::sqrt(std::max(0.0, 1.0 - ratio));
+}
+
+double e11_thickness_form(double eps, double thickness_ratio, double phi, double d) {
+  return 72.0 * (1.0 - eps) / (d * d) * phi * (1.0 - phi) * std::sqrt(std::max(0.0, 1.0 - thickness_ratio));
+}
+
+std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip) {
+  int nl = 0;
+  for (std::size_t k = 0; k < s.p.size(); ++k)
+    if (!skip[k]) nl = std::max(nl, s.p.layer[k] + 1);
+  std::vector<double> out;
+  for (int l = 0; l + 1 < nl; ++l) {
+    // Candidates sorted by z; +1 for a layer-l centre, −1 for a layer-(l+1) centre.
+    std::vector<std::pair<double, int>> c;
+    for (std::size_t k = 0; k < s.p.size(); ++k)
+      if (!skip[k] && (s.p.layer[k] == l || s.p.layer[k] == l + 1))
+        c.emplace_back(s.p.x[k].z(), s.p.layer[k] == l ? 1 : -1);
+    std::sort(c.begin(), c.end());
+    // Misclassified count for a cut after position p: (upper particles below) + (lower particles above).
+    long lower_total = 0;
+    for (const auto& e : c) lower_total += e.second > 0;
+    long best = lower_total, upper_below = 0, lower_below = 0;
+    std::size_t best_p = 0;  // cut before element best_p
+    for (std::size_t p = 0; p < c.size(); ++p) {
+      if (c[p].second > 0) ++lower_below;
+      else ++upper_below;
+      const long miss = upper_below + (lower_total - lower_below);
+      if (miss < best) {
+        best = miss;
+        best_p = p + 1;
+      }
+    }
+    if (c.empty()) out.push_back(0.0);
+    else if (best_p == 0) out.push_back(c.front().first);
+    else if (best_p >= c.size()) out.push_back(c.back().first);
+    else out.push_back(0.5 * (c[best_p - 1].first + c[best_p].first));
+  }
+  return out;
+}
+
+GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set) {
+  const std::vector<bool> skip = fugitive_mask(green, mats);
+  const Size sz = sample_size(green, skip);
+  const Diameters dia = diameters(green, skip);
+  GreenReference g;
+  g.height = sz.height;
+  g.extent_x = sz.ex;
+  g.extent_y = sz.ey;
+  const double margin = set.lateral_margin * 2.0 * green.max_radius();
+  const Region reg = measuring_region(green, margin, margin);
+  const double voxel = dia.mean / set.voxels_per_diameter;
+  const Vec3 ext = reg.hi - reg.lo;
+  const int nx = std::max(1, int(std::ceil(ext.x() / voxel))), ny = std::max(1, int(std::ceil(ext.y() / voxel))),
+            nz = std::max(1, int(std::ceil(ext.z() / voxel)));
+  PorosityMeter meter;
+  std::size_t filled = 0;
+  for (std::size_t c : meter.solid_per_layer(green, reg, nx, ny, nz, skip)) filled += c;
+  g.porosity = 1.0 - double(filled) / (double(nx) * ny * nz);
+  return g;
+}
+
+MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                                            const AnalysisSettings& set, const GreenReference* green) {
+  MicrostructureReport rep;
+  const std::size_t n = s.p.size();
+  const std::vector<bool> skip = fugitive_mask(s, mats);
+  const Diameters dia = diameters(s, skip);
+  rep.mean_diameter = dia.mean;
+  rep.sauter_diameter = dia.sauter;
+  rep.small_diameter = dia.small;
+  for (std::size_t k = 0; k < n; ++k) rep.particles += !skip[k];
+
+  // Sample size and shrinkage.
+  const Size sz = sample_size(s, skip);
+  rep.height = sz.height;
+  rep.extent_x = sz.ex;
+  rep.extent_y = sz.ey;
+  if (green) {
+    rep.green = *green;
+    rep.shrink_z = 1.0 - sz.height / green->height;
+    rep.shrink_x = 1.0 - sz.ex / green->extent_x;
+    rep.shrink_y = 1.0 - sz.ey / green->extent_y;
+  } else {
+    rep.shrink_z = rep.shrink_x = rep.shrink_y = kNaN;
+  }
+
+  // Porosity on one grid that also tiles the z-profile slabs exactly.
+  const double margin = set.lateral_margin * 2.0 * s.max_radius();
+  rep.region = measuring_region(s, margin, margin);
+  const Region& reg = rep.region;
+  const Vec3 ext = reg.hi - reg.lo;
+  rep.voxel = dia.mean / set.voxels_per_diameter;
+  const double slab = set.slab_thickness > 0 ? set.slab_thickness : dia.small;
+  const int nslabs = std::max(1, int(std::lround(ext.z() / slab)));
+  const int per_slab = std::max(1, int(std::ceil(ext.z() / nslabs / rep.voxel)));
+  const int nx = std::max(1, int(std::ceil(ext.x() / rep.voxel))), ny = std::max(1, int(std::ceil(ext.y() / rep.voxel)));
+  const int nz = nslabs * per_slab;
+  const double dz = ext.z() / nz;
+  PorosityMeter meter;
+  const std::vector<std::size_t> layer_solid = meter.solid_per_layer(s, reg, nx, ny, nz, skip);
+  const double per_layer_voxels = double(nx) * ny;
+  std::size_t filled = 0;
+  for (std::size_t c : layer_solid) filled += c;
+  rep.porosity = 1.0 - double(filled) / (per_layer_voxels * nz);
+  {
+    const int cx = std::max(1, (nx + 1) / 2), cy = std::max(1, (ny + 1) / 2), cz = std::max(1, (nz + 1) / 2);
+    std::size_t cf = 0;
+    for (std::size_t c : meter.solid_per_layer(s, reg, cx, cy, cz, skip)) cf += c;
+    const double coarse = 1.0 - double(cf) / (double(cx) * cy * cz);
+    rep.porosity_error = std::abs(rep.porosity - coarse) / 3.0;
+  }
+  for (int k = 0; k < nslabs; ++k) {
+    std::size_t f = 0;
+    for (int q = 0; q < per_slab; ++q) f += layer_solid[std::size_t(k * per_slab + q)];
+    rep.profile.push_back({reg.lo.z() + k * per_slab * dz, reg.lo.z() + (k + 1) * per_slab * dz,
+                           1.0 - double(f) / (per_layer_voxels * per_slab)});
+  }
+  const std::vector<double> interfaces = layer_interfaces(s, skip);
+  if (!interfaces.empty()) {
+    std::vector<double> bounds{reg.lo.z()};
+    for (double z : interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
+    bounds.push_back(reg.hi.z());
+    for (std::size_t l = 0; l + 1 < bounds.size(); ++l) {
+      LayerPorosity lp;
+      lp.layer = int(l);
+      lp.z_lo = bounds[l];
+      lp.z_hi = bounds[l + 1];
+      std::size_t f = 0, cells = 0;
+      for (int iz = 0; iz < nz; ++iz) {
+        const double zc = reg.lo.z() + (iz + 0.5) * dz;
+        if (zc >= lp.z_lo && zc < lp.z_hi) {
+          f += layer_solid[std::size_t(iz)];
+          cells += std::size_t(per_layer_voxels);
+        }
+      }
+      lp.porosity = cells ? 1.0 - double(f) / double(cells) : kNaN;
+      for (std::size_t k = 0; k < n; ++k) lp.particles += !skip[k] && s.p.layer[k] == int(l);
+      rep.layers.push_back(lp);
+    }
+  }
+
+  // Bonds, per-particle region membership, phases.
+  const std::vector<Bond> bonds = analysis_bonds(s, net, skip);
+  std::vector<char> in_region(n, 0);
+  std::vector<Phase> phase_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    in_region[k] = !skip[k] && inside(reg, wrap(s, s.p.x[k]));
+    rep.particles_in_region += in_region[k];
+    phase_of[k] = mats.items[std::size_t(s.p.material[k])].phase;
+  }
+  auto is_ei = [&](int i, int j) {
+    const Phase a = phase_of[std::size_t(i)], b = phase_of[std::size_t(j)];
+    return (a == Phase::Electronic && b == Phase::Ionic) || (a == Phase::Ionic && b == Phase::Electronic);
+  };
+
+  // Percolation: clusters per phase, boundary contact by distance (and by plane bonds).
+  BoundaryContact touch;
+  touch.bottom.assign(n, 0);
+  touch.top.assign(n, 0);
+  const double near = set.plane_distance * dia.mean;
+  const double top_depth = s.box.top == TopMode::Plate ? near : set.free_top_depth * dia.mean;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (skip[k]) continue;
+    touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= near;
+    touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= sz.height - top_depth;
+  }
+  const PhaseClusters pc = find_clusters(n, phase_of, bonds, touch, skip);
+  for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
+    const PhasePercolation pp = phase_percolation(ph, phase_of, s.p.radius, pc, skip);
+    if (pp.particles > 0) rep.percolation.push_back(pp);
+  }
+
+  // Surface (E9), TPB, contact statistics.
+  double area = 0.0, volume = 0.0, elec_v = 0.0, ion_v = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!in_region[k]) continue;
+    const double r = s.p.radius[k];
+    area += 4.0 * M_PI * r * r;
+    volume += sphere_volume(r);
+    if (phase_of[k] == Phase::Electronic) elec_v += sphere_volume(r);
+    if (phase_of[k] == Phase::Ionic) ion_v += sphere_volume(r);
+  }
+  std::vector<long> coord(n, 0);
+  double tpb = 0.0, tpb_active = 0.0;
+  Stats bond_a, bond_ar;
+  std::map<std::pair<int, int>, std::pair<Stats, Stats>> per_pair;  // (a, a/R)
+  std::map<std::pair<int, int>, double> per_pair_tpb;
+  for (const Bond& b : bonds) {
+    const std::size_t i = std::size_t(b.i);
+    const double ri = s.p.radius[i];
+    if (b.kind != ContactKind::Pair) {
+      const double dist = b.kind == ContactKind::Bottom ? s.p.x[i].z() : s.box.top_z - s.p.x[i].z();
+      if (!in_region[i]) continue;
+      ++rep.plane_contacts;
+      area -= cap_area(ri, b.a);
+      area += 2.0 * M_PI * b.a * std::max(0.0, dist - std::sqrt(std::max(0.0, ri * ri - b.a * b.a)));
+      continue;
+    }
+    const std::size_t j = std::size_t(b.j);
+    const double rj = s.p.radius[j];
+    ++coord[i];
+    ++coord[j];
+    if (in_region[i]) area -= cap_area(ri, b.a);
+    if (in_region[j]) area -= cap_area(rj, b.a);
+    const Vec3 d = separation(s, b.i, b.j);
+    const double dn = d.norm();
+    const double xi = dn > 0 ? (dn * dn + ri * ri - rj * rj) / (2.0 * dn) : 0.0;
+    const Vec3 point = wrap(s, s.p.x[i] + (dn > 0 ? Vec3(d * (xi / dn)) : Vec3(Vec3::Zero())));
+    if (!inside(reg, point)) continue;
+    ++rep.pair_contacts;
+    area += 2.0 * M_PI * b.a * neck_length(ri, rj, dn, b.a);
+    const double ar = b.a / std::min(ri, rj);
+    bond_a.add(b.a);
+    bond_ar.add(ar);
+    const int ma = std::min(s.p.material[i], s.p.material[j]), mb = std::max(s.p.material[i], s.p.material[j]);
+    auto& st = per_pair[{ma, mb}];
+    st.first.add(b.a);
+    st.second.add(ar);
+    if (is_ei(b.i, b.j)) {
+      const double len = 2.0 * M_PI * b.a;
+      tpb += len;
+      per_pair_tpb[{ma, mb}] += len;
+      const std::size_t e = phase_of[i] == Phase::Electronic ? i : j, io = e == i ? j : i;
+      if (pc.reaches_top[std::size_t(pc.cluster[e])] && pc.reaches_bottom[std::size_t(pc.cluster[io])])
+        tpb_active += 2.0 * M_PI * b.a;
+    }
+  }
+  SINTER_VERIFY(volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
+  const double norm = (1.0 - rep.porosity) / volume;  // E9 normalization
+  rep.pore_surface = norm * area;
+  rep.pore_surface_bound = 6.0 * (1.0 - rep.porosity) / dia.sauter;
+  rep.tpb_total = norm * tpb;
+  rep.tpb_active = norm * tpb_active;
+  rep.electronic_fraction = elec_v + ion_v > 0 ? elec_v / (elec_v + ion_v) : 0.0;
+
+  long coord_sum = 0, coord_all = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (skip[k]) continue;
+    coord_all += coord[k];
+    if (!in_region[k]) continue;
+    coord_sum += coord[k];
+    if (std::size_t(coord[k]) >= rep.coordination_histogram.size())
+      rep.coordination_histogram.resize(std::size_t(coord[k]) + 1, 0);
+    ++rep.coordination_histogram[std::size_t(coord[k])];
+  }
+  rep.mean_coordination = rep.particles_in_region ? double(coord_sum) / double(rep.particles_in_region) : 0.0;
+  rep.mean_coordination_all = rep.particles ? double(coord_all) / double(rep.particles) : 0.0;
+  rep.mean_bond_radius = bond_a.mean();
+  rep.std_bond_radius = bond_a.std();
+  rep.mean_a_over_r = bond_ar.mean();
+  rep.std_a_over_r = bond_ar.std();
+  for (const auto& [key, st] : per_pair) {
+    MaterialPairStats m;
+    m.a = key.first;
+    m.b = key.second;
+    m.contacts = long(st.first.n);
+    m.mean_bond_radius = st.first.mean();
+    m.std_bond_radius = st.first.std();
+    m.mean_a_over_r = st.second.mean();
+    const Phase pa = mats.items[std::size_t(m.a)].phase, pb = mats.items[std::size_t(m.b)].phase;
+    m.electronic_ionic = (pa == Phase::Electronic && pb == Phase::Ionic) || (pa == Phase::Ionic && pb == Phase::Electronic);
+    m.tpb_density = m.electronic_ionic ? norm * per_pair_tpb[key] : kNaN;
+    rep.pairs.push_back(m);
+  }
+
+  // E11 beside the measured TPB.
+  if (green) {
+    rep.e11_coordination = e11_coordination_form(rep.porosity, green->porosity, rep.mean_coordination,
+                                                 rep.electronic_fraction, 0.5 * dia.mean);
+    rep.e11_thickness = e11_thickness_form(rep.porosity, sz.height / green->height, rep.electronic_fraction, dia.mean);
+  } else {
+    rep.e11_coordination = rep.e11_thickness = kNaN;
+  }
+  return rep;
+}
+
+}  // namespace sinter

@@ -1,0 +1,155 @@
+#include "app/analyze.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "analysis/section.hpp"
+#include "analysis/voxel_image.hpp"
+#include "core/error.hpp"
+#include "io/snapshot.hpp"
+#include "io/voxel_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace sinter {
+
+namespace {
+
+std::string stem_of(const std::string& snapshot) {
+  fs::path p(snapshot);
+  return (p.parent_path() / p.stem()).string();
+}
+
+/// The green snapshot beside `snapshot` (the first *_green.h5 in its folder), or "".
+std::string find_green(const std::string& snapshot) {
+  const fs::path dir = fs::path(snapshot).parent_path().empty() ? fs::path(".") : fs::path(snapshot).parent_path();
+  std::vector<fs::path> found;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() > 9 && n.compare(n.size() - 9, 9, "_green.h5") == 0) found.push_back(e.path());
+  }
+  std::sort(found.begin(), found.end());
+  return found.empty() ? std::string() : found.front().string();
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+bool run_figure_script(const std::string& args, bool quiet) {
+  const char* env = std::getenv("SINTER_TOOLS_DIR");
+  const std::string dir = env && *env ? env : SINTER_TOOLS_DIR;
+  const std::string script = dir + "/sinter_figures.py";
+  if (!fs::exists(script)) {
+    std::fprintf(stderr, "warning: figure script %s not found (set SINTER_TOOLS_DIR); no figures\n", script.c_str());
+    return false;
+  }
+  // The Debian interpreter is the one apt's python3-matplotlib belongs to; SINTER_PYTHON overrides.
+  const char* py_env = std::getenv("SINTER_PYTHON");
+  const std::string python = py_env && *py_env ? py_env : fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = quoted(python) + " " + quoted(script) + " " + args + (quiet ? " >/dev/null" : "");
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::fprintf(stderr, "warning: figures failed (python3 with matplotlib needed: apt-get install python3-matplotlib)\n");
+    return false;
+  }
+  return true;
+}
+
+std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Sample s;
+  ContactNetwork net;
+  MaterialTable mats;
+  SnapshotMeta meta;
+  read_snapshot(snapshot, s, net, mats, meta);
+
+  RecordSource src;
+  src.snapshot = fs::path(snapshot).filename().string();
+  src.stage = meta.stage;
+  src.label = meta.label;
+  src.step = s.step;
+  src.time = s.time;
+  src.tau = meta.tau;
+  GreenReference green;
+  bool have_green = false;
+  if (meta.stage == "green" && opt.green.empty()) {
+    green = green_reference(s, mats, opt.settings);
+    have_green = true;
+    src.green = src.snapshot;
+  } else {
+    const std::string gpath = opt.green.empty() ? find_green(snapshot) : opt.green;
+    if (!gpath.empty()) {
+      Sample g;
+      ContactNetwork gn;
+      MaterialTable gm;
+      SnapshotMeta gmeta;
+      read_snapshot(gpath, g, gn, gm, gmeta);
+      green = green_reference(g, gm, opt.settings);
+      have_green = true;
+      src.green = fs::path(gpath).filename().string();
+    }
+  }
+  const MicrostructureReport rep = analyze_microstructure(s, net, mats, opt.settings, have_green ? &green : nullptr);
+  const std::string stem = stem_of(snapshot);
+  std::vector<std::string> files = write_analysis_record(stem, rep, mats, src);
+
+  // Section through the sample.
+  const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
+    hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
+  }
+  if (axis == 2) {
+    lo.z() = 0.0;
+    hi.z() = rep.height;
+  }
+  const double position = lo[axis] + opt.exports.section_position * (hi[axis] - lo[axis]);
+  const std::vector<Bond> bonds = analysis_bonds(s, net);
+  write_section_csv(stem + ".section.csv", section_disks(s, mats, bonds, axis, position), mats,
+                    opt.exports.section_axis, position);
+  files.push_back(stem + ".section.csv");
+  const double t_analysis = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::string out = src.snapshot + " (" + meta.label + ")\n" + summary_table(rep, mats);
+  char b[256];
+  std::snprintf(b, sizeof b, "  analysis took %.2f s\n", t_analysis);
+  out += b;
+
+  if (opt.exports.image) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const double voxel = rep.small_diameter / opt.exports.image_voxels_per_diameter;
+    const VoxelGrid g = voxel_grid(rep.region, voxel);
+    VoxelImageWriter writer(stem + ".labels", g, mats, opt.exports.formats, opt.exports.level_set);
+    const VoxelImageSummary sum = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
+    writer.finish(sum);
+    for (const auto& f : writer.files()) files.push_back(f);
+    std::snprintf(b, sizeof b,
+                  "  voxel image %d x %d x %d (voxel %.4g um): porosity %.4f, took %.2f s\n", g.nx, g.ny, g.nz,
+                  voxel * 1e6, sum.porosity,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    out += b;
+  }
+  if (opt.figures && opt.exports.figures && run_figure_script("snapshot " + quoted(stem), true)) {
+    files.push_back(stem + ".profile.png");
+    files.push_back(stem + ".section.png");
+    files.push_back(stem + ".section_coordination.png");
+  }
+  out += "  wrote " + std::to_string(files.size()) + " files: " + stem + ".*\n";
+  return out;
+}
+
+void collect_run(const std::string& folder, const std::string& csv_path, const AnalyzeOptions& opt) {
+  collect_series(folder, csv_path);
+  if (opt.figures && opt.exports.figures) run_figure_script("series " + quoted(csv_path), true);
+}
+
+}  // namespace sinter
