@@ -39,15 +39,6 @@ bool inside(const Region& r, const Vec3& p) {
          p.z() < r.hi.z();
 }
 
-/// Wraps a point into the periodic box (x and y) so region tests see the image inside.
-Vec3 wrap(const Sample& s, Vec3 p) {
-  if (s.box.periodic_xy) {
-    p.x() -= s.box.lx * std::floor(p.x() / s.box.lx);
-    p.y() -= s.box.ly * std::floor(p.y() / s.box.ly);
-  }
-  return p;
-}
-
 struct Size {
   double height, ex, ey;
 };
@@ -256,7 +247,8 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   std::vector<char> in_region(n, 0);
   std::vector<Phase> phase_of(n);
   for (std::size_t k = 0; k < n; ++k) {
-    in_region[k] = !skip[k] && inside(reg, wrap(s, s.p.x[k]));
+    in_region[k] = !skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
+                                                   : inside(reg, s.p.x[k]));
     rep.particles_in_region += in_region[k];
     phase_of[k] = mats.items[std::size_t(s.p.material[k])].phase;
   }
@@ -317,8 +309,9 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     const Vec3 d = separation(s, b.i, b.j);
     const double dn = d.norm();
     const double xi = dn > 0 ? (dn * dn + ri * ri - rj * rj) / (2.0 * dn) : 0.0;
-    const Vec3 point = wrap(s, s.p.x[i] + (dn > 0 ? Vec3(d * (xi / dn)) : Vec3(Vec3::Zero())));
-    if (!inside(reg, point)) continue;
+    // A periodic sample's region is the whole box in x and y: only z can put a contact outside.
+    const Vec3 point = s.p.x[i] + (dn > 0 ? Vec3(d * (xi / dn)) : Vec3(Vec3::Zero()));
+    if (s.box.periodic_xy ? (point.z() < reg.lo.z() || point.z() >= reg.hi.z()) : !inside(reg, point)) continue;
     ++rep.pair_contacts;
     area += 2.0 * M_PI * b.a * neck_length(ri, rj, dn, b.a);
     const double ar = b.a / std::min(ri, rj);
