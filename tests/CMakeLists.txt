@@ -19,3 +19,6 @@ sinter_test(test_case_file)
 sinter_test(test_resume)
 sinter_test(test_snapshot)
 sinter_test(test_analysis)
+add_test(NAME cli_analyze COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_analyze.sh $<TARGET_FILE:sinter> ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/tmp/cli_analyze)
+set_tests_properties(cli_analyze PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
