@@ -437,6 +437,9 @@ TEST(Analysis, LayerInterfaceAndLayerPorosity) {
   EXPECT_NEAR(rep.layers[0].porosity, rep.porosity, 1e-3);
   EXPECT_NEAR(rep.layers[1].porosity, rep.porosity, 1e-3);
   EXPECT_EQ(rep.layers[1].particles, 32);
+  ASSERT_EQ(rep.profile.size(), 4u);
+  EXPECT_EQ(rep.profile[1].layer, 0);
+  EXPECT_EQ(rep.profile[2].layer, 1);
 }
 
 // E8 and E11 against hand-evaluated numbers.

@@ -240,6 +240,11 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
       for (std::size_t k = 0; k < n; ++k) lp.particles += !skip[k] && s.p.layer[k] == int(l);
       rep.layers.push_back(lp);
     }
+    for (auto& slab : rep.profile) {
+      const double mid = 0.5 * (slab.z_lo + slab.z_hi);
+      for (std::size_t l = 0; l + 1 < bounds.size(); ++l)
+        if (mid >= bounds[l]) slab.layer = int(l);
+    }
   }
 
   // Bonds, per-particle region membership, phases.

@@ -43,6 +43,7 @@ struct MaterialPairStats {
 /// Porosity in one z slab of the measuring region.
 struct SlabPorosity {
   double z_lo = 0.0, z_hi = 0.0, porosity = 0.0;
+  int layer = 0;  ///< layer that holds the slab's mid-height (0 for a single-layer sample)
 };
 
 /// Porosity of one layer of a stacked sample (z-range from the particles' layer labels).

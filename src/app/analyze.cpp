@@ -127,7 +127,19 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   if (opt.exports.image) {
     const auto t1 = std::chrono::steady_clock::now();
     const double voxel = rep.small_diameter / opt.exports.image_voxels_per_diameter;
-    const VoxelGrid g = voxel_grid(rep.region, voxel);
+    Region box = rep.region;
+    if (opt.exports.image_whole_sample) {
+      box.lo = Vec3::Constant(1e300);
+      box.hi = Vec3::Constant(-1e300);
+      for (std::size_t k = 0; k < s.p.size(); ++k) {
+        box.lo = box.lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
+        box.hi = box.hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
+      }
+      box.lo.z() = 0.0;
+      if (s.box.top == TopMode::Plate) box.hi.z() = s.box.top_z;
+      if (s.box.periodic_xy) box = rep.region;  // a periodic box is its own whole sample
+    }
+    const VoxelGrid g = voxel_grid(box, voxel);
     VoxelImageWriter writer(stem + ".labels", g, mats, opt.exports.formats, opt.exports.level_set);
     const VoxelImageSummary sum = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
     writer.finish(sum);

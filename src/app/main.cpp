@@ -20,7 +20,7 @@ namespace {
 
 /// Flags of `sinter analyze` that override the case's [analysis] settings (negative = not given).
 struct AnalyzeFlags {
-  std::string path, case_dir, green, section, image_format;
+  std::string path, case_dir, green, section, image_format, image_region;
   double voxels = -1, margin = -1, slab = -1, image_voxels = -1;
   bool image = false, level_set = false, no_figures = false, quiet = false;
 };
@@ -61,6 +61,7 @@ int analyze_main(const AnalyzeFlags& f) {
   if (f.image) a.exports.image = true;
   if (f.image_voxels > 0) a.exports.image_voxels_per_diameter = f.image_voxels;
   if (f.level_set) a.exports.level_set = true;
+  if (!f.image_region.empty()) a.exports.image_whole_sample = f.image_region == "sample";
   if (!f.image_format.empty()) {
     a.exports.formats.hdf5 = f.image_format != "raw";
     a.exports.formats.raw = f.image_format != "hdf5";
@@ -145,6 +146,8 @@ int main(int argc, char** argv) {
   an->add_option("--image-voxels", af.image_voxels, "voxel image resolution, voxels per smallest diameter (default 20)");
   an->add_option("--image-format", af.image_format, "hdf5, raw or both (default both)")
       ->check(CLI::IsMember({"hdf5", "raw", "both"}));
+  an->add_option("--image-region", af.image_region, "measuring (default: the measuring region) or sample (all particles)")
+      ->check(CLI::IsMember({"measuring", "sample"}));
   an->add_flag("--level-set", af.level_set, "also store the level-set function phi (float32) in the HDF5 image");
   an->add_flag("--no-figures", af.no_figures, "do not draw PNG figures");
   an->add_flag("--quiet,-q", af.quiet, "print nothing but errors");

@@ -68,7 +68,8 @@ std::string analysis_json(const MicrostructureReport& r, const MaterialTable& ma
                  {"hi_m", {r.region.hi.x(), r.region.hi.y(), r.region.hi.z()}},
                  {"volume_m3", r.region.volume()}};
   ordered_json prof = ordered_json::array(), layers = ordered_json::array();
-  for (const auto& p : r.profile) prof.push_back({{"z_lo_m", p.z_lo}, {"z_hi_m", p.z_hi}, {"porosity", p.porosity}});
+  for (const auto& p : r.profile)
+    prof.push_back({{"z_lo_m", p.z_lo}, {"z_hi_m", p.z_hi}, {"porosity", p.porosity}, {"layer", p.layer}});
   for (const auto& l : r.layers)
     layers.push_back({{"layer", l.layer}, {"z_lo_m", l.z_lo}, {"z_hi_m", l.z_hi}, {"porosity", num(l.porosity)},
                       {"particles", l.particles}});
@@ -134,8 +135,9 @@ std::vector<std::string> write_analysis_record(const std::string& stem, const Mi
   put(".analysis.json", analysis_json(r, mats, src));
   {
     std::ostringstream os;
-    os << "z_lo_m,z_hi_m,porosity\n";
-    for (const auto& p : r.profile) os << csv_num(p.z_lo) << "," << csv_num(p.z_hi) << "," << csv_num(p.porosity) << "\n";
+    os << "z_lo_m,z_hi_m,porosity,layer\n";
+    for (const auto& p : r.profile)
+      os << csv_num(p.z_lo) << "," << csv_num(p.z_hi) << "," << csv_num(p.porosity) << "," << p.layer << "\n";
     put(".profile.csv", os.str());
   }
   {

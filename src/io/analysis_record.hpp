@@ -17,6 +17,7 @@ struct AnalysisExports {
   double image_voxels_per_diameter = 20.0;  ///< voxels per smallest species' mean diameter
   VoxelFormats formats;                     ///< HDF5 and/or raw + .mhd
   bool level_set = false;                   ///< also store φ in the HDF5 image (4 bytes per voxel)
+  bool image_whole_sample = false;          ///< image the bounding box of all particles, not the measuring region
   char section_axis = 'z';                  ///< normal of the section plane: x, y or z
   double section_position = 0.5;            ///< section plane, as a fraction of the sample extent along the axis
   bool figures = true;                      ///< PNG figures through tools/sinter_figures.py (python3-matplotlib)

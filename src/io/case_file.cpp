@@ -250,6 +250,7 @@ CaseSettings load_case(const std::string& path) {
   xp.formats.hdf5 = fmt != "raw";
   xp.formats.raw = fmt != "hdf5";
   xp.level_set = an.boolean("image_level_set", false);
+  xp.image_whole_sample = an.choice("image_region", "measuring", {"measuring", "sample"}) == "sample";
   xp.section_axis = an.choice("section_axis", "z", {"x", "y", "z"})[0];
   xp.section_position = nonnegative(an, "section_position", xp.section_position);
   if (xp.section_position > 1) an.fail("section_position", "is a fraction of the sample extent, must be in [0, 1]");
