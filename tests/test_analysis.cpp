@@ -495,6 +495,8 @@ TEST(Analysis, RecordsSeriesAndFigures) {
   EXPECT_NEAR(j["sample"]["shrinkage"]["z"].get<double>(), 0.02, 1e-12);
   EXPECT_EQ(j["contacts"]["pair_contacts"].get<long>(), 3 * 3 * 16);  // (n − 1) n² bonds along each axis
   EXPECT_TRUE(j["tpb"]["e11_coordination_per_m2"].is_number());
+  EXPECT_TRUE(j["voxel_image"]["surface_levelset_per_m"].is_number());
+  EXPECT_NEAR(j["voxel_image"]["porosity"].get<double>(), j["porosity"]["value"].get<double>(), 2e-2);
   EXPECT_EQ(collect_series(dir.string(), (dir / "analysis.csv").string()), 2);
   std::ifstream csv(dir / "analysis.csv");
   std::string header, row0, row1, extra;

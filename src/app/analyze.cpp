@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include "analysis/section.hpp"
 #include "analysis/voxel_image.hpp"
@@ -99,7 +100,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   }
   const MicrostructureReport rep = analyze_microstructure(s, net, mats, opt.settings, have_green ? &green : nullptr);
   const std::string stem = stem_of(snapshot);
-  std::vector<std::string> files = write_analysis_record(stem, rep, mats, src);
+  std::vector<std::string> files;
 
   // Section through the sample.
   const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
@@ -124,6 +125,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   std::snprintf(b, sizeof b, "  analysis took %.2f s\n", t_analysis);
   out += b;
 
+  std::optional<VoxelImageSummary> image;
   if (opt.exports.image) {
     const auto t1 = std::chrono::steady_clock::now();
     const double voxel = rep.small_diameter / opt.exports.image_voxels_per_diameter;
@@ -141,15 +143,20 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
     }
     const VoxelGrid g = voxel_grid(box, voxel);
     VoxelImageWriter writer(stem + ".labels", g, mats, opt.exports.formats, opt.exports.level_set);
-    const VoxelImageSummary sum = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
+    image = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
+    const VoxelImageSummary& sum = *image;
     writer.finish(sum);
     for (const auto& f : writer.files()) files.push_back(f);
     std::snprintf(b, sizeof b,
-                  "  voxel image %d x %d x %d (voxel %.4g um): porosity %.4f, took %.2f s\n", g.nx, g.ny, g.nz,
-                  voxel * 1e6, sum.porosity,
+                  "  voxel image %d x %d x %d (voxel %.4g um): porosity %.4f, surface %.4f 1/um (faces x 2/3)%s, "
+                  "took %.2f s\n",
+                  g.nx, g.ny, g.nz, voxel * 1e6, sum.porosity, sum.surface_faces * 1e-6,
+                  opt.exports.level_set ? (", " + std::to_string(sum.surface_levelset * 1e-6) + " 1/um (level set)").c_str()
+                                        : "",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
     out += b;
   }
+  for (const auto& f : write_analysis_record(stem, rep, mats, src, image ? &*image : nullptr)) files.push_back(f);
   if (opt.figures && opt.exports.figures && run_figure_script("snapshot " + quoted(stem), true)) {
     files.push_back(stem + ".profile.png");
     files.push_back(stem + ".section.png");

@@ -36,7 +36,8 @@ std::string csv_num(double v) {
 
 }  // namespace
 
-std::string analysis_json(const MicrostructureReport& r, const MaterialTable& mats, const RecordSource& src) {
+std::string analysis_json(const MicrostructureReport& r, const MaterialTable& mats, const RecordSource& src,
+                          const VoxelImageSummary* image) {
   ordered_json j;
   j["format"] = "sinter-analysis";
   j["version"] = 1;
@@ -122,17 +123,33 @@ std::string analysis_json(const MicrostructureReport& r, const MaterialTable& ma
                     {"top_fraction", p.top_fraction},
                     {"spanning_clusters", p.spanning_clusters}});
   j["percolation"] = perc;
+  if (image) {
+    ordered_json fr = ordered_json::array();
+    for (double f : image->label_fraction) fr.push_back(f);
+    const auto& g = image->grid;
+    j["voxel_image"] = {{"dimensions_xyz", {g.nx, g.ny, g.nz}},
+                        {"voxel_m", g.voxel},
+                        {"origin_m", {g.origin.x(), g.origin.y(), g.origin.z()}},
+                        {"porosity", image->porosity},
+                        {"label_fractions", fr},
+                        {"surface_faces_per_m", image->surface_faces},
+                        {"surface_levelset_per_m", image->surface_levelset > 0 ? num(image->surface_levelset)
+                                                                              : ordered_json(nullptr)}};
+  } else {
+    j["voxel_image"] = nullptr;
+  }
   return j.dump(2) + "\n";
 }
 
 std::vector<std::string> write_analysis_record(const std::string& stem, const MicrostructureReport& r,
-                                               const MaterialTable& mats, const RecordSource& src) {
+                                               const MaterialTable& mats, const RecordSource& src,
+                                               const VoxelImageSummary* image) {
   std::vector<std::string> files;
   auto put = [&](const std::string& suffix, const std::string& text) {
     write_text_atomic(stem + suffix, text);
     files.push_back(stem + suffix);
   };
-  put(".analysis.json", analysis_json(r, mats, src));
+  put(".analysis.json", analysis_json(r, mats, src, image));
   {
     std::ostringstream os;
     os << "z_lo_m,z_hi_m,porosity,layer\n";

@@ -35,8 +35,10 @@ struct RecordSource {
 
 /// Writes STEM.analysis.json and the tables STEM.profile.csv, STEM.pairs.csv, STEM.coordination.csv,
 /// STEM.percolation.csv (and STEM.layers.csv for layered samples) atomically; returns the paths.
+/// image (may be null) adds the voxel image's own measurements to the record.
 std::vector<std::string> write_analysis_record(const std::string& stem, const MicrostructureReport& rep,
-                                               const MaterialTable& mats, const RecordSource& src);
+                                               const MaterialTable& mats, const RecordSource& src,
+                                               const VoxelImageSummary* image = nullptr);
 
 /// Writes the disks of a section as CSV (u_m, v_m, r_m, material, coordination, id) with a header
 /// comment naming the plane.
@@ -44,7 +46,8 @@ void write_section_csv(const std::string& path, const std::vector<SectionDisk>& 
                        char axis, double position);
 
 /// The JSON text of a record (what write_analysis_record puts in STEM.analysis.json).
-std::string analysis_json(const MicrostructureReport& rep, const MaterialTable& mats, const RecordSource& src);
+std::string analysis_json(const MicrostructureReport& rep, const MaterialTable& mats, const RecordSource& src,
+                          const VoxelImageSummary* image = nullptr);
 
 /// A human-readable summary table of a report.
 std::string summary_table(const MicrostructureReport& rep, const MaterialTable& mats);
