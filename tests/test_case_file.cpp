@@ -87,8 +87,8 @@ TEST(CaseFile, ValidCaseLoads) {
   write_case("", "", "");
   const CaseSettings cs = load_case(fs::path(g_path).parent_path().string());
   EXPECT_EQ(cs.materials.size(), 2u);
-  EXPECT_EQ(cs.layer.species.size(), 2u);
-  EXPECT_EQ(cs.packing.n_particles, 500);
+  EXPECT_EQ(cs.layers.at(0).species.size(), 2u);
+  EXPECT_EQ(cs.layers.at(0).particles, 500);
   EXPECT_DOUBLE_EQ(cs.packing.lx, 3e-6);
   EXPECT_EQ(cs.stop_porosities.size(), 2u);
   EXPECT_EQ(cs.solver.backend, "cholmod");

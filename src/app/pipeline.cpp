@@ -247,7 +247,7 @@ SnapshotMeta green_meta(const Sample& s, const std::string& hash) {
 
 Sample pack_stage(const CaseSettings& cs, std::string* summary) {
   PackingReport rep;
-  Sample s = pack_layer(cs.layer, cs.materials, cs.packing, &rep);
+  Sample s = pack_stack(cs.layers, cs.materials, cs.packing, &rep);
   if (summary) {
     std::ostringstream os;
     os << "packing: " << s.p.size() << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "

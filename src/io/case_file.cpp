@@ -45,6 +45,49 @@ double nonnegative(TomlSection& t, const std::string& key, double def) {
   return v;
 }
 
+/// Reads the array of species tables `key` of section t into layer (volume fractions must sum to 1).
+void parse_species(TomlSection& t0, const std::string& key, const MaterialTable& materials, int, Layer& layer) {
+  auto species = t0.tables(key);
+  if (species.empty()) t0.fail(key, "at least one [[" + t0.qualified(key) + "]] entry is required");
+  double fsum = 0.0;
+  for (auto& t : species) {
+    Species sp;
+    const std::string mname = t.string("material");
+    sp.material = materials.find(mname);
+    if (sp.material < 0) t.fail("material", "unknown material \"" + mname + "\" (declare it in [[materials]])");
+    sp.name = t.string("name", mname);
+    const std::string dist = t.choice("distribution", "uniform", {"uniform", "lognormal", "table"});
+    sp.distribution = dist == "uniform" ? SizeDistribution::Uniform
+                      : dist == "lognormal" ? SizeDistribution::Lognormal : SizeDistribution::Table;
+    if (sp.distribution == SizeDistribution::Table) {
+      sp.table_diameters = t.numbers("diameters");
+      sp.table_fractions = t.numbers("fractions");
+      if (sp.table_diameters.empty() || sp.table_diameters.size() != sp.table_fractions.size())
+        t.fail("diameters", "table distribution needs 'diameters' and 'fractions' of equal, non-zero length");
+      double s = 0.0;
+      for (std::size_t k = 0; k < sp.table_diameters.size(); ++k) {
+        if (!(sp.table_diameters[k] > 0)) t.fail("diameters", "diameters must be > 0");
+        if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
+        s += sp.table_fractions[k];
+      }
+      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + num(s));
+      sp.diameter = sp.table_diameters[0];
+    } else {
+      sp.diameter = positive(t, "diameter");
+      sp.spread = nonnegative(t, "spread", 0.0);
+      if (sp.distribution == SizeDistribution::Uniform && sp.spread >= 1.0)
+        t.fail("spread", "uniform spread must be < 1 (relative half-width)");
+    }
+    sp.volume_fraction = positive(t, "volume_fraction");
+    if (sp.volume_fraction > 1.0) t.fail("volume_fraction", "must be <= 1");
+    fsum += sp.volume_fraction;
+    layer.species.push_back(sp);
+    t.check_unknown();
+  }
+  if (std::abs(fsum - 1.0) > 1e-6)
+    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
+}
+
 }  // namespace
 
 std::string case_hash(const std::string& file) {
@@ -100,59 +143,47 @@ CaseSettings load_case(const std::string& path) {
     m.check_unknown();
   }
 
-  // Species of the (single) layer.
-  auto species = top.tables("species");
-  if (species.empty()) top.fail("species", "at least one [[species]] entry is required");
-  double fsum = 0.0;
-  for (auto& t : species) {
-    Species sp;
-    const std::string mname = t.string("material");
-    sp.material = cs.materials.find(mname);
-    if (sp.material < 0) t.fail("material", "unknown material \"" + mname + "\" (declare it in [[materials]])");
-    sp.name = t.string("name", mname);
-    const std::string dist = t.choice("distribution", "uniform", {"uniform", "lognormal", "table"});
-    sp.distribution = dist == "uniform" ? SizeDistribution::Uniform
-                      : dist == "lognormal" ? SizeDistribution::Lognormal : SizeDistribution::Table;
-    if (sp.distribution == SizeDistribution::Table) {
-      sp.table_diameters = t.numbers("diameters");
-      sp.table_fractions = t.numbers("fractions");
-      if (sp.table_diameters.empty() || sp.table_diameters.size() != sp.table_fractions.size())
-        t.fail("diameters", "table distribution needs 'diameters' and 'fractions' of equal, non-zero length");
-      double s = 0.0;
-      for (std::size_t k = 0; k < sp.table_diameters.size(); ++k) {
-        if (!(sp.table_diameters[k] > 0)) t.fail("diameters", "diameters must be > 0");
-        if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
-        s += sp.table_fractions[k];
-      }
-      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + num(s));
-      sp.diameter = sp.table_diameters[0];
-    } else {
-      sp.diameter = positive(t, "diameter");
-      sp.spread = nonnegative(t, "spread", 0.0);
-      if (sp.distribution == SizeDistribution::Uniform && sp.spread >= 1.0)
-        t.fail("spread", "uniform spread must be < 1 (relative half-width)");
-    }
-    sp.volume_fraction = positive(t, "volume_fraction");
-    if (sp.volume_fraction > 1.0) t.fail("volume_fraction", "must be <= 1");
-    fsum += sp.volume_fraction;
-    cs.layer.species.push_back(sp);
-    t.check_unknown();
-  }
-  if (std::abs(fsum - 1.0) > 1e-6)
-    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
-
-  // Box.
+  // Layers: [[layers]] each with its [[layers.species]] and size, or one layer from [[species]] + [box].
+  auto layer_tables = top.tables("layers");
   TomlSection b = top.table("box");
   cs.packing.lx = positive(b, "lateral_size");
   cs.packing.ly = positive(b, "lateral_size_y", cs.packing.lx);
-  const bool has_n = b.has("particles"), has_h = b.has("green_height");
-  if (has_n == has_h) b.fail(has_n ? "green_height" : "particles", "give exactly one of 'particles' and 'green_height'");
-  if (has_n) {
-    cs.packing.n_particles = b.integer("particles");
-    if (cs.packing.n_particles < 1) b.fail("particles", "must be >= 1");
-    if (cs.packing.n_particles > 50000000) b.fail("particles", "more than 5e7 particles is not supported serially");
+  // The size of a layer: a particle count or a green thickness (key `height_key`).
+  auto layer_size = [](TomlSection& t, Layer& layer, const std::string& height_key) {
+    const bool has_n = t.has("particles"), has_h = t.has(height_key);
+    if (has_n == has_h)
+      t.fail(has_n ? height_key : "particles", "give exactly one of 'particles' and '" + height_key + "'");
+    if (has_n) {
+      layer.particles = t.integer("particles");
+      if (layer.particles < 1) t.fail("particles", "must be >= 1");
+      if (layer.particles > 50000000) t.fail("particles", "more than 5e7 particles is not supported serially");
+    } else {
+      layer.green_thickness = positive(t, height_key);
+    }
+  };
+  if (layer_tables.empty()) {
+    Layer layer;
+    layer.name = "layer";
+    parse_species(top, "species", cs.materials, 0, layer);
+    layer_size(b, layer, "green_height");
+    cs.layers.push_back(layer);
   } else {
-    cs.packing.green_height = positive(b, "green_height");
+    if (top.has("species")) top.fail("species", "with [[layers]], give each layer's species as [[layers.species]]");
+    if (b.has("particles") || b.has("green_height"))
+      b.fail(b.has("particles") ? "particles" : "green_height",
+             "with [[layers]], give each layer's 'particles' or 'green_thickness' in its [[layers]] entry");
+    int offset = 0;
+    for (auto& t : layer_tables) {
+      Layer layer;
+      layer.name = t.string("name", "layer " + std::to_string(cs.layers.size()));
+      for (const auto& other : cs.layers)
+        if (other.name == layer.name) t.fail("name", "duplicate layer name \"" + layer.name + "\"");
+      parse_species(t, "species", cs.materials, offset, layer);
+      offset += int(layer.species.size());
+      layer_size(t, layer, "green_thickness");
+      t.check_unknown();
+      cs.layers.push_back(layer);
+    }
   }
   b.check_unknown();
 

@@ -31,7 +31,7 @@ struct CaseSettings {
   std::string name, description;
   std::uint64_t seed = 1;
   MaterialTable materials;
-  Layer layer;
+  std::vector<Layer> layers;         ///< the stack, bottom (electrolyte side) first
   PackingSettings packing;
   SinteringParams sintering;
   StepControl control;

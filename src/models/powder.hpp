@@ -31,10 +31,12 @@ struct Species {
   double mean_volume() const;
 };
 
-/// A layer of the stack (a later issue stacks several; the data already allows it).
+/// A layer of the stack (layers are stacked along z, the first at the bottom, next to the electrolyte).
 struct Layer {
   std::string name;
   std::vector<Species> species;
+  long particles = 0;            ///< particle count (pore formers included), or 0 ...
+  double green_thickness = 0.0;  ///< ... the layer's green thickness after compaction and burn-out, m
 };
 
 }  // namespace sinter

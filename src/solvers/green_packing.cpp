@@ -41,8 +41,9 @@ bool is_fugitive(const MaterialTable& m, int mat) { return m.items[std::size_t(m
 
 std::uint64_t pair_key(int i, int j) { return (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j); }
 
-// Random sequential addition of spheres (largest first) into [0,lx)×[0,ly)×[0,h].
-void place_random(Sample& s, double h, Rng& rng) {
+// Random sequential addition of spheres (largest first) into [0,lx)×[0,ly)×[0,h]; the centre of
+// particle a goes in [zlo[a], zhi[a]].
+void place_random(Sample& s, double h, const std::vector<double>& zlo, const std::vector<double>& zhi, Rng& rng) {
   const std::size_t n = s.p.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
@@ -62,7 +63,7 @@ void place_random(Sample& s, double h, Rng& rng) {
     const double r = s.p.radius[a];
     bool ok = false;
     for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
-      Vec3 x(rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(r, std::max(r, h - r)));
+      Vec3 x(rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(zlo[a], zhi[a]));
       int cx, cy, cz;
       cell_of(x, cx, cy, cz);
       ok = true;
@@ -229,56 +230,101 @@ class Relaxer {
 }  // namespace
 
 Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep) {
+  Layer one = layer;
+  if (one.particles == 0 && one.green_thickness == 0) {
+    one.particles = set.n_particles;
+    one.green_thickness = set.n_particles > 0 ? 0.0 : set.green_height;
+  }
+  return pack_stack({one}, mats, set, rep);
+}
+
+Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
+                  PackingReport* rep) {
   auto t0 = std::chrono::steady_clock::now();
   SINTER_VERIFY(set.lx > 0 && set.ly > 0, InputError, "box lateral size must be > 0");
   SINTER_VERIFY(set.porosity > 0 && set.porosity < 1, InputError, "green porosity must be in (0, 1)");
   SINTER_VERIFY(set.initial_porosity > set.porosity && set.initial_porosity < 1, InputError,
                 "initial (placement) porosity must be between the green porosity and 1");
+  SINTER_VERIFY(!layers.empty(), InputError, "the packing has no layers");
   Rng rng(set.seed);
   Sample s;
   s.box.lx = set.lx;
   s.box.ly = set.ly;
   s.box.periodic_xy = true;
-  // Solid volume that the green height implies (non-fugitive solid + fugitive share).
-  double fug_frac = 0.0;
-  for (const auto& sp : layer.species)
-    if (is_fugitive(mats, sp.material)) fug_frac += sp.volume_fraction;
-  const double vs_target = set.green_height > 0
-                               ? (1 - set.porosity) * set.lx * set.ly * set.green_height / (1 - fug_frac)
-                               : 0.0;
-  const std::vector<long> counts = species_counts(layer, set.n_particles, vs_target);
+  const double area = set.lx * set.ly;
   std::int64_t next_id = 0;
-  for (std::size_t k = 0; k < layer.species.size(); ++k)
-    for (long q = 0; q < counts[k]; ++q)
-      s.p.add(next_id++, Vec3::Zero(), 0.5 * layer.species[k].draw_diameter(rng), layer.species[k].material,
-              int(k), 0);
-  SINTER_VERIFY(s.p.size() > 0, InputError, "the packing has no particles");
-  double v_keep = 0.0, v_all = 0.0;
-  for (std::size_t a = 0; a < s.p.size(); ++a) {
-    const double v = 4.0 / 3.0 * M_PI * std::pow(s.p.radius[a], 3);
-    v_all += v;
-    if (!is_fugitive(mats, s.p.material[a])) v_keep += v;
+  int species_offset = 0;
+  std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const Layer& layer = layers[l];
+    SINTER_VERIFY((layer.particles > 0) != (layer.green_thickness > 0), InputError,
+                  "layer " << l << " needs exactly one of a particle count and a green thickness");
+    // Solid volume the green thickness implies (non-fugitive solid + fugitive share).
+    double fug_frac = 0.0;
+    for (const auto& sp : layer.species)
+      if (is_fugitive(mats, sp.material)) fug_frac += sp.volume_fraction;
+    SINTER_VERIFY(fug_frac < 1.0, InputError, "layer " << l << " has no non-fugitive species");
+    const double vs_target = layer.green_thickness > 0 ? (1 - set.porosity) * area * layer.green_thickness / (1 - fug_frac)
+                                                       : 0.0;
+    const std::vector<long> counts = species_counts(layer, layer.particles, vs_target);
+    for (std::size_t k = 0; k < layer.species.size(); ++k)
+      for (long q = 0; q < counts[k]; ++q) {
+        const double r = 0.5 * layer.species[k].draw_diameter(rng);
+        s.p.add(next_id++, Vec3::Zero(), r, layer.species[k].material, species_offset + int(k), int(l));
+        const double v = 4.0 / 3.0 * M_PI * r * r * r;
+        v_all[l] += v;
+        if (!is_fugitive(mats, layer.species[k].material)) v_keep[l] += v;
+      }
+    species_offset += int(layer.species.size());
+    SINTER_VERIFY(v_keep[l] > 0, InputError, "layer " << l << " has no non-fugitive particles");
   }
-  SINTER_VERIFY(v_keep > 0, InputError, "the packing has no non-fugitive particles");
+  SINTER_VERIFY(s.p.size() > 0, InputError, "the packing has no particles");
   SINTER_VERIFY(2.0 * s.max_radius() * 3.0 <= std::min(set.lx, set.ly), InputError,
                 "box lateral size must be at least 3 largest-particle diameters");
-  // Height at which the particles that stay occupy (1 − eps0) of the box.
-  const double h_final = v_keep / ((1 - set.porosity) * set.lx * set.ly);
-  const double h_place = v_all / ((1 - set.initial_porosity) * set.lx * set.ly);
+  // Each layer's band is proportional to the volume that stays, so that one affine compaction of
+  // the whole stack brings every layer to the green porosity (after pore-former removal).
+  double keep_total = 0.0;
+  for (double v : v_keep) keep_total += v;
+  const double h_final = keep_total / ((1 - set.porosity) * area);
+  double h_place = h_final;
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const double w = v_keep[l] / keep_total;
+    h_place = std::max(h_place, v_all[l] / ((1 - set.initial_porosity) * area * w));
+    SINTER_VERIFY(v_all[l] / (area * h_final * w) < 0.74, InputError,
+                  "impossible green porosity " << set.porosity << ": the solid of layer " << l
+                                               << " (with pore formers) would fill "
+                                               << v_all[l] / (area * h_final * w) << " of its thickness");
+  }
   SINTER_VERIFY(h_final > 2.0 * s.max_radius(), InputError,
                 "green height " << h_final << " m is smaller than one particle diameter");
-  SINTER_VERIFY(v_all / (set.lx * set.ly * h_final) < 0.74, InputError,
-                "impossible green porosity " << set.porosity << ": the solid (with pore formers) would fill "
-                                             << v_all / (set.lx * set.ly * h_final) << " of the box");
-  place_random(s, std::max(h_place, h_final), rng);
+  // Placement ranges of the centres: pore formers stay inside their layer's band, the others may
+  // straddle its edges (not the box planes).
+  std::vector<double> band_lo(layers.size() + 1, 0.0);
+  for (std::size_t l = 0; l < layers.size(); ++l) band_lo[l + 1] = band_lo[l] + h_place * v_keep[l] / keep_total;
+  std::vector<double> zlo(s.p.size()), zhi(s.p.size());
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    const std::size_t l = std::size_t(s.p.layer[a]);
+    const double r = s.p.radius[a];
+    if (is_fugitive(mats, s.p.material[a])) {
+      zlo[a] = band_lo[l] + r;
+      zhi[a] = band_lo[l + 1] - r;
+      SINTER_VERIFY(zhi[a] >= zlo[a], InputError,
+                    "layer " << l << " is thinner than the diameter of its pore formers (" << 2 * r << " m)");
+    } else {
+      zlo[a] = std::max(r, band_lo[l]);
+      zhi[a] = std::min(h_place - r, band_lo[l + 1]);
+      if (zhi[a] < zlo[a]) zhi[a] = zlo[a];
+    }
+  }
+  place_random(s, h_place, zlo, zhi, rng);
 
   RepulsionLaw law{set.law};
   Relaxer relax(s, law);
   relax.rebuild();
-  double top = std::max(h_place, h_final);
+  double top = h_place;
   int sweeps = 0;
   for (int k = 1; k <= set.compaction_steps; ++k) {
-    const double h_new = std::max(h_place, h_final) + (h_final - std::max(h_place, h_final)) * double(k) / set.compaction_steps;
+    const double h_new = h_place + (h_final - h_place) * double(k) / set.compaction_steps;
     const double f = h_new / top;
     for (auto& x : s.p.x) x.z() *= f;
     top = h_new;
@@ -297,7 +343,7 @@ Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSe
   }
   s.box.top_z = top;
   if (rep) {
-    rep->porosity = 1.0 - v_keep / (set.lx * set.ly * top);
+    rep->porosity = 1.0 - keep_total / (area * top);
     rep->residual = worst;
     rep->max_overlap = overlap;
     rep->sweeps = sweeps;

@@ -41,7 +41,16 @@ struct PackingReport {
 /// or a solid volume.
 std::vector<long> species_counts(const Layer& layer, long n_total, double solid_volume);
 
-/// Packs one layer into a new sample (periodic x/y, planes at z = 0 and z = top).
+/// Packs a stack of layers (the first at the bottom) into a new sample (periodic x/y, planes at z = 0
+/// and z = top): random placement of each layer in its own band, then one affine compaction of the
+/// whole stack, so every layer reaches set.porosity after pore-former removal. Pore formers are
+/// placed wholly inside their layer's band. Particles carry their layer index and a species index
+/// counted over all layers in order.
+Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
+                  PackingReport* rep);
+
+/// Packs one layer; its size is layer.particles / layer.green_thickness, or else set.n_particles /
+/// set.green_height.
 Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep);
 
 /// Removes fugitive (pore-former) particles; returns how many were removed.
