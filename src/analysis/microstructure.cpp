@@ -141,6 +141,46 @@ std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& s
   return out;
 }
 
+LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxel, int n_layers, double margin,
+                                 PorosityMeter& meter, const std::vector<bool>& skip_in) {
+  const std::vector<bool> skip = skip_in.empty() ? std::vector<bool>(s.p.size(), false) : skip_in;
+  LayeredPorosity out;
+  auto porosity_of = [&](const Region& r) {
+    const Vec3 ext = r.hi - r.lo;
+    if (!(ext.x() > 0 && ext.y() > 0 && ext.z() > 0)) return kNaN;
+    const int nx = std::max(1, int(std::ceil(ext.x() / voxel))), ny = std::max(1, int(std::ceil(ext.y() / voxel))),
+              nz = std::max(1, int(std::ceil(ext.z() / voxel)));
+    std::size_t f = 0;
+    for (std::size_t c : meter.solid_per_layer(s, r, nx, ny, nz, skip)) f += c;
+    return 1.0 - double(f) / (double(nx) * ny * nz);
+  };
+  out.total = porosity_of(reg);
+  out.interfaces = layer_interfaces(s, skip);
+  out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
+  std::vector<double> bounds{reg.lo.z()};
+  for (double z : out.interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
+  bounds.push_back(reg.hi.z());
+  for (int l = 0; l < n_layers; ++l) {
+    Region r = reg;
+    r.lo.z() = bounds[std::size_t(l)];
+    r.hi.z() = bounds[std::size_t(l) + 1];
+    if (!s.box.periodic_xy) {
+      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+      for (std::size_t k = 0; k < s.p.size(); ++k)
+        if (!skip[k] && s.p.layer[k] == l) {
+          lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
+          hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
+        }
+      r.lo.x() = lo.x() + margin;
+      r.lo.y() = lo.y() + margin;
+      r.hi.x() = hi.x() - margin;
+      r.hi.y() = hi.y() - margin;
+    }
+    out.layer.push_back(porosity_of(r));
+  }
+  return out;
+}
+
 GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set) {
   const std::vector<bool> skip = fugitive_mask(green, mats);
   const Size sz = sample_size(green, skip);
@@ -218,27 +258,22 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     rep.profile.push_back({reg.lo.z() + k * per_slab * dz, reg.lo.z() + (k + 1) * per_slab * dz,
                            1.0 - double(f) / (per_layer_voxels * per_slab)});
   }
-  const std::vector<double> interfaces = layer_interfaces(s, skip);
-  if (!interfaces.empty()) {
+  int n_layers = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
+  if (n_layers > 1) {
+    const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, skip);
     std::vector<double> bounds{reg.lo.z()};
-    for (double z : interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
+    for (double z : lp.interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
     bounds.push_back(reg.hi.z());
-    for (std::size_t l = 0; l + 1 < bounds.size(); ++l) {
-      LayerPorosity lp;
-      lp.layer = int(l);
-      lp.z_lo = bounds[l];
-      lp.z_hi = bounds[l + 1];
-      std::size_t f = 0, cells = 0;
-      for (int iz = 0; iz < nz; ++iz) {
-        const double zc = reg.lo.z() + (iz + 0.5) * dz;
-        if (zc >= lp.z_lo && zc < lp.z_hi) {
-          f += layer_solid[std::size_t(iz)];
-          cells += std::size_t(per_layer_voxels);
-        }
-      }
-      lp.porosity = cells ? 1.0 - double(f) / double(cells) : kNaN;
-      for (std::size_t k = 0; k < n; ++k) lp.particles += !skip[k] && s.p.layer[k] == int(l);
-      rep.layers.push_back(lp);
+    for (int l = 0; l < n_layers; ++l) {
+      LayerPorosity lay;
+      lay.layer = l;
+      lay.z_lo = bounds[std::size_t(l)];
+      lay.z_hi = bounds[std::size_t(l) + 1];
+      lay.porosity = lp.layer[std::size_t(l)];
+      for (std::size_t k = 0; k < n; ++k) lay.particles += !skip[k] && s.p.layer[k] == l;
+      rep.layers.push_back(lay);
     }
     for (auto& slab : rep.profile) {
       const double mid = 0.5 * (slab.z_lo + slab.z_hi);

@@ -109,6 +109,20 @@ double e11_coordination_form(double eps, double eps0, double z, double phi, doub
 /// E11 simple form: 72 (1−ε)/d² Φ(1−Φ) √(1 − t/t₀), d the diameter (m).
 double e11_thickness_form(double eps, double thickness_ratio, double phi, double d);
 
+/// Porosity of a region and of each layer of a stacked sample, on one voxel grid.
+struct LayeredPorosity {
+  double total = 0.0;              ///< porosity of the whole region
+  std::vector<double> layer;       ///< porosity of each layer's z-range (one entry per layer)
+  std::vector<double> interfaces;  ///< interface heights (layers − 1 entries), m
+};
+
+/// Measures LayeredPorosity with voxels of edge ~ voxel (m); n_layers = number of layers of the case.
+/// Each layer is measured between its interfaces and, laterally, inside the bounding box of its own
+/// particles shrunk by lateral_margin (m) (layers shrink laterally at their own rates); a periodic
+/// sample uses the whole box laterally.
+LayeredPorosity layered_porosity(const Sample& s, const Region& r, double voxel, int n_layers, double lateral_margin,
+                                 PorosityMeter& meter, const std::vector<bool>& skip = {});
+
 /// Interface heights between consecutive layers: for layers k and k+1, the z that minimizes the number of
 /// layer-k particle centres above it plus layer-(k+1) centres below it (midpoint of the best interval).
 std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "app/analyze.hpp"
 #include "app/progress.hpp"
@@ -140,31 +141,47 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   PorosityMeter meter;
   const double margin = cs.analysis.lateral_margin * 2.0 * s.max_radius();
   const double voxel = 2.0 * s.mean_radius() / cs.analysis.voxels_per_diameter;
+  const int n_layers = int(cs.layers.size());
+  LayeredPorosity lp;  // last measurement: whole sample, each layer, interfaces
+  // Returns the porosity the stops refer to (the stop layer's, or the whole sample's).
   auto measure = [&](double* seconds) {
     auto t0 = std::chrono::steady_clock::now();
-    const double e = meter.porosity(s, measuring_region(s, margin, margin), voxel);
+    const Region reg = measuring_region(s, margin, margin);
+    if (n_layers > 1) lp = layered_porosity(s, reg, voxel, n_layers, margin, meter);
+    else lp.total = meter.porosity(s, reg, voxel);
     if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return e;
+    return cs.stop_layer >= 0 ? lp.layer[std::size_t(cs.stop_layer)] : lp.total;
   };
+  const std::string what =
+      cs.stop_layer >= 0 ? "porosity of layer " + cs.layers[std::size_t(cs.stop_layer)].name : std::string("porosity");
   double t_por = 0.0;
   double eps = measure(&t_por);
   const double eps_start = eps;
-  HistoryWriter hist((out.root / "history.csv").string(), kHistoryHeader, resume_step);
+  std::string header = kHistoryHeader;
+  if (n_layers > 1) {
+    for (const auto& l : cs.layers) header += ",porosity_" + l.name;
+    for (int k = 0; k + 1 < n_layers; ++k) header += ",interface_" + std::to_string(k) + "_m";
+  }
+  HistoryWriter hist((out.root / "history.csv").string(), header, resume_step);
   auto row = [&](const StepRecord& r) {
     std::ostringstream os;
     os.precision(10);
-    os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << eps << ","
+    os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << lp.total << ","
        << mean_coordination(s.p.size(), pair_contacts(net)) << "," << net.size() << "," << r.new_contacts << ","
        << s.box.top_z << "," << r.iterations << "," << r.factorizations << "," << r.solves << "," << r.error_ratio << ","
        << r.displacement_ratio << "," << r.residual << "," << r.isolated
        << "," << r.floating << "," << r.t_contacts << "," << r.t_assembly << "," << r.t_solve << "," << t_por;
+    if (n_layers > 1) {
+      for (double e : lp.layer) os << "," << e;
+      for (double z : lp.interfaces) os << "," << z;
+    }
     hist.row(os.str());
   };
   if (fresh) row(StepRecord{});
   const bool by_porosity = !cs.stop_porosities.empty();
   const std::size_t nstops = by_porosity ? cs.stop_porosities.size() : cs.stop_times.size();
   say("sintering: " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) + " bonds, " +
-      stepper->describe() + ", tau = " + fmt("%.4g", tau) + " s, porosity " + fmt("%.4f", eps) + ", " +
+      stepper->describe() + ", tau = " + fmt("%.4g", tau) + " s, " + what + " " + fmt("%.4f", eps) + ", " +
       std::to_string(nstops - std::size_t(meta.stops_done)) + " stops to go");
   Progress bar(opt.quiet, cs.progress_every);
   const double land_tol = 1e-4;
@@ -184,7 +201,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       meta.dt_next = stepper->dt_next();
       meta.porosity = eps;
       meta.eps_rate = eps_rate;
-      meta.label = "stop " + std::to_string(k + 1) + " (porosity " + fmt("%.4f", eps) + ", t/tau " +
+      meta.label = "stop " + std::to_string(k + 1) + " (" + what + " " + fmt("%.4f", eps) + ", t/tau " +
                    fmt("%.5g", s.time / tau) + ")";
       const fs::path file = out.snapshot(int(k + 1), "stop");
       save(out, file, s, net, mats, meta);
@@ -229,7 +246,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   }
   bar.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final porosity " +
+  say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
   return 0;
 }

@@ -240,6 +240,13 @@ CaseSettings load_case(const std::string& path) {
   cs.max_steps = s.integer("max_steps", cs.max_steps);
   if (cs.max_steps < 1) s.fail("max_steps", "must be >= 1");
   cs.stop_porosities = s.numbers("stops");
+  if (s.has("stop_layer")) {
+    const std::string name = s.string("stop_layer");
+    for (std::size_t l = 0; l < cs.layers.size(); ++l)
+      if (cs.layers[l].name == name) cs.stop_layer = int(l);
+    if (cs.stop_layer < 0) s.fail("stop_layer", "no layer is named \"" + name + "\"");
+    if (cs.stop_porosities.empty()) s.fail("stop_layer", "a stop layer needs porosity 'stops'");
+  }
   cs.stop_times = s.numbers("stop_times");
   if (cs.stop_porosities.empty() && cs.stop_times.empty())
     s.fail("stops", "give a list of porosity 'stops' or normalized 'stop_times'");

@@ -40,6 +40,7 @@ struct CaseSettings {
   ExplicitSettings explicit_integrator;
   std::vector<double> stop_porosities;  ///< decreasing porosities at which to stop and write
   std::vector<double> stop_times;       ///< increasing normalized times t/τ at which to stop
+  int stop_layer = -1;                  ///< stops are porosities of this layer (index), −1 = of the whole sample
   long max_steps = 1000000;
   SolverOptions solver;
   AnalysisSettings analysis;            ///< how states are measured ([analysis])

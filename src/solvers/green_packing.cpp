@@ -297,8 +297,11 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   }
   SINTER_VERIFY(h_final > 2.0 * s.max_radius(), InputError,
                 "green height " << h_final << " m is smaller than one particle diameter");
-  // Placement ranges of the centres: pore formers stay inside their layer's band, the others may
-  // straddle its edges (not the box planes).
+  // Placement ranges of the centres: pore formers stay inside their layer's band (by 1.25 r / f, f the
+  // compaction ratio, so that they are still inside after the affine compaction, which moves centres
+  // but keeps radii, with a quarter radius for the rearrangement); the others may straddle the band
+  // edges (not the box planes).
+  const double f_compact = h_final / h_place;
   std::vector<double> band_lo(layers.size() + 1, 0.0);
   for (std::size_t l = 0; l < layers.size(); ++l) band_lo[l + 1] = band_lo[l] + h_place * v_keep[l] / keep_total;
   std::vector<double> zlo(s.p.size()), zhi(s.p.size());
@@ -306,8 +309,8 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     const std::size_t l = std::size_t(s.p.layer[a]);
     const double r = s.p.radius[a];
     if (is_fugitive(mats, s.p.material[a])) {
-      zlo[a] = band_lo[l] + r;
-      zhi[a] = band_lo[l + 1] - r;
+      zlo[a] = l == 0 ? r : band_lo[l] + 1.25 * r / f_compact;
+      zhi[a] = l + 1 == layers.size() ? h_place - r : band_lo[l + 1] - 1.25 * r / f_compact;
       SINTER_VERIFY(zhi[a] >= zlo[a], InputError,
                     "layer " << l << " is thinner than the diameter of its pore formers (" << 2 * r << " m)");
     } else {
