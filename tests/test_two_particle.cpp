@@ -124,3 +124,26 @@ TEST(TwoParticle, ObservedOrder) {
     EXPECT_NEAR(p2, expected, 0.15);
   }
 }
+
+// Per material-pair parameters: a pair of materials 0–1 whose pair law has γs ×2 and δbD0b ×3
+// follows E6 with those parameters; the reference law still governs the other pairs.
+TEST(TwoParticle, MaterialPairParametersFollowE6) {
+  SinteringParams ref, hot = ref;
+  hot.gamma_s *= 2.0;
+  hot.dbD0b *= 3.0;
+  const double h0 = 1e-3 * R, t_end = 2000.0;
+  for (int other : {1, 0}) {  // partner material 1 (the pair with its own law) or 0 (reference pair)
+    Sample s = two_spheres(h0);
+    s.p.material[1] = other;
+    SinteringLaws laws{SinteringLaw(ref)};
+    laws.set_pair(0, 1, hot);
+    StepControl ctl;
+    QuasiStaticSinterer q(laws, ctl, make_linear_solver(SolverOptions{}));
+    ContactNetwork net;
+    q.update_contacts(s, net);
+    ASSERT_EQ(net.size(), 1u);
+    while (s.time < t_end * (1 - 1e-14)) q.step(s, net, t_end - s.time);
+    const double expect = analytic_h(h0, t_end, 0.5 * R, SinteringLaw(other == 1 ? hot : ref));
+    EXPECT_NEAR(indentation(s) / expect, 1.0, 1e-3) << "partner material " << other;
+  }
+}

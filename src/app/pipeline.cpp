@@ -288,7 +288,8 @@ void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, S
 }
 
 std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
-  SinteringLaw law(cs.sintering);
+  SinteringLaws law{SinteringLaw(cs.sintering)};
+  for (const auto& mp : cs.pair_params) law.set_pair(mp.a, mp.b, mp.p);
   if (cs.method == SinteringMethod::Explicit)
     return std::make_unique<ExplicitSinterer>(law, cs.control, cs.materials, cs.explicit_integrator.mass_scaling,
                                               cs.explicit_integrator.safety, cs.explicit_integrator.damping);

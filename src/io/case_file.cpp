@@ -217,6 +217,28 @@ CaseSettings load_case(const std::string& path) {
   sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
   sp.eta_particle = positive(s, "eta", sp.eta_particle);
   sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
+  // Per material-pair parameters: [[sintering.pairs]] materials = ["A", "B"], then any of the keys above.
+  for (auto& t : s.tables("pairs")) {
+    const std::vector<std::string> names = t.strings("materials");
+    if (names.size() != 2) t.fail("materials", "give the two materials of the pair, e.g. [\"LSM\", \"YSZ\"]");
+    MaterialPairParams mp;
+    mp.a = cs.materials.find(names[0]);
+    mp.b = cs.materials.find(names[1]);
+    if (mp.a < 0 || mp.b < 0)
+      t.fail("materials", "unknown material \"" + (mp.a < 0 ? names[0] : names[1]) + "\" (declare it in [[materials]])");
+    for (const auto& other : cs.pair_params)
+      if ((other.a == mp.a && other.b == mp.b) || (other.a == mp.b && other.b == mp.a))
+        t.fail("materials", "the pair " + names[0] + "-" + names[1] + " is given twice");
+    mp.p = sp;
+    mp.p.dbD0b = positive(t, "dbD0b", sp.dbD0b);
+    mp.p.omega = positive(t, "omega", sp.omega);
+    mp.p.Qb = nonnegative(t, "Qb", sp.Qb);
+    mp.p.gamma_s = positive(t, "gamma_s", sp.gamma_s);
+    mp.p.eta_particle = positive(t, "eta", sp.eta_particle);
+    mp.p.eta_plane = nonnegative(t, "eta_plane", sp.eta_plane);
+    t.check_unknown();
+    cs.pair_params.push_back(mp);
+  }
   cs.top = s.choice("top", "plate", {"plate", "free"}) == "plate" ? TopMode::Plate : TopMode::Free;
   cs.method = s.choice("method", "implicit", {"implicit", "explicit"}) == "implicit" ? SinteringMethod::Implicit
                                                                                   : SinteringMethod::Explicit;

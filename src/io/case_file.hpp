@@ -24,6 +24,12 @@ struct ExplicitSettings {
   double damping = 0.0;         ///< global viscous damping, 1/s relative to the mass (0 = none)
 };
 
+/// Sintering parameters of one material pair that differ from the reference set.
+struct MaterialPairParams {
+  int a = 0, b = 0;  ///< material indices (either order)
+  SinteringParams p;
+};
+
 /// Everything a run needs, validated.
 struct CaseSettings {
   std::string file;                 ///< path of case.toml
@@ -33,7 +39,8 @@ struct CaseSettings {
   MaterialTable materials;
   std::vector<Layer> layers;         ///< the stack, bottom (electrolyte side) first
   PackingSettings packing;
-  SinteringParams sintering;
+  SinteringParams sintering;            ///< reference set: every pair not listed in pair_params, and τ (E5)
+  std::vector<MaterialPairParams> pair_params;  ///< [[sintering.pairs]]
   StepControl control;
   TopMode top = TopMode::Plate;
   SinteringMethod method = SinteringMethod::Implicit;

@@ -87,6 +87,19 @@ std::vector<double> TomlSection::numbers(const std::string& key) {
   return out;
 }
 
+std::vector<std::string> TomlSection::strings(const std::string& key) {
+  std::vector<std::string> out;
+  const toml::node* n = get(key);
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "expected an array of strings");
+  for (const auto& e : *a) {
+    if (auto v = e.as_string()) out.push_back(v->get());
+    else fail(key, "expected an array of strings");
+  }
+  return out;
+}
+
 TomlSection TomlSection::table(const std::string& key) {
   const toml::node* n = get(key);
   if (n && !n->is_table()) fail(key, "expected a table [" + qualified(key) + "]");

@@ -28,6 +28,8 @@ class TomlSection {
   std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed);
   /// An array of numbers (empty if absent).
   std::vector<double> numbers(const std::string& key);
+  /// An array of strings (empty if absent).
+  std::vector<std::string> strings(const std::string& key);
   /// Sub-table (absent → an empty section).
   TomlSection table(const std::string& key);
   /// Array of tables.

@@ -102,3 +102,38 @@ inline double initial_bond_radius2(InitialBond rule, double r_star, double h) {
 }
 
 }  // namespace sinter
+
+#include <vector>
+
+namespace sinter {
+
+/// The sintering law of every material pair: a reference set for all pairs, optionally replaced for
+/// given pairs. A particle–plane bond uses the particle's material with itself. Normalized time (E5)
+/// always uses the reference set.
+class SinteringLaws {
+ public:
+  /// One law for every pair (also the implicit conversion used by single-material callers).
+  SinteringLaws(const SinteringLaw& reference) : reference_(reference) {}  // NOLINT(google-explicit-constructor)
+  /// Replaces the law of the material pair (a, b) (either order) by one with parameters p.
+  void set_pair(int a, int b, const SinteringParams& p);
+  /// The law of a pair of materials.
+  const SinteringLaw& pair(int a, int b) const {
+    if (table_.empty()) return reference_;
+    const std::size_t n = std::size_t(n_);
+    if (a < 0 || b < 0 || a >= n_ || b >= n_) return reference_;
+    const int k = table_[std::size_t(a) * n + std::size_t(b)];
+    return k < 0 ? reference_ : overrides_[std::size_t(k)];
+  }
+  const SinteringLaw& reference() const { return reference_; }
+  bool uniform() const { return overrides_.empty(); }
+  /// True if any law (reference or override) has a non-zero particle–plane η.
+  bool any_plane_shear() const;
+
+ private:
+  SinteringLaw reference_;
+  std::vector<SinteringLaw> overrides_;
+  std::vector<int> table_;  // n_ × n_ indices into overrides_, −1 = reference
+  int n_ = 0;
+};
+
+}  // namespace sinter

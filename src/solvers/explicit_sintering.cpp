@@ -8,7 +8,7 @@
 
 namespace sinter {
 
-ExplicitSinterer::ExplicitSinterer(const SinteringLaw& law, const StepControl& ctl, const MaterialTable& mats,
+ExplicitSinterer::ExplicitSinterer(const SinteringLaws& law, const StepControl& ctl, const MaterialTable& mats,
                                    double mass_scaling, double safety, double damping)
     : law_(law), ctl_(ctl), mats_(mats), mass_scaling_(mass_scaling), safety_(safety), damping_(damping) {
   SINTER_VERIFY(mass_scaling > 0 && safety > 0 && safety <= 1 && damping >= 0, InputError,
@@ -26,7 +26,7 @@ double ExplicitSinterer::forces(const Sample& s, const ContactNetwork& net) {
   for (std::size_t c = 0; c < net.size(); ++c) {
     const ContactGeometry g = contact_geometry(s, net, c);
     const bool plane = net.kind[c] != ContactKind::Pair;
-    const SinteringContactTerms t = law_.evaluate(net.a2[c], g.r_star, plane);
+    const SinteringContactTerms t = law_of(law_, s, net, c).evaluate(net.a2[c], g.r_star, plane);
     const int i = net.i[c];
     const int j = net.kind[c] == ContactKind::Pair ? net.j[c] : net.kind[c] == ContactKind::Top ? n : -1;
     Vec3 vj = Vec3::Zero();

@@ -15,7 +15,7 @@ namespace sinter {
 /// step (same StepControl as the implicit stepper) needs, so both produce histories at like times.
 class ExplicitSinterer final : public SinteringStepper {
  public:
-  ExplicitSinterer(const SinteringLaw& law, const StepControl& ctl, const MaterialTable& mats,
+  ExplicitSinterer(const SinteringLaws& law, const StepControl& ctl, const MaterialTable& mats,
                    double mass_scaling, double safety, double damping);
   int update_contacts(const Sample& s, ContactNetwork& net) override;
   StepRecord step(Sample& s, ContactNetwork& net, double dt_cap) override;
@@ -27,7 +27,7 @@ class ExplicitSinterer final : public SinteringStepper {
 
  private:
   double forces(const Sample& s, const ContactNetwork& net);  // returns the stable dt
-  SinteringLaw law_;
+  SinteringLaws law_;
   StepControl ctl_;
   MaterialTable mats_;
   double mass_scaling_, safety_, damping_;

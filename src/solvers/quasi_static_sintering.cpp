@@ -15,7 +15,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaw& law, const StepControl& ctl,
+QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepControl& ctl,
                                          std::unique_ptr<LinearSolver> solver)
     : law_(law), ctl_(ctl), solver_(std::move(solver)) {
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
@@ -39,7 +39,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
       [&](std::size_t c) {
         const ContactGeometry g = contact_geometry(s, net, c);
         const bool plane = net.kind[c] != ContactKind::Pair;
-        const SinteringContactTerms t = law_.evaluate_over_step(a2[c], g.r_star, plane, dt_bond);
+        const SinteringContactTerms t = law_of(law_, s, net, c).evaluate_over_step(a2[c], g.r_star, plane, dt_bond);
         fmax = std::max(fmax, t.f_s);
         return ContactBlock{t.block(g.n), t.f_s * g.n};
       },
@@ -47,7 +47,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   CsrMatrix& K = asm_.matrix();
   K_unpinned_ = K.val;
   F_unpinned_ = F_;
-  ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.params().eta_plane > 0);
+  ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
   apply_pinning(ns_, K, F_);
   rec.isolated = ns_.isolated_particles;
   rec.floating = ns_.floating_clusters;

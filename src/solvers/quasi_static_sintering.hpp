@@ -17,7 +17,7 @@ namespace sinter {
 /// Advances a sample and its contact network in time by equilibrium solves.
 class QuasiStaticSinterer final : public SinteringStepper {
  public:
-  QuasiStaticSinterer(const SinteringLaw& law, const StepControl& ctl, std::unique_ptr<LinearSolver> solver);
+  QuasiStaticSinterer(const SinteringLaws& laws, const StepControl& ctl, std::unique_ptr<LinearSolver> solver);
   /// Adds contacts that touch now (used at start and after every step).
   int update_contacts(const Sample& s, ContactNetwork& net) override;
   /// One step; dt_cap (s, 0 = none) bounds the step (used to land on a stop).
@@ -55,7 +55,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   /// Moves s by dt·V, updates bonds, clock and the next step proposal.
   StepRecord finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt, double ratio,
                          StepRecord& rec);
-  SinteringLaw law_;
+  SinteringLaws law_;
   StepControl ctl_;
   std::unique_ptr<LinearSolver> solver_;
   ContactAssembler asm_;

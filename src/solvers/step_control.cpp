@@ -32,12 +32,13 @@ double max_speed(const Sample& s, const Eigen::VectorXd& V) {
 }  // namespace
 
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaw& law, const StepControl& ctl, double* displacement_ratio) {
+                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio) {
   const int n = int(s.p.size());
   double worst = 0.0;
   for (std::size_t c = 0; c < net.size(); ++c) {
     const ContactGeometry g = contact_geometry(s, net, c);
     const bool plane = net.kind[c] != ContactKind::Pair;
+    const SinteringLaw& law = law_of(laws, s, net, c);
     // Force error of the step-averaged viscosity against the viscosity at mid-step on the actual
     // path, relative to the sintering force: |c_eff − c_n(a²_mid)| |dh/dt| / f_s.
     const double rate = indentation_rate(net, c, g, V, n);

@@ -12,6 +12,13 @@
 
 namespace sinter {
 
+/// The law of contact c: its two particles' material pair (a plane bond: the particle's material).
+inline const SinteringLaw& law_of(const SinteringLaws& laws, const Sample& s, const ContactNetwork& net,
+                                  std::size_t c) {
+  const int mi = s.p.material[std::size_t(net.i[c])];
+  return laws.pair(mi, net.j[c] >= 0 ? s.p.material[std::size_t(net.j[c])] : mi);
+}
+
 /// Time-integration scheme of the quasi-static stepper.
 enum class Integrator {
   Euler,          ///< one solve per step, first order
@@ -59,7 +66,7 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
 /// step-averaged viscosity against the mid-step viscosity on the actual path, relative to the
 /// sintering force — and max_i |v_i| dt / (max_displacement · mean radius).
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaw& law, const StepControl& ctl, double* displacement_ratio = nullptr);
+                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio = nullptr);
 
 /// Moves particles and plate of s by dt·V and returns the bond radii squared and indentations that
 /// E4 gives for the new geometry (s is modified; net is not).
