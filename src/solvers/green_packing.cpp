@@ -97,7 +97,12 @@ void place_random(Sample& s, double h, const std::vector<double>& zlo, const std
 // Jacobi relaxation of the adhesive-repulsive network with Verlet lists.
 class Relaxer {
  public:
-  Relaxer(Sample& s, const RepulsionLaw& law) : s_(s), law_(law) {}
+  /// softness[i]: stiffness of particle i relative to the powder's (pore formers are softer).
+  Relaxer(Sample& s, const RepulsionLaw& law, std::vector<double> softness)
+      : s_(s), law_(law), soft_(std::move(softness)) {}
+
+  /// Relative stiffness of a contact: two springs in series, 1 for two powder particles.
+  double stiffness(int i, int j) const { return 2.0 / (1.0 / soft_[std::size_t(i)] + 1.0 / soft_[std::size_t(j)]); }
 
   void rebuild() {
     // Keep bond states of the old list.
@@ -138,7 +143,7 @@ class Relaxer {
       const double dist = d.norm();
       const double rs = r[i] * r[j] / (r[i] + r[j]);
       bool b = bonded_[k];
-      const double e = law_.excess(r[i] + r[j] - dist, rs, b);
+      const double e = law_.excess(r[i] + r[j] - dist, rs, b) * stiffness(i, j);
       bonded_[k] = b;
       if (e == 0.0) continue;
       worst = std::max(worst, std::abs(e) / rs);
@@ -197,7 +202,7 @@ class Relaxer {
       const double dist = d.norm(), h = r[i] + r[j] - dist;
       over = std::max(over, h / rs);
       bool b = bonded_[k];
-      const Vec3 e = law_.excess(h, rs, b) * d / dist;
+      const Vec3 e = law_.excess(h, rs, b) * stiffness(i, j) * d / dist;
       f[i] -= e;
       f[j] += e;
     }
@@ -218,6 +223,7 @@ class Relaxer {
  private:
   Sample& s_;
   RepulsionLaw law_;
+  std::vector<double> soft_;
   CellList cells_;
   std::vector<int> pi_, pj_;
   std::vector<char> bonded_, wall_bottom_, wall_top_;
@@ -290,7 +296,10 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const double w = v_keep[l] / keep_total;
     h_place = std::max(h_place, v_all[l] / ((1 - set.initial_porosity) * area * w));
-    SINTER_VERIFY(v_all[l] / (area * h_final * w) < 0.74, InputError,
+    // Beyond random close packing only if soft pore formers take the overlap (SPEC §3: the target is
+    // met after their removal, so a pore-former-rich layer is denser than RCP before it).
+    const double limit = v_all[l] > v_keep[l] * (1 + 1e-9) ? 0.80 : 0.74;
+    SINTER_VERIFY(v_all[l] / (area * h_final * w) < limit, InputError,
                   "impossible green porosity " << set.porosity << ": the solid of layer " << l
                                                << " (with pore formers) would fill "
                                                << v_all[l] / (area * h_final * w) << " of its thickness");
@@ -322,7 +331,10 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   place_random(s, h_place, zlo, zhi, rng);
 
   RepulsionLaw law{set.law};
-  Relaxer relax(s, law);
+  std::vector<double> softness(s.p.size(), 1.0);
+  for (std::size_t a = 0; a < s.p.size(); ++a)
+    if (is_fugitive(mats, s.p.material[a])) softness[a] = set.pore_former_stiffness;
+  Relaxer relax(s, law, softness);
   relax.rebuild();
   double top = h_place;
   int sweeps = 0;

@@ -1,0 +1,87 @@
+// The small variants of the reference electrodes (cases/*-small) run from green to their last stop;
+// their final figures match values recorded at commit time (docs/reference-electrodes.md), within
+// the tolerances stated there: 2 % for t/τ, coordination, pore surface and shrinkage, 3 % for the
+// total TPB, 10 % for the active TPB (it hinges on which clusters percolate).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "app/pipeline.hpp"
+#include "io/case_file.hpp"
+
+using namespace sinter;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The last row of a CSV file as name → value.
+std::map<std::string, double> last_row(const std::string& file) {
+  std::ifstream in(file);
+  std::string header, line, last;
+  std::getline(in, header);
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  std::map<std::string, double> out;
+  std::istringstream h(header), r(last);
+  std::string name, cell;
+  while (std::getline(h, name, ',') && std::getline(r, cell, ','))
+    if (!cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-')) out[name] = std::stod(cell);
+  return out;
+}
+
+struct Reference {
+  const char* name;
+  double t_tau, porosity, coordination, surface, tpb, tpb_active, shrink_z;
+};
+
+// Recorded with the default settings (commit of this file); SI units (1/m, 1/m^2).
+const Reference kRefs[] = {
+    {"nio-ysz-small", 0.000931033371, 0.350146, 5.61117788, 4914825.39, 1.22783601e13, 7.61416619e11, 0.0982066717},
+    {"nio-ysz-35-small", 0.000931033371, 0.350146, 5.61117788, 4914825.39, 1.24649091e13, 1.82913501e12, 0.0982066717},
+    {"nio-ysz-pf-small", 0.00167414584, 0.350135, 7.1912507, 3361774.12, 1.68202947e13, 1.31561516e13, 0.108786935},
+    {"nio-ysz-pf-35-small", 0.00167414584, 0.350135, 7.1912507, 3361774.12, 1.707211e13, 1.09263136e13, 0.108786935},
+    {"lsm-ysz-pf-small", 0.000662349222, 0.417000, 6.26676177, 2961496.94, 4.34211339e12, 3.36743425e12, 0.0542181601},
+};
+
+void PrintTo(const Reference& r, std::ostream* os) { *os << r.name; }
+
+class ReferenceCase : public ::testing::TestWithParam<Reference> {};
+
+}  // namespace
+
+TEST_P(ReferenceCase, FinalFiguresMatchTheRecord) {
+  const Reference& ref = GetParam();
+  const fs::path out = fs::path(SINTER_TEST_TMP) / (std::string("ref_") + ref.name);
+  fs::remove_all(out);
+  RunOptions opt;
+  opt.quiet = true;
+  opt.output_override = out.string();
+  ASSERT_EQ(run_case(load_case(std::string(SINTER_SOURCE_DIR) + "/cases/" + ref.name), opt), 0);
+  auto row = last_row((out / "analysis.csv").string());
+  auto rel = [](double a, double b) { return std::abs(a / b - 1.0); };
+  EXPECT_LT(rel(row["normalized_time"], ref.t_tau), 0.02);
+  EXPECT_NEAR(row["porosity"], ref.porosity, 2e-3);
+  EXPECT_LT(rel(row["mean_coordination"], ref.coordination), 0.02);
+  EXPECT_LT(rel(row["pore_surface_per_m"], ref.surface), 0.02);
+  EXPECT_LT(rel(row["shrink_z"], ref.shrink_z), 0.02);
+  EXPECT_LT(rel(row["tpb_total_per_m2"], ref.tpb), 0.03);
+  EXPECT_LT(rel(row["tpb_active_per_m2"], ref.tpb_active), 0.10);
+  if (std::string(ref.name) == "lsm-ysz-pf-small") {
+    auto h = last_row((out / "history.csv").string());
+    EXPECT_NEAR(h["porosity_active"], 0.40, 1e-3);  // the stop refers to the active layer
+    EXPECT_NEAR(h["porosity_collector"], 0.4432, 0.01);
+  }
+  fs::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(Small, ReferenceCase, ::testing::ValuesIn(kRefs),
+                         [](const ::testing::TestParamInfo<Reference>& i) {
+                           std::string n = i.param.name;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
