@@ -519,3 +519,14 @@ TEST(Analysis, RecordsSeriesAndFigures) {
     EXPECT_GT(fs::file_size(dir / f), 5000u) << f;
   }
 }
+
+// The free-top height is the mean of the column tops: exact on a lattice, and one particle on top of
+// one of the n² columns raises it by (its height) / n² only.
+TEST(Analysis, ColumnTopHeight) {
+  Lattice L;
+  const double column = L.p;  // one lattice column per cell
+  const double top = (L.n - 0.5) * L.p + L.r;
+  EXPECT_NEAR(column_top_height(L.s, {}, column), top, 1e-15);
+  L.s.p.add(999, Vec3(0.5 * L.p, 0.5 * L.p, top + L.r), L.r, 0, 0, 0);
+  EXPECT_NEAR(column_top_height(L.s, {}, column), top + 2 * L.r / (L.n * L.n), 1e-15);
+}

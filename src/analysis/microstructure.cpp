@@ -50,7 +50,8 @@ Size sample_size(const Sample& s, const std::vector<bool>& skip) {
     lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
     hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
   }
-  const double h = s.box.top == TopMode::Plate ? s.box.top_z : hi.z();
+  (void)hi;
+  const double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius());
   return {h, hi.x() - lo.x(), hi.y() - lo.y()};
 }
 
@@ -95,6 +96,21 @@ struct Stats {
 };
 
 }  // namespace
+
+double column_top_height(const Sample& s, const std::vector<bool>& skip, double column) {
+  std::map<std::pair<long, long>, double> top;
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    if (!skip.empty() && skip[k]) continue;
+    const auto key = std::make_pair(long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column)));
+    const double z = s.p.x[k].z() + s.p.radius[k];
+    auto it = top.find(key);
+    if (it == top.end()) top.emplace(key, z);
+    else it->second = std::max(it->second, z);
+  }
+  double sum = 0.0;
+  for (const auto& [key, z] : top) sum += z;
+  return top.empty() ? 0.0 : sum / double(top.size());
+}
 
 double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }
 
@@ -187,6 +203,7 @@ GreenReference green_reference(const Sample& green, const MaterialTable& mats, c
   const Diameters dia = diameters(green, skip);
   GreenReference g;
   g.height = sz.height;
+  g.column_height = column_top_height(green, skip, 2.0 * green.mean_radius());
   g.extent_x = sz.ex;
   g.extent_y = sz.ey;
   const double margin = set.lateral_margin * 2.0 * green.max_radius();
@@ -220,7 +237,8 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   rep.extent_y = sz.ey;
   if (green) {
     rep.green = *green;
-    rep.shrink_z = 1.0 - sz.height / green->height;
+    const double h0 = s.box.top == TopMode::Plate ? green->height : green->column_height;
+    rep.shrink_z = 1.0 - sz.height / h0;
     rep.shrink_x = 1.0 - sz.ex / green->extent_x;
     rep.shrink_y = 1.0 - sz.ey / green->extent_y;
   } else {
@@ -412,7 +430,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   if (green) {
     rep.e11_coordination = e11_coordination_form(rep.porosity, green->porosity, rep.mean_coordination,
                                                  rep.electronic_fraction, 0.5 * dia.mean);
-    rep.e11_thickness = e11_thickness_form(rep.porosity, sz.height / green->height, rep.electronic_fraction, dia.mean);
+    rep.e11_thickness = e11_thickness_form(rep.porosity, 1.0 - rep.shrink_z, rep.electronic_fraction, dia.mean);
   } else {
     rep.e11_coordination = rep.e11_thickness = kNaN;
   }

@@ -27,6 +27,7 @@ struct AnalysisSettings {
 /// Size of the sample and porosity of the green state, the reference of shrinkage and of E11.
 struct GreenReference {
   double height = 0.0, extent_x = 0.0, extent_y = 0.0;  ///< m
+  double column_height = 0.0;  ///< mean top surface (see sample_height), m: the reference of free-top states
   double porosity = 0.0;                                ///< measured like the analysed state's
 };
 
@@ -59,7 +60,7 @@ struct MicrostructureReport {
   long particles = 0;             ///< analysed particles (pore formers excluded)
   long particles_in_region = 0;   ///< of which have their centre in the measuring region
   Region region;                  ///< measuring region
-  double height = 0.0, extent_x = 0.0, extent_y = 0.0;  ///< sample size: top (plate or highest surface), bounding box
+  double height = 0.0, extent_x = 0.0, extent_y = 0.0;  ///< sample size: top (plate, or column_top_height when free), bounding box
   std::optional<GreenReference> green;
   double shrink_z = 0.0, shrink_x = 0.0, shrink_y = 0.0;  ///< 1 − size / green size (when green is known)
   double mean_diameter = 0.0, sauter_diameter = 0.0, small_diameter = 0.0;  ///< m
@@ -122,6 +123,11 @@ struct LayeredPorosity {
 /// sample uses the whole box laterally.
 LayeredPorosity layered_porosity(const Sample& s, const Region& r, double voxel, int n_layers, double lateral_margin,
                                  PorosityMeter& meter, const std::vector<bool>& skip = {});
+
+/// Mean height of the top surface: the highest particle surface in each lateral column of one mean
+/// diameter, averaged over the columns that hold particles (m). The height of a free-top sample; a
+/// single high particle moves it by 1/columns only.
+double column_top_height(const Sample& s, const std::vector<bool>& skip, double column);
 
 /// Interface heights between consecutive layers: for layers k and k+1, the z that minimizes the number of
 /// layer-k particle centres above it plus layer-(k+1) centres below it (midpoint of the best interval).

@@ -54,6 +54,7 @@ std::string analysis_json(const MicrostructureReport& r, const MaterialTable& ma
     green = {{"height_m", r.green->height},
              {"extent_x_m", r.green->extent_x},
              {"extent_y_m", r.green->extent_y},
+             {"column_height_m", r.green->column_height},
              {"porosity", r.green->porosity}};
   j["sample"] = {{"particles", r.particles},
                  {"particles_in_region", r.particles_in_region},
