@@ -42,9 +42,9 @@ struct Reference {
 const Reference kRefs[] = {
     {"nio-ysz-small", 0.000931033371, 0.350146, 5.61117788, 4914825.39, 1.22783601e13, 7.61416619e11, 0.0982066717},
     {"nio-ysz-35-small", 0.000931033371, 0.350146, 5.61117788, 4914825.39, 1.24649091e13, 1.82913501e12, 0.0982066717},
-    {"nio-ysz-pf-small", 0.00167414584, 0.350135, 7.1912507, 3361774.12, 1.68202947e13, 1.31561516e13, 0.108786935},
-    {"nio-ysz-pf-35-small", 0.00167414584, 0.350135, 7.1912507, 3361774.12, 1.707211e13, 1.09263136e13, 0.108786935},
-    {"lsm-ysz-pf-small", 0.000662349222, 0.417000, 6.26676177, 2961496.94, 4.34211339e12, 3.36743425e12, 0.0542181601},
+    {"nio-ysz-pf-small", 0.00145613567, 0.349942, 7.30792138, 3458306.22, 1.65395816e13, 4.76893813e12, 0.104480512},
+    {"nio-ysz-pf-35-small", 0.00145613567, 0.349942, 7.30792138, 3458306.22, 1.67380351e13, 1.05524013e13, 0.104480512},
+    {"lsm-ysz-pf-small", 0.000629298929, 0.418621, 6.33192686, 2964944.87, 4.39486378e12, 3.69109607e12, 0.0539125742},
 };
 
 void PrintTo(const Reference& r, std::ostream* os) { *os << r.name; }
@@ -73,7 +73,7 @@ TEST_P(ReferenceCase, FinalFiguresMatchTheRecord) {
   if (std::string(ref.name) == "lsm-ysz-pf-small") {
     auto h = last_row((out / "history.csv").string());
     EXPECT_NEAR(h["porosity_active"], 0.40, 1e-3);  // the stop refers to the active layer
-    EXPECT_NEAR(h["porosity_collector"], 0.4432, 0.01);
+    EXPECT_NEAR(h["porosity_collector"], 0.4479, 0.01);
   }
   fs::remove_all(out);
 }

@@ -203,6 +203,8 @@ CaseSettings load_case(const std::string& path) {
   if (cs.packing.relax_iterations < 1) pk.fail("relax_iterations", "must be >= 1");
   cs.packing.final_iterations = int(pk.integer("final_iterations", 2000));
   cs.packing.tolerance = positive(pk, "tolerance", cs.packing.tolerance);
+  cs.packing.momentum = nonnegative(pk, "momentum", cs.packing.momentum);
+  if (cs.packing.momentum >= 1) pk.fail("momentum", "must be < 1");
   cs.packing.pore_former_stiffness = positive(pk, "pore_former_stiffness", cs.packing.pore_former_stiffness);
   if (cs.packing.pore_former_stiffness > 1) pk.fail("pore_former_stiffness", "must be <= 1 (relative to the powder)");
   cs.packing.law.adhesion_overlap = positive(pk, "adhesion_overlap", 0.005);

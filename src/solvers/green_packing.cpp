@@ -131,7 +131,7 @@ class Relaxer {
   double sweep(double top) {
     const std::size_t n = s_.p.size();
     disp_.assign(n, Vec3::Zero());
-    count_.assign(n, 0);
+    ksum_.assign(n, 0.0);
     double worst = 0.0;
     const auto& r = s_.p.radius;
     const double lx = s_.box.lx, ly = s_.box.ly;
@@ -143,7 +143,8 @@ class Relaxer {
       const double dist = d.norm();
       const double rs = r[i] * r[j] / (r[i] + r[j]);
       bool b = bonded_[k];
-      const double e = law_.excess(r[i] + r[j] - dist, rs, b) * stiffness(i, j);
+      const double kc = stiffness(i, j);
+      const double e = law_.excess(r[i] + r[j] - dist, rs, b) * kc;
       bonded_[k] = b;
       if (e == 0.0) continue;
       worst = std::max(worst, std::abs(e) / rs);
@@ -152,8 +153,8 @@ class Relaxer {
       const double wi = r[j] / (r[i] + r[j]), wj = r[i] / (r[i] + r[j]);
       disp_[i] -= e * wi * nrm;
       disp_[j] += e * wj * nrm;
-      ++count_[i];
-      ++count_[j];
+      ksum_[i] += kc;
+      ksum_[j] += kc;
     }
     wall_bottom_.resize(n, 0);
     wall_top_.resize(n, 0);
@@ -163,7 +164,7 @@ class Relaxer {
       wall_bottom_[i] = b;
       if (e != 0.0) {
         disp_[i].z() += e;
-        ++count_[i];
+        ksum_[i] += 1.0;
         worst = std::max(worst, std::abs(e) / r[i]);
       }
       b = wall_top_[i];
@@ -171,14 +172,26 @@ class Relaxer {
       wall_top_[i] = b;
       if (e != 0.0) {
         disp_[i].z() -= e;
-        ++count_[i];
+        ksum_[i] += 1.0;
         worst = std::max(worst, std::abs(e) / r[i]);
       }
     }
     double maxmove = 0.0;
+    // Heavy-ball momentum with adaptive restart: the step keeps beta of the previous one, and is
+    // reset whenever the residual grows (beta = 0: plain Jacobi projection).
+    if (beta_ > 0) {
+      vel_.resize(n, Vec3::Zero());
+      if (worst > last_worst_) std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
+      last_worst_ = worst;
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      if (!count_[i]) continue;
-      const Vec3 dx = disp_[i] * (0.8 / (1.0 + count_[i]));
+      // Jacobi step: the summed corrections over the particle's stiffness (its own, plus its contacts').
+      Vec3 dx = ksum_[i] > 0 ? Vec3(disp_[i] * (0.8 / (soft_[i] + ksum_[i]))) : Vec3(Vec3::Zero());
+      if (beta_ > 0) {
+        vel_[i] = beta_ * vel_[i] + dx;
+        dx = vel_[i];
+      }
+      if (dx.isZero(0.0)) continue;
       s_.p.x[i] += dx;
       maxmove = std::max(maxmove, (s_.p.x[i] - x_ref_[i]).norm());
     }
@@ -218,6 +231,12 @@ class Relaxer {
     return worst;
   }
   long bonded_pairs() const { return std::count(bonded_.begin(), bonded_.end(), 1); }
+  void set_momentum(double beta) { beta_ = beta; }
+  /// Forgets the momentum (after an affine compaction increment moved every particle).
+  void reset_momentum() {
+    std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
+    last_worst_ = 1e300;
+  }
   void reset_top_bonds() { std::fill(wall_top_.begin(), wall_top_.end(), 0); }
 
  private:
@@ -229,8 +248,10 @@ class Relaxer {
   std::vector<char> bonded_, wall_bottom_, wall_top_;
   std::unordered_set<std::uint64_t> bonds_;
   std::vector<Vec3> disp_, x_ref_;
-  std::vector<int> count_;
+  std::vector<double> ksum_;
   double skin_ = 0.0;
+  double beta_ = 0.0, last_worst_ = 1e300;
+  std::vector<Vec3> vel_;
 };
 
 }  // namespace
@@ -335,6 +356,7 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   for (std::size_t a = 0; a < s.p.size(); ++a)
     if (is_fugitive(mats, s.p.material[a])) softness[a] = set.pore_former_stiffness;
   Relaxer relax(s, law, softness);
+  relax.set_momentum(set.momentum);
   relax.rebuild();
   double top = h_place;
   int sweeps = 0;
@@ -344,6 +366,7 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     for (auto& x : s.p.x) x.z() *= f;
     top = h_new;
     relax.rebuild();
+    relax.reset_momentum();
     for (int it = 0; it < set.relax_iterations; ++it, ++sweeps) relax.sweep(top);
   }
   double overlap = 0.0;

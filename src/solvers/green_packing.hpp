@@ -24,6 +24,7 @@ struct PackingSettings {
   int relax_iterations = 25;       ///< relaxation sweeps per increment
   int final_iterations = 2000;     ///< max sweeps after the last increment
   double tolerance = 1e-2;         ///< relaxed when max |net force| / (k R) is below this
+  double momentum = 0.0;           ///< heavy-ball momentum of the relaxation (0 = plain Jacobi), < 1
   double pore_former_stiffness = 0.02; ///< compaction stiffness of fugitive particles relative to the powder's
   RepulsionParams law;
 };
