@@ -290,3 +290,14 @@ TEST(Layers, CaseFileErrors) {
                 .find("duplicate layer name \"fine\""),
             std::string::npos);
 }
+
+// A sintered thickness target becomes the green thickness of z-only shrinkage: t_s (1 − ε_s)/(1 − ε₀).
+TEST(Layers, SinteredThicknessTarget) {
+  std::string t = kBilayer;
+  t.replace(t.find("particles = 200"), 15, "sintered_thickness = 20e-6\nsintered_porosity = 0.3");
+  const CaseSettings cs = load_case(write_case("sintered_target", t));
+  EXPECT_NEAR(cs.layers.at(1).green_thickness, 20e-6 * 0.7 / 0.5, 1e-18);
+  EXPECT_EQ(cs.layers.at(1).particles, 0);
+  t.replace(t.find("sintered_porosity = 0.3"), 23, "sintered_porosity = 0.6");
+  EXPECT_THROW(load_case(write_case("sintered_target", t)), InputError);
+}

@@ -145,6 +145,12 @@ CaseSettings load_case(const std::string& path) {
 
   // Layers: [[layers]] each with its [[layers.species]] and size, or one layer from [[species]] + [box].
   auto layer_tables = top.tables("layers");
+  struct SinteredTarget {
+    std::size_t layer;
+    double thickness, porosity;
+    TomlSection where;
+  };
+  std::vector<SinteredTarget> sintered_targets;  // resolved once the green porosity is known
   TomlSection b = top.table("box");
   cs.packing.lx = positive(b, "lateral_size");
   cs.packing.ly = positive(b, "lateral_size_y", cs.packing.lx);
@@ -180,7 +186,19 @@ CaseSettings load_case(const std::string& path) {
         if (other.name == layer.name) t.fail("name", "duplicate layer name \"" + layer.name + "\"");
       parse_species(t, "species", cs.materials, offset, layer);
       offset += int(layer.species.size());
-      layer_size(t, layer, "green_thickness");
+      if (t.has("sintered_thickness")) {
+        // A sintered target: the green thickness that reaches it if the layer shrinks along z only
+        // (mass conservation at fixed lateral size; the lateral shrinkage of a free pillar makes the
+        // real sintered layer a few per cent thicker, which the analysis reports).
+        if (t.has("particles") || t.has("green_thickness"))
+          t.fail("sintered_thickness", "give one of 'particles', 'green_thickness' and 'sintered_thickness'");
+        const double ts = positive(t, "sintered_thickness");
+        const double es = t.number("sintered_porosity");
+        sintered_targets.push_back({cs.layers.size(), ts, es, t});
+      } else {
+        if (t.has("sintered_porosity")) t.fail("sintered_porosity", "only with 'sintered_thickness'");
+        layer_size(t, layer, "green_thickness");
+      }
       t.check_unknown();
       cs.layers.push_back(layer);
     }
@@ -194,6 +212,11 @@ CaseSettings load_case(const std::string& path) {
   if (!(cs.packing.porosity > 0.26 && cs.packing.porosity < 0.95))
     pk.fail("porosity", "green porosity must be in (0.26, 0.95) (a sphere packing cannot be denser), got " +
                             num(cs.packing.porosity));
+  for (const auto& st : sintered_targets) {
+    if (!(st.porosity > 0 && st.porosity < cs.packing.porosity))
+      st.where.fail("sintered_porosity", "must be in (0, packing.porosity)");
+    cs.layers[st.layer].green_thickness = st.thickness * (1 - st.porosity) / (1 - cs.packing.porosity);
+  }
   cs.packing.initial_porosity = pk.number("initial_porosity", std::max(0.8, cs.packing.porosity + 0.05));
   if (!(cs.packing.initial_porosity > cs.packing.porosity && cs.packing.initial_porosity < 1))
     pk.fail("initial_porosity", "must be between packing.porosity and 1");
