@@ -142,6 +142,18 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
       if (s.box.periodic_xy) box = rep.region;  // a periodic box is its own whole sample
     }
     const VoxelGrid g = voxel_grid(box, voxel);
+    const double voxels = double(g.nx) * g.ny * g.nz;
+    const double bytes = voxels * ((opt.exports.formats.hdf5 ? 1 : 0) + (opt.exports.formats.raw ? 1 : 0) +
+                                   (opt.exports.level_set && opt.exports.formats.hdf5 ? 4 : 0));
+    SINTER_VERIFY(voxels < 4e10, InputError,
+                  "voxel image of " << g.nx << " x " << g.ny << " x " << g.nz << " voxels (" << bytes / 1e9
+                                    << " GB) is too large; lower image_voxels_per_diameter (now "
+                                    << opt.exports.image_voxels_per_diameter << ")");
+    std::error_code ec;
+    const auto space = fs::space(fs::path(stem).parent_path().empty() ? fs::path(".") : fs::path(stem).parent_path(), ec);
+    SINTER_VERIFY(ec || double(space.available) > 1.05 * bytes, IoError,
+                  "voxel image needs " << bytes / 1e9 << " GB but only " << double(space.available) / 1e9
+                                       << " GB are free next to " << stem);
     VoxelImageWriter writer(stem + ".labels", g, mats, opt.exports.formats, opt.exports.level_set);
     image = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
     const VoxelImageSummary& sum = *image;
