@@ -132,7 +132,9 @@ void VoxelImageWriter::finish(const VoxelImageSummary& sum) {
     m << "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
       << "DimSize = " << g_.nx << " " << g_.ny << " " << g_.nz << "\n"
       << "ElementSpacing = " << g_.voxel * 1e6 << " " << g_.voxel * 1e6 << " " << g_.voxel * 1e6 << "\n"
-      << "Offset = " << g_.origin.x() * 1e6 << " " << g_.origin.y() * 1e6 << " " << g_.origin.z() * 1e6 << "\n"
+      // MetaImage offsets locate the centre of the first voxel.
+      << "Offset = " << (g_.origin.x() + 0.5 * g_.voxel) * 1e6 << " " << (g_.origin.y() + 0.5 * g_.voxel) * 1e6 << " "
+      << (g_.origin.z() + 0.5 * g_.voxel) * 1e6 << "\n"
       << "ElementType = MET_UCHAR\n"
       << "ElementDataFile = " << fs::path(raw).filename().string() << "\n";
     write_text_atomic(stem_ + ".mhd", m.str());
