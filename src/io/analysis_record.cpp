@@ -244,7 +244,9 @@ std::string summary_table(const MicrostructureReport& r, const MaterialTable& ma
   for (const auto& p : r.percolation)
     line((std::string("percolation ") + phase_name(p.phase)).c_str(),
          f("%.3f", p.spanning_fraction) + " spanning",
-         (std::to_string(p.clusters) + " clusters, largest " + f("%.3f", p.largest_fraction)).c_str());
+         (f("%.3f", p.bottom_fraction) + " to bottom, " + f("%.3f", p.top_fraction) + " to top; " +
+          std::to_string(p.clusters) + " clusters, largest " + f("%.3f", p.largest_fraction))
+             .c_str());
   for (const auto& l : r.layers)
     line(("layer " + std::to_string(l.layer) + " porosity").c_str(), f("%.4f", l.porosity),
          (f("%.2f", l.z_lo * 1e6) + "-" + f("%.2f", l.z_hi * 1e6) + " um").c_str());
