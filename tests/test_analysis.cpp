@@ -15,18 +15,12 @@
 #include "io/analysis_record.hpp"
 #include "io/snapshot.hpp"
 
+#include "test_support.hpp"
+
 using namespace sinter;
 namespace fs = std::filesystem;
 
 namespace {
-
-MaterialTable materials() {
-  MaterialTable m;
-  m.items.push_back({"NiO", Phase::Electronic, 6670.0});
-  m.items.push_back({"YSZ", Phase::Ionic, 5900.0});
-  m.items.push_back({"PF", Phase::Fugitive, 1000.0});
-  return m;
-}
 
 double sphere_v(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
 double cap_v(double r, double h) { return M_PI * h * h * (3.0 * r - h) / 3.0; }  // cap of height h
@@ -63,7 +57,7 @@ TEST(Analysis, TwoOverlappingSpheresClosedForm) {
   Sample s = free_sample(2 * r1 + 2 * gap);
   s.p.add(0, Vec3(r1, r1, r1 + gap), r1, 0, 0, 0);
   s.p.add(1, Vec3(r1 + d, r1, r1 + gap), r2, 1, 1, 0);
-  const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, materials(), fine(60));
+  const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, test::materials_with_pore_former(), fine(60));
   // Region: bounding box of the surfaces in x, y; z from 0 to the plate.
   const double vol = (r1 + d + r2) * (2 * r1) * s.box.top_z;
   const double solid = sphere_v(r1) + sphere_v(r2) - lens_v(r1, r2, d);
@@ -99,7 +93,7 @@ TEST(Analysis, SinteredBondAddsNeckCylinder) {
   s.p.add(1, Vec3(r + d, r, 1.5 * r), r, 0, 0, 0);
   ContactNetwork net;
   net.add(ContactKind::Pair, 0, 1, a * a, 2 * r - d);
-  const MicrostructureReport rep = analyze_microstructure(s, net, materials(), fine(40));
+  const MicrostructureReport rep = analyze_microstructure(s, net, test::materials_with_pore_former(), fine(40));
   const double c = 0.6 * r;                    // sqrt(r^2 - a^2)
   const double area = 2 * 4 * M_PI * r * r - 2 * 2 * M_PI * r * (r - c) + 2 * M_PI * a * (d - 2 * c);
   EXPECT_NEAR(rep.pore_surface, (1 - rep.porosity) * area / (2 * sphere_v(r)), 1e-9 * rep.pore_surface);
@@ -148,7 +142,7 @@ TEST(Analysis, SimpleCubicLatticeClosedForm) {
   const int n = L.n, N = n * n * n;
   const double r = L.r, p = L.p, a = L.a;
   AnalysisSettings set = fine(40);
-  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, materials(), set);
+  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, test::materials_with_pore_former(), set);
   // The box holds N unit cells, each with the sphere minus 6 caps beyond its faces.
   const double eps = 1.0 - (sphere_v(r) - 6 * cap_v(r, r - 0.5 * p)) / (p * p * p);
   EXPECT_NEAR(rep.porosity, eps, 2e-4);
@@ -194,7 +188,7 @@ TEST(Analysis, ActiveTpbNeedsPercolatingClusters) {
   Lattice L;
   const int n = L.n;
   for (int j = 0; j < n; ++j) L.s.p.material[std::size_t(L.index(2, j, n - 1))] = 1;
-  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, materials(), fine(20));
+  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, test::materials_with_pore_former(), fine(20));
   const double norm = (1 - rep.porosity) / (n * n * n * sphere_v(L.r));
   EXPECT_NEAR(rep.tpb_total, norm * 60 * 2 * M_PI * L.a, 1e-9 * rep.tpb_total);
   EXPECT_NEAR(rep.tpb_active, norm * 32 * 2 * M_PI * L.a, 1e-9 * rep.tpb_active);
@@ -221,7 +215,7 @@ TEST(Analysis, PercolationOfChains) {
       z += p;
     }
     if (gap_at >= 0) s.box.top_z = z - 0.5 * p;  // the plate still touches the last sphere
-    const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, materials(), fine(10));
+    const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, test::materials_with_pore_former(), fine(10));
     ASSERT_EQ(rep.percolation.size(), 1u);
     const PhasePercolation& pp = rep.percolation[0];
     if (gap_at < 0) {
@@ -282,7 +276,7 @@ TEST(Analysis, RandomConfigurationsAgainstMonteCarlo) {
     const std::vector<Bond> bonds = analysis_bonds(s, ContactNetwork{});
     ASSERT_GT(bonds.size(), 3u);  // the test needs overlapping pairs
     AnalysisSettings set = fine(30);
-    const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, materials(), set);
+    const MicrostructureReport rep = analyze_microstructure(s, ContactNetwork{}, test::materials_with_pore_former(), set);
     Rng rng(seed + 100);
     // Volume: uniform points in the measuring region.
     const Region& reg = rep.region;
@@ -357,7 +351,7 @@ TEST(Analysis, VoxelImageConverges) {
   std::vector<double> hs, e_por, e_surf;
   for (double vpd : {8.0, 16.0, 32.0, 64.0}) {
     const VoxelGrid g = voxel_grid(reg, 2 * r1 / vpd);
-    const VoxelImageSummary sum = build_voxel_image(s, materials(), g, true, nullptr);
+    const VoxelImageSummary sum = build_voxel_image(s, test::materials_with_pore_former(), g, true, nullptr);
     const double eps = 1.0 - solid / g.volume();
     const double s_exact = area / g.volume();
     hs.push_back(g.voxel);
@@ -384,7 +378,7 @@ TEST(Analysis, VoxelImageConverges) {
   for (double h : hs) {
     const VoxelGrid g = voxel_grid(box, h);
     const double exact = 4 * M_PI * r1 * r1 / g.volume();
-    e_one.push_back(std::abs(build_voxel_image(one, materials(), g, true, nullptr).surface_levelset / exact - 1));
+    e_one.push_back(std::abs(build_voxel_image(one, test::materials_with_pore_former(), g, true, nullptr).surface_levelset / exact - 1));
   }
   const double p_one = observed_order(hs, e_one);
   std::printf("observed order, one sphere: level-set surface %.2f (error %.2e at the finest voxel)\n", p_one,
@@ -396,15 +390,15 @@ TEST(Analysis, VoxelImageConverges) {
 // cuts exactly the spheres the plane crosses, with the right disk radii.
 TEST(Analysis, VoxelImageAndSectionOnLattice) {
   Lattice L;
-  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, materials(), fine(40));
+  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, test::materials_with_pore_former(), fine(40));
   const VoxelGrid g = voxel_grid(rep.region, 2 * L.r / 40);
-  const VoxelImageSummary sum = build_voxel_image(L.s, materials(), g, false, nullptr);
+  const VoxelImageSummary sum = build_voxel_image(L.s, test::materials_with_pore_former(), g, false, nullptr);
   // The lattice is commensurate with the grid, so every sphere has the same sampling error and
   // the errors add up instead of averaging out: a looser bound than for random packings.
   EXPECT_NEAR(sum.porosity, rep.porosity, 1.5e-3);
   EXPECT_NEAR(sum.label_fraction[1], sum.label_fraction[2], 2e-3);  // half the solid is each material
   const double z = 1.2 * L.p;  // crosses layer k = 1 only (centre 1.5 p, distance 0.3 p < r)
-  const auto disks = section_disks(L.s, materials(), analysis_bonds(L.s, L.net), 2, z);
+  const auto disks = section_disks(L.s, test::materials_with_pore_former(), analysis_bonds(L.s, L.net), 2, z);
   ASSERT_EQ(disks.size(), std::size_t(L.n * L.n));
   for (const auto& dk : disks) {
     EXPECT_NEAR(dk.r, std::sqrt(L.r * L.r - 0.09 * L.p * L.p), 1e-15);
@@ -415,10 +409,10 @@ TEST(Analysis, VoxelImageAndSectionOnLattice) {
 // Pore formers count as pore: a fugitive sphere changes neither porosity nor contacts.
 TEST(Analysis, PoreFormersArePore) {
   Lattice L;
-  const MicrostructureReport a = analyze_microstructure(L.s, L.net, materials(), fine(20));
+  const MicrostructureReport a = analyze_microstructure(L.s, L.net, test::materials_with_pore_former(), fine(20));
   Lattice M;
   M.s.p.add(999, Vec3(0.5 * M.p, 0.5 * M.p, 0.5 * M.p), 0.3e-6, 2, 2, 0);  // overlaps a sphere
-  const MicrostructureReport b = analyze_microstructure(M.s, M.net, materials(), fine(20));
+  const MicrostructureReport b = analyze_microstructure(M.s, M.net, test::materials_with_pore_former(), fine(20));
   EXPECT_EQ(a.porosity, b.porosity);
   EXPECT_EQ(a.pair_contacts, b.pair_contacts);
   EXPECT_EQ(b.particles, a.particles);
@@ -431,7 +425,7 @@ TEST(Analysis, LayerInterfaceAndLayerPorosity) {
   const std::vector<double> z = layer_interfaces(L.s, std::vector<bool>(L.s.p.size(), false));
   ASSERT_EQ(z.size(), 1u);
   EXPECT_NEAR(z[0], 2 * L.p, 1e-15);  // midway between the centres at 1.5 p and 2.5 p
-  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, materials(), fine(40));
+  const MicrostructureReport rep = analyze_microstructure(L.s, L.net, test::materials_with_pore_former(), fine(40));
   ASSERT_EQ(rep.layers.size(), 2u);
   EXPECT_NEAR(rep.layers[0].z_hi, 2 * L.p, 1e-15);
   EXPECT_NEAR(rep.layers[0].porosity, rep.porosity, 1e-3);
@@ -461,7 +455,7 @@ TEST(Analysis, RecordsSeriesAndFigures) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   Lattice L;
-  const MaterialTable mats = materials();
+  const MaterialTable mats = test::materials_with_pore_former();
   SnapshotMeta meta;
   meta.stage = "green";
   meta.label = "lattice";

@@ -13,18 +13,12 @@
 #include "io/snapshot.hpp"
 #include "solvers/green_packing.hpp"
 
+#include "test_support.hpp"
+
 using namespace sinter;
 namespace fs = std::filesystem;
 
 namespace {
-
-MaterialTable mats3() {
-  MaterialTable m;
-  m.items.push_back({"NiO", Phase::Electronic, 6670.0});
-  m.items.push_back({"YSZ", Phase::Ionic, 5900.0});
-  m.items.push_back({"PF", Phase::Fugitive, 1000.0});
-  return m;
-}
 
 Species species(int mat, double d, double frac) {
   Species s;
@@ -81,7 +75,7 @@ std::vector<double> column(const std::string& file, const std::string& name) {
 // Pore formers are packed with the others and removed before sintering; the green porosity target
 // holds after removal (by sphere volumes and by the voxel union).
 TEST(Layers, PoreFormersRemovedAndGreenTargetMetAfterRemoval) {
-  const MaterialTable m = mats3();
+  const MaterialTable m = test::materials_with_pore_former();
   PackingSettings ps;
   ps.lx = ps.ly = 4e-6;
   ps.seed = 5;
@@ -111,7 +105,7 @@ TEST(Layers, PoreFormersRemovedAndGreenTargetMetAfterRemoval) {
 
 // Stacked layers: each layer reaches the green porosity; no pore former crosses the interface.
 TEST(Layers, StackKeepsPoreFormersInsideTheirLayer) {
-  const MaterialTable m = mats3();
+  const MaterialTable m = test::materials_with_pore_former();
   PackingSettings ps;
   ps.lx = ps.ly = 4.5e-6;
   ps.seed = 9;

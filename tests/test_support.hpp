@@ -17,6 +17,13 @@ inline MaterialTable two_materials() {
   return m;
 }
 
+/// NiO (electronic), YSZ (ionic) and a pore former (fugitive), material indices 0, 1, 2.
+inline MaterialTable materials_with_pore_former() {
+  MaterialTable m = two_materials();
+  m.items.push_back({"PF", Phase::Fugitive, 1000.0});
+  return m;
+}
+
 inline Layer nio_ysz_layer() {
   Layer l;
   Species a;

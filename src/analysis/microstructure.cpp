@@ -44,15 +44,9 @@ struct Size {
 };
 
 Size sample_size(const Sample& s, const std::vector<bool>& skip) {
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    if (skip[k]) continue;
-    lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
-    hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
-  }
-  (void)hi;
+  const Region b = surface_bounds(s, [&](std::size_t k) { return !skip[k]; });
   const double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius());
-  return {h, hi.x() - lo.x(), hi.y() - lo.y()};
+  return {h, b.hi.x() - b.lo.x(), b.hi.y() - b.lo.y()};
 }
 
 /// Mean diameter and diameter moments of the analysed particles.
@@ -163,34 +157,24 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
   LayeredPorosity out;
   auto porosity_of = [&](const Region& r) {
     const Vec3 ext = r.hi - r.lo;
-    if (!(ext.x() > 0 && ext.y() > 0 && ext.z() > 0)) return kNaN;
-    const int nx = std::max(1, int(std::ceil(ext.x() / voxel))), ny = std::max(1, int(std::ceil(ext.y() / voxel))),
-              nz = std::max(1, int(std::ceil(ext.z() / voxel)));
-    std::size_t f = 0;
-    for (std::size_t c : meter.solid_per_layer(s, r, nx, ny, nz, skip)) f += c;
-    return 1.0 - double(f) / (double(nx) * ny * nz);
+    return ext.x() > 0 && ext.y() > 0 && ext.z() > 0 ? meter.porosity(s, r, voxel, skip) : kNaN;
   };
   out.total = porosity_of(reg);
   out.interfaces = layer_interfaces(s, skip);
   out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
-  std::vector<double> bounds{reg.lo.z()};
-  for (double z : out.interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
-  bounds.push_back(reg.hi.z());
+  out.z_bounds = {reg.lo.z()};
+  for (double z : out.interfaces) out.z_bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
+  out.z_bounds.push_back(reg.hi.z());
   for (int l = 0; l < n_layers; ++l) {
     Region r = reg;
-    r.lo.z() = bounds[std::size_t(l)];
-    r.hi.z() = bounds[std::size_t(l) + 1];
+    r.lo.z() = out.z_bounds[std::size_t(l)];
+    r.hi.z() = out.z_bounds[std::size_t(l) + 1];
     if (!s.box.periodic_xy) {
-      Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-      for (std::size_t k = 0; k < s.p.size(); ++k)
-        if (!skip[k] && s.p.layer[k] == l) {
-          lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
-          hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
-        }
-      r.lo.x() = lo.x() + margin;
-      r.lo.y() = lo.y() + margin;
-      r.hi.x() = hi.x() - margin;
-      r.hi.y() = hi.y() - margin;
+      const Region b = surface_bounds(s, [&](std::size_t k) { return !skip[k] && s.p.layer[k] == l; });
+      r.lo.x() = b.lo.x() + margin;
+      r.lo.y() = b.lo.y() + margin;
+      r.hi.x() = b.hi.x() - margin;
+      r.hi.y() = b.hi.y() - margin;
     }
     out.layer.push_back(porosity_of(r));
   }
@@ -208,14 +192,8 @@ GreenReference green_reference(const Sample& green, const MaterialTable& mats, c
   g.extent_y = sz.ey;
   const double margin = set.lateral_margin * 2.0 * green.max_radius();
   const Region reg = measuring_region(green, margin, margin);
-  const double voxel = dia.mean / set.voxels_per_diameter;
-  const Vec3 ext = reg.hi - reg.lo;
-  const int nx = std::max(1, int(std::ceil(ext.x() / voxel))), ny = std::max(1, int(std::ceil(ext.y() / voxel))),
-            nz = std::max(1, int(std::ceil(ext.z() / voxel)));
   PorosityMeter meter;
-  std::size_t filled = 0;
-  for (std::size_t c : meter.solid_per_layer(green, reg, nx, ny, nz, skip)) filled += c;
-  g.porosity = 1.0 - double(filled) / (double(nx) * ny * nz);
+  g.porosity = meter.porosity(green, reg, dia.mean / set.voxels_per_diameter, skip);
   return g;
 }
 
@@ -281,9 +259,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     if (!skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
   if (n_layers > 1) {
     const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, skip);
-    std::vector<double> bounds{reg.lo.z()};
-    for (double z : lp.interfaces) bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
-    bounds.push_back(reg.hi.z());
+    const std::vector<double>& bounds = lp.z_bounds;
     for (int l = 0; l < n_layers; ++l) {
       LayerPorosity lay;
       lay.layer = l;

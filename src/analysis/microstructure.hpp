@@ -115,6 +115,7 @@ struct LayeredPorosity {
   double total = 0.0;              ///< porosity of the whole region
   std::vector<double> layer;       ///< porosity of each layer's z-range (one entry per layer)
   std::vector<double> interfaces;  ///< interface heights (layers − 1 entries), m
+  std::vector<double> z_bounds;    ///< each layer's z-range in the region: layer l is [z_bounds[l], z_bounds[l+1]), m
 };
 
 /// Measures LayeredPorosity with voxels of edge ~ voxel (m); n_layers = number of layers of the case.

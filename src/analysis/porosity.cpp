@@ -14,11 +14,9 @@ Region measuring_region(const Sample& s, double margin, double top_margin) {
     r.hi = Vec3(s.box.lx, s.box.ly, s.box.top_z);
     return r;
   }
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (std::size_t a = 0; a < s.p.size(); ++a) {
-    lo = lo.cwiseMin(s.p.x[a] - Vec3::Constant(s.p.radius[a]));
-    hi = hi.cwiseMax(s.p.x[a] + Vec3::Constant(s.p.radius[a]));
-  }
+  const Region b = surface_bounds(s);
+  const Vec3& lo = b.lo;
+  const Vec3& hi = b.hi;
   r.lo = Vec3(lo.x() + margin, lo.y() + margin, 0.0);
   const double top = s.box.top == TopMode::Plate ? s.box.top_z : hi.z() - top_margin;
   r.hi = Vec3(hi.x() - margin, hi.y() - margin, top);
@@ -27,13 +25,13 @@ Region measuring_region(const Sample& s, double margin, double top_margin) {
   return r;
 }
 
-double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel) {
+double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel, const std::vector<bool>& skip) {
   const Vec3 ext = reg.hi - reg.lo;
   const int nx = std::max(1, int(std::ceil(ext.x() / voxel)));
   const int ny = std::max(1, int(std::ceil(ext.y() / voxel)));
   const int nz = std::max(1, int(std::ceil(ext.z() / voxel)));
   std::size_t filled = 0;
-  for (std::size_t c : solid_per_layer(s, reg, nx, ny, nz)) filled += c;
+  for (std::size_t c : solid_per_layer(s, reg, nx, ny, nz, skip)) filled += c;
   return 1.0 - double(filled) / (double(nx) * ny * nz);
 }
 

@@ -17,6 +17,25 @@ struct Region {
   double volume() const { return (hi - lo).prod(); }
 };
 
+/// Bounding box of the surfaces of the particles i with keep(i) true (an inverted box if none).
+template <class Keep>
+Region surface_bounds(const Sample& s, Keep&& keep) {
+  Region b;
+  b.lo = Vec3::Constant(1e300);
+  b.hi = Vec3::Constant(-1e300);
+  for (std::size_t k = 0; k < s.p.size(); ++k)
+    if (keep(k)) {
+      b.lo = b.lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
+      b.hi = b.hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
+    }
+  return b;
+}
+
+/// Bounding box of all particle surfaces.
+inline Region surface_bounds(const Sample& s) {
+  return surface_bounds(s, [](std::size_t) { return true; });
+}
+
 /// Measuring region of SPEC §7: periodic samples use the whole box; samples with free lateral
 /// surfaces use the bounding box of the particle surfaces shrunk by lateral_margin (m) on each side,
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
@@ -26,7 +45,8 @@ Region measuring_region(const Sample& s, double lateral_margin, double top_margi
 class PorosityMeter {
  public:
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
-  double porosity(const Sample& s, const Region& r, double voxel);
+  /// Particles with skip[i] true count as pore (skip may be empty).
+  double porosity(const Sample& s, const Region& r, double voxel, const std::vector<bool>& skip = {});
 
   /// Marks the union of the spheres on an nx × ny × nz grid of voxel centres tiling r and returns
   /// the number of solid voxel centres in each z layer (index 0 at r.lo.z). Particles with

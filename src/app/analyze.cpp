@@ -104,16 +104,9 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 
   // Section through the sample.
   const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    lo = lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
-    hi = hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
-  }
-  if (axis == 2) {
-    lo.z() = 0.0;
-    hi.z() = rep.height;
-  }
-  const double position = lo[axis] + opt.exports.section_position * (hi[axis] - lo[axis]);
+  const Region bounds = surface_bounds(s);
+  const double lo = axis == 2 ? 0.0 : bounds.lo[axis], hi = axis == 2 ? rep.height : bounds.hi[axis];
+  const double position = lo + opt.exports.section_position * (hi - lo);
   const std::vector<Bond> bonds = analysis_bonds(s, net);
   write_section_csv(stem + ".section.csv", section_disks(s, mats, bonds, axis, position), mats,
                     opt.exports.section_axis, position);
@@ -129,17 +122,11 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   if (opt.exports.image) {
     const auto t1 = std::chrono::steady_clock::now();
     const double voxel = rep.small_diameter / opt.exports.image_voxels_per_diameter;
-    Region box = rep.region;
-    if (opt.exports.image_whole_sample) {
-      box.lo = Vec3::Constant(1e300);
-      box.hi = Vec3::Constant(-1e300);
-      for (std::size_t k = 0; k < s.p.size(); ++k) {
-        box.lo = box.lo.cwiseMin(s.p.x[k] - Vec3::Constant(s.p.radius[k]));
-        box.hi = box.hi.cwiseMax(s.p.x[k] + Vec3::Constant(s.p.radius[k]));
-      }
+    Region box = rep.region;  // a periodic box is its own whole sample
+    if (opt.exports.image_whole_sample && !s.box.periodic_xy) {
+      box = bounds;
       box.lo.z() = 0.0;
       if (s.box.top == TopMode::Plate) box.hi.z() = s.box.top_z;
-      if (s.box.periodic_xy) box = rep.region;  // a periodic box is its own whole sample
     }
     const VoxelGrid g = voxel_grid(box, voxel);
     const double voxels = double(g.nx) * g.ny * g.nz;

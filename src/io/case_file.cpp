@@ -46,7 +46,7 @@ double nonnegative(TomlSection& t, const std::string& key, double def) {
 }
 
 /// Reads the array of species tables `key` of section t into layer (volume fractions must sum to 1).
-void parse_species(TomlSection& t0, const std::string& key, const MaterialTable& materials, int, Layer& layer) {
+void parse_species(TomlSection& t0, const std::string& key, const MaterialTable& materials, Layer& layer) {
   auto species = t0.tables(key);
   if (species.empty()) t0.fail(key, "at least one [[" + t0.qualified(key) + "]] entry is required");
   double fsum = 0.0;
@@ -170,7 +170,7 @@ CaseSettings load_case(const std::string& path) {
   if (layer_tables.empty()) {
     Layer layer;
     layer.name = "layer";
-    parse_species(top, "species", cs.materials, 0, layer);
+    parse_species(top, "species", cs.materials, layer);
     layer_size(b, layer, "green_height");
     cs.layers.push_back(layer);
   } else {
@@ -178,14 +178,12 @@ CaseSettings load_case(const std::string& path) {
     if (b.has("particles") || b.has("green_height"))
       b.fail(b.has("particles") ? "particles" : "green_height",
              "with [[layers]], give each layer's 'particles' or 'green_thickness' in its [[layers]] entry");
-    int offset = 0;
     for (auto& t : layer_tables) {
       Layer layer;
       layer.name = t.string("name", "layer " + std::to_string(cs.layers.size()));
       for (const auto& other : cs.layers)
         if (other.name == layer.name) t.fail("name", "duplicate layer name \"" + layer.name + "\"");
-      parse_species(t, "species", cs.materials, offset, layer);
-      offset += int(layer.species.size());
+      parse_species(t, "species", cs.materials, layer);
       if (t.has("sintered_thickness")) {
         // A sintered target: the green thickness that reaches it if the layer shrinks along z only
         // (mass conservation at fixed lateral size; the lateral shrinkage of a free pillar makes the
