@@ -25,6 +25,8 @@ pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
+# Debian's CHOLMOD runs OpenMP loops; the CHOLMOD backend sets their thread count (cholmod_solver.cpp).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_library(sinter_core
   src/core/sample.cpp
@@ -66,6 +68,8 @@ target_compile_definitions(sinter_core PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT
 target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PkgConfig::PETSC
   PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 target_compile_options(sinter_core PRIVATE -Wall -Wextra)
+set_source_files_properties(src/solvers/cholmod_solver.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+target_link_libraries(sinter_core PRIVATE ${OpenMP_CXX_LIBRARIES})
 
 add_executable(sinter src/app/main.cpp)
 target_link_libraries(sinter PRIVATE sinter_core CLI11::CLI11)
@@ -76,3 +80,7 @@ if(SINTER_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# Benchmarks (bench/README.md): not part of ctest's pass/fail.
+add_executable(sinter_bench bench/solver_bench.cpp)
+target_link_libraries(sinter_bench PRIVATE sinter_core CLI11::CLI11)

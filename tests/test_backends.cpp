@@ -47,3 +47,66 @@ TEST(Backends, CholmodReusesTheSymbolicAnalysis) {
   EXPECT_EQ(raw->factorizations(), 2);
   EXPECT_EQ(raw->analyses(), 1);
 }
+
+// Every CHOLMOD ordering solves the same system: the node orderings (METIS or AMD on the particle
+// graph, expanded to 3×3 blocks) give the velocities of the scalar orderings, with a factor no
+// larger than 1.2 times METIS's on the scalar matrix.
+TEST(Backends, CholmodOrderingsAgree) {
+  test::SinteringStart st(1000, 4e-6, 5);
+  std::vector<Eigen::VectorXd> V;
+  std::vector<double> lnz;
+  for (const std::string ord : {"metis", "node-metis", "node-amd", "amd", "nesdis"}) {
+    SolverOptions so;
+    so.cholmod_ordering = ord;
+    auto solver = std::make_unique<CholmodSolver>(so);
+    CholmodSolver* raw = solver.get();
+    QuasiStaticSinterer q(st.law, StepControl{}, std::move(solver));
+    Eigen::VectorXd v;
+    EXPECT_LT(q.solve_velocities(st.s, st.net, v).residual, 1e-6) << ord;
+    V.push_back(v);
+    lnz.push_back(raw->timings().factor_nonzeros);
+    std::printf("%-10s factor nonzeros %.0f\n", ord.c_str(), lnz.back());
+  }
+  for (std::size_t k = 1; k < V.size(); ++k) EXPECT_LT((V[k] - V[0]).norm() / V[0].norm(), 1e-8) << k;
+  EXPECT_LT(lnz[1], 1.2 * lnz[0]);
+}
+
+// Across steps that form new contacts, the node ordering (computed with the near pairs) is reused:
+// one ordering for several symbolic analyses, and every solve still meets the equilibrium tolerance
+// (the stepper checks it and throws otherwise).
+TEST(Backends, CholmodNodeOrderingOutlivesNewContacts) {
+  test::SinteringStart st(1000, 4e-6, 0);
+  SolverOptions so;
+  auto solver = std::make_unique<CholmodSolver>(so);
+  CholmodSolver* raw = solver.get();
+  QuasiStaticSinterer q(st.law, StepControl{}, std::move(solver));
+  int formed = 0;
+  for (int k = 0; k < 25; ++k) formed += q.step(st.s, st.net, 0.0).new_contacts;
+  std::printf("%d new contacts, %ld analyses, %ld orderings\n", formed, raw->analyses(), raw->timings().orderings);
+  EXPECT_GT(formed, 10);
+  EXPECT_GT(raw->analyses(), 3);
+  EXPECT_LT(raw->timings().orderings, raw->analyses());
+}
+
+// Lagged reuse: an older factor preconditions CG on a changed matrix and gives the fresh
+// factorization's velocities (to the CG tolerance) without refactoring.
+TEST(Backends, CholmodLaggedFactorMatchesFresh) {
+  test::SinteringStart st(1000, 4e-6, 3);
+  SolverOptions lag;
+  lag.lag_max_iterations = 200;
+  auto solver = std::make_unique<CholmodSolver>(lag);
+  CholmodSolver* raw = solver.get();
+  QuasiStaticSinterer q(st.law, StepControl{}, std::move(solver));
+  Eigen::VectorXd v;
+  q.solve_at(st.s, st.net, st.net.a2, v, 0.0);
+  std::vector<double> a2 = st.net.a2;
+  for (double& x : a2) x *= 1.005;  // every bond 0.5 % larger: c_n up by 1 %, c_t by 0.5 %
+  v.setZero();
+  const StepRecord r = q.solve_at(st.s, st.net, a2, v, 0.0);
+  EXPECT_EQ(raw->factorizations(), 1);
+  EXPECT_GT(r.iterations, 1);
+  QuasiStaticSinterer fresh(st.law, StepControl{}, make_linear_solver(SolverOptions{}));
+  Eigen::VectorXd w;
+  fresh.solve_at(st.s, st.net, a2, w, 0.0);
+  EXPECT_LT((v - w).norm() / w.norm(), 1e-7);
+}

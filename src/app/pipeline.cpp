@@ -248,6 +248,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
+  if (const std::string sum = stepper->solver_summary(); !sum.empty()) say(sum);
   return 0;
 }
 

@@ -9,6 +9,20 @@ int node_j(const ContactNetwork& net, std::size_t c, int plate) {
 }
 }  // namespace
 
+void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& edges) {
+  const int n = int(s.p.size()), plate = n;
+  if (n == 0) return;
+  CellList cells;
+  cells.build(s.p.x, 2.0 * s.max_radius() + skin, s.box.periodic_xy, s.box.lx, s.box.ly);
+  cells.for_each_pair(s.p.x, [&](int i, int j, const Vec3& d) {
+    const double reach = s.p.radius[i] + s.p.radius[j] + skin;
+    if (d.squaredNorm() < reach * reach) edges.emplace_back(i, j);
+  });
+  if (s.box.top == TopMode::Plate)
+    for (int i = 0; i < n; ++i)
+      if (s.box.top_z - s.p.x[i].z() < s.p.radius[i] + skin) edges.emplace_back(i, plate);
+}
+
 void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
   const int n = int(s.p.size());
   if (n_particles_ != n) {
@@ -34,17 +48,7 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
     const int j = node_j(net, c, plate);
     if (j >= 0) edges.emplace_back(net.i[c], j);
   }
-  if (skin_ > 0 && n > 0) {
-    CellList cells;
-    cells.build(s.p.x, 2.0 * s.max_radius() + skin_, s.box.periodic_xy, s.box.lx, s.box.ly);
-    cells.for_each_pair(s.p.x, [&](int i, int j, const Vec3& d) {
-      const double reach = s.p.radius[i] + s.p.radius[j] + skin_;
-      if (d.squaredNorm() < reach * reach) edges.emplace_back(i, j);
-    });
-    if (s.box.top == TopMode::Plate)
-      for (int i = 0; i < n; ++i)
-        if (s.box.top_z - s.p.x[i].z() < s.p.radius[i] + skin_) edges.emplace_back(i, plate);
-  }
+  if (skin_ > 0) near_pairs(s, skin_, edges);
   pattern_.build(n + 1, edges, K_);
   n_particles_ = n;
   ++rebuilds_;

@@ -17,6 +17,10 @@ struct ContactBlock {
   Eigen::Vector3d f;
 };
 
+/// Appends the node pairs (particles 0..N−1, plate N) whose surfaces are closer than `skin` (m) and
+/// are not necessarily bonded: pairs of particles, and particles near a plate top.
+void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& edges);
+
 /// Owns the block sparsity pattern of a contact network and reuses it across steps.
 /// Nodes: particles 0..N−1, plate node N; bottom-plane contacts couple to the fixed ground.
 /// The pattern holds every bonded pair plus every pair whose surfaces are closer than a skin

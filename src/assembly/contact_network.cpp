@@ -15,6 +15,17 @@ void ContactNetwork::add(ContactKind k, int pi, int pj, double bond_radius2, dou
   ++topology_version;
 }
 
+void ContactNetwork::truncate(std::size_t n) {
+  if (n >= size()) return;
+  for (std::size_t c = n; c < size(); ++c) keys_.erase(key(kind[c], i[c], kind[c] == ContactKind::Pair ? j[c] : -1));
+  i.resize(n);
+  j.resize(n);
+  kind.resize(n);
+  a2.resize(n);
+  h.resize(n);
+  ++topology_version;
+}
+
 void ContactNetwork::remove(const std::vector<bool>& drop) {
   std::size_t w = 0;
   for (std::size_t c = 0; c < size(); ++c) {

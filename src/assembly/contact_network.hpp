@@ -30,6 +30,8 @@ struct ContactNetwork {
   std::size_t size() const { return i.size(); }
   bool has(ContactKind k, int pi, int pj) const { return keys_.count(key(k, pi, pj)) != 0; }
   void add(ContactKind k, int pi, int pj, double bond_radius2, double indentation);
+  /// Removes the contacts from index n on (the newest ones; undoes add()).
+  void truncate(std::size_t n);
   /// Removes the contacts with drop[c] true (keeps order of the rest).
   void remove(const std::vector<bool>& drop);
   void clear();

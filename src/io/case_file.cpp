@@ -279,6 +279,9 @@ CaseSettings load_case(const std::string& path) {
   cs.control.max_dh = positive(s, "max_dh", cs.control.max_dh);
   cs.control.h_floor = positive(s, "h_floor", cs.control.h_floor);
   cs.control.max_displacement = positive(s, "max_displacement", cs.control.max_displacement);
+  cs.control.displacement = s.choice("displacement", "relative", {"relative", "absolute"}) == "relative"
+                                ? DisplacementMeasure::Relative : DisplacementMeasure::Absolute;
+  cs.control.midstep_contacts = s.choice("new_contacts", "midstep", {"midstep", "step-start"}) == "midstep";
   cs.control.growth = s.number("dt_growth", cs.control.growth);
   if (cs.control.growth < 1.0) s.fail("dt_growth", "must be >= 1");
   cs.control.dt_max = nonnegative(s, "dt_max", 0.0);
@@ -349,7 +352,7 @@ CaseSettings load_case(const std::string& path) {
   if (cs.solver.rtol >= 1e-2) so.fail("rtol", "must be < 1e-2");
   cs.solver.max_iterations = int(so.integer("max_iterations", cs.solver.max_iterations));
   if (cs.solver.max_iterations < 1) so.fail("max_iterations", "must be >= 1");
-  const std::string reuse = so.choice("cholmod_reuse", "lagged", {"lagged", "fresh"});
+  const std::string reuse = so.choice("cholmod_reuse", "fresh", {"fresh", "lagged"});
   cs.solver.lag_max_iterations = reuse == "fresh" ? 0 : int(so.integer("lag_max_iterations", 30));
   if (reuse == "lagged" && cs.solver.lag_max_iterations < 1) so.fail("lag_max_iterations", "must be >= 1");
   cs.solver.petsc_options = so.string("petsc_options", "");
@@ -365,6 +368,9 @@ CaseSettings load_case(const std::string& path) {
     }
   }
   cs.control.pattern_skin = nonnegative(so, "pattern_skin", cs.control.pattern_skin);
+  cs.control.ordering_skin = nonnegative(so, "ordering_skin", cs.control.ordering_skin);
+  cs.solver.cholmod_ordering = so.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
+  cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
   so.check_unknown();
 

@@ -1,8 +1,13 @@
 #include "solvers/cholmod_solver.hpp"
 
 #include <cholmod.h>
+#include <omp.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstring>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "solvers/pcg.hpp"
@@ -17,23 +22,94 @@ struct CholmodSolver::Impl {
   std::uint64_t analysed_pattern = 0;  // pattern version of the symbolic analysis in L
   const CsrMatrix* analysed_for = nullptr;
   long n_factor = 0, n_analyse = 0;
+  CholmodSolver::Timings times;
   // Reuse policy state (deterministic, so a resumed run makes the same choices): cost of the current
   // factor in preconditioner applications, applications spent with it, solves done with it.
   double factor_cost = 0.0, applications = 0.0;
   int solves_with_factor = 0;
   bool refactor_next = false;
+  int skip_lag = 0, lag_backoff = 0;  // solves left that factorize without trying the old factor; its next value
   cholmod_dense* Y = nullptr;  // workspaces of cholmod_solve2
   cholmod_dense* E = nullptr;
   cholmod_dense* X = nullptr;
   cholmod_dense* B = nullptr;
 
-  Impl() {
+  // Node ordering: the fill-reducing permutation of the particle graph (expanded to the 3 unknowns of
+  // each node), kept while the pattern only grows a little; the factor size when it was computed.
+  std::vector<int> perm;
+  double lnz_at_order = 0.0;
+  LinearSolver::NodePairs hint;               // extra node pairs for the ordering (near contacts)
+  std::vector<std::pair<int, int>> edges;     // workspace of order_nodes
+
+  explicit Impl(const SolverOptions& o) : opts(o) {
+    // CHOLMOD's own OpenMP loops gain nothing on these factors, and their idle worker threads spin
+    // against OpenBLAS's threads: on the 2-core reference machine one OpenMP thread made the
+    // cases/nio-ysz sintering stage 15-20 % faster (docs/method.md). BLAS threads are left as they are.
+    omp_set_max_active_levels(0);  // its regions run on the calling thread (a num_threads clause cannot override this)
     cholmod_start(&common);
     common.supernodal = CHOLMOD_SUPERNODAL;
-    // Nested dissection (METIS) gives ~25 % less fill than AMD on sintered pillars (bench/README).
     common.nmethods = 1;
-    common.method[0].ordering = CHOLMOD_METIS;
+    // Nested dissection (METIS) gives ~25 % less fill than AMD on sintered pillars (bench/README).
+    const std::string& ord = opts.cholmod_ordering;
+    common.method[0].ordering = ord == "amd" ? CHOLMOD_AMD : ord == "nesdis" ? CHOLMOD_NESDIS : CHOLMOD_METIS;
     common.print = 0;
+  }
+  bool node_ordering() const { return opts.cholmod_ordering.rfind("node-", 0) == 0; }
+  /// METIS on the node graph of K (3×3 blocks), expanded to scalar unknowns, into perm.
+  void order_nodes(const CsrMatrix& m) {
+    const int nn = m.n / 3;
+    // Node pairs (b <= a) of K's blocks and of the hint, sorted by column a, without duplicates.
+    edges.clear();
+    for (int a = 0; a < nn; ++a)
+      for (int k = m.rowptr[3 * a]; k < m.rowptr[3 * a + 1]; k += 3)
+        if (m.col[k] / 3 <= a) edges.emplace_back(a, m.col[k] / 3);
+    if (hint) {
+      const std::size_t k0 = edges.size();
+      hint(edges);
+      for (std::size_t k = k0; k < edges.size(); ++k)
+        if (edges[k].second > edges[k].first) std::swap(edges[k].first, edges[k].second);
+      std::sort(edges.begin(), edges.end());
+      edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    }
+    cholmod_sparse* G = cholmod_allocate_sparse(std::size_t(nn), std::size_t(nn), edges.size(), 1, 1, 1,
+                                                CHOLMOD_PATTERN, &common);
+    SINTER_VERIFY(G, NumericalError, "CHOLMOD: out of memory for the node graph");
+    int* gp = static_cast<int*>(G->p);
+    int* gi = static_cast<int*>(G->i);
+    std::size_t w = 0;
+    for (int a = 0; a < nn; ++a) {  // column a holds the neighbours b <= a (upper part, stype = 1)
+      gp[a] = int(w);
+      while (w < edges.size() && edges[w].first == a) gi[w] = edges[w].second, ++w;
+    }
+    gp[nn] = int(w);
+    std::vector<int> pn(static_cast<std::size_t>(nn));
+    const int ok = opts.cholmod_ordering == "node-amd" ? cholmod_amd(G, nullptr, 0, pn.data(), &common)
+                                                       : cholmod_metis(G, nullptr, 0, 1, pn.data(), &common);
+    cholmod_free_sparse(&G, &common);
+    SINTER_VERIFY(ok, NumericalError, "CHOLMOD: ordering of the node graph failed (status " << common.status << ")");
+    perm.resize(std::size_t(m.n));
+    for (int a = 0; a < nn; ++a)
+      for (int r = 0; r < 3; ++r) perm[std::size_t(3 * a + r)] = 3 * pn[std::size_t(a)] + r;
+  }
+  /// Symbolic analysis of K; with the node ordering, an older permutation is reused until the factor
+  /// has grown by more than opts.cholmod_reorder_growth since that permutation was computed.
+  cholmod_factor* analyse(cholmod_sparse& A) {
+    if (!node_ordering()) return cholmod_analyze(&A, &common);
+    const bool fresh = perm.size() != A.nrow;
+    if (fresh) order_nodes(*K);
+    common.method[0].ordering = CHOLMOD_GIVEN;
+    cholmod_factor* f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
+    if (f && !fresh && common.lnz > (1.0 + opts.cholmod_reorder_growth) * lnz_at_order) {
+      cholmod_free_factor(&f, &common);
+      order_nodes(*K);
+      f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
+      ++times.orderings;
+      lnz_at_order = common.lnz;
+    } else if (fresh) {
+      ++times.orderings;
+      lnz_at_order = common.lnz;
+    }
+    return f;
   }
   ~Impl() {
     if (L) cholmod_free_factor(&L, &common);
@@ -57,39 +133,53 @@ struct CholmodSolver::Impl {
     A.packed = 1;
     return A;
   }
+  static double since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   void factorize() {
     cholmod_sparse A = view(*K);
+    auto t0 = std::chrono::steady_clock::now();
     if (!L || analysed_pattern != K->pattern_version || analysed_for != K) {
       if (L) cholmod_free_factor(&L, &common);
-      L = cholmod_analyze(&A, &common);
+      L = analyse(A);
       SINTER_VERIFY(L && common.status >= CHOLMOD_OK, NumericalError,
                     "CHOLMOD analysis failed (status " << common.status << ")");
       analysed_pattern = K->pattern_version;
       analysed_for = K;
       ++n_analyse;
+      times.analyse += since(t0);
+      t0 = std::chrono::steady_clock::now();
     }
     cholmod_factorize(&A, L, &common);
+    times.factorize += since(t0);
+    times.factor_nonzeros = common.lnz;
+    times.factor_flops = common.fl;
     SINTER_VERIFY(common.status == CHOLMOD_OK, NumericalError,
                   "CHOLMOD factorization failed: matrix not positive definite (status "
                       << common.status << ", column " << L->minor << ")");
     ++n_factor;
-    // A factorization costs fl flops at roughly twice the rate of a solve's 4·lnz flops.
-    factor_cost = common.lnz > 0 ? 0.5 * common.fl / (4.0 * common.lnz) : 50.0;
+    // A factorization runs its fl flops about six times faster than a CG iteration with the factor
+    // runs its 4·lnz (measured with bench/solver_bench.cpp on 10,000-particle sintering states:
+    // 0.10 s for 1.4 Gflop against 6.5 ms per iteration).
+    factor_cost = common.lnz > 0 ? common.fl / (6.0 * 4.0 * common.lnz) : 20.0;
     applications = 0.0;
     solves_with_factor = 0;
     refactor_next = false;
   }
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    const auto t0 = std::chrono::steady_clock::now();
     const std::size_t n = std::size_t(r.size());
     if (!B) B = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, &common);
     std::memcpy(B->x, r.data(), n * sizeof(double));
     cholmod_solve2(CHOLMOD_A, L, B, nullptr, &X, nullptr, &Y, &E, &common);
     z.resize(long(n));
     std::memcpy(z.data(), X->x, n * sizeof(double));
+    times.apply += since(t0);
+    ++times.applications;
   }
 };
 
-CholmodSolver::CholmodSolver(const SolverOptions& opts) : impl_(std::make_unique<Impl>()) { impl_->opts = opts; }
+CholmodSolver::CholmodSolver(const SolverOptions& opts) : impl_(std::make_unique<Impl>(opts)) {}
 CholmodSolver::~CholmodSolver() = default;
 
 void CholmodSolver::set_matrix(const CsrMatrix& K) {
@@ -99,7 +189,9 @@ void CholmodSolver::set_matrix(const CsrMatrix& K) {
 
 void CholmodSolver::invalidate() {
   if (impl_->L) cholmod_free_factor(&impl_->L, &impl_->common);
+  impl_->perm.clear();  // a resumed run starts without an ordering too
   impl_->refactor_next = false;
+  impl_->skip_lag = impl_->lag_backoff = 0;
   for (cholmod_dense** d : {&impl_->B, &impl_->X})
     if (*d) cholmod_free_dense(d, &impl_->common);
 }
@@ -108,8 +200,11 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Impl& m = *impl_;
   SolveReport rep;
   auto pre = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { m.apply(r, z); };
-  const int lag = m.opts.lag_max_iterations;
-  if (m.L && lag > 0 && !m.refactor_next) {  // lagged: an older factor preconditions CG on the new matrix
+  // Lagged CG is given at most what a factorization costs: beyond that, refactoring is cheaper.
+  const int lag = std::min(m.opts.lag_max_iterations, std::max(5, int(std::ceil(m.factor_cost))));
+  if (m.skip_lag > 0) --m.skip_lag;
+  else if (m.L && lag > 0 && m.opts.lag_max_iterations > 0 && !m.refactor_next) {
+    // lagged: an older factor preconditions CG on the new matrix
     PcgResult r = pcg(*m.K, b, x, pre, m.opts.rtol, lag);
     rep.iterations = r.iterations;
     rep.residual = r.residual;
@@ -118,7 +213,14 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     // Renewal rule: refactor once the last solve cost more than the running average cost per solve
     // of this factor (factorization included), i.e. when keeping it no longer pays.
     if (r.iterations + 1 > (m.factor_cost + m.applications) / m.solves_with_factor) m.refactor_next = true;
-    if (r.converged) return rep;
+    if (r.converged) {
+      m.lag_backoff = 0;
+      return rep;
+    }
+    // The matrix changes too fast for the old factor: factorize directly for the next 1, 2, 4 … 16
+    // solves (doubling while lagging keeps failing), then try lagging again.
+    m.lag_backoff = std::min(16, std::max(1, 2 * m.lag_backoff));
+    m.skip_lag = m.lag_backoff;
   }
   m.factorize();
   rep.factorized = true;
@@ -133,7 +235,20 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   return rep;
 }
 
+void CholmodSolver::set_ordering_hint(NodePairs pairs) { impl_->hint = std::move(pairs); }
+
 long CholmodSolver::factorizations() const { return impl_->n_factor; }
 long CholmodSolver::analyses() const { return impl_->n_analyse; }
+CholmodSolver::Timings CholmodSolver::timings() const { return impl_->times; }
+
+std::string CholmodSolver::summary() const {
+  const Timings& t = impl_->times;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "CHOLMOD: %ld analyses %.2f s (%ld node orderings), %ld factorizations %.2f s, %ld factor "
+                "applications %.2f s",
+                impl_->n_analyse, t.analyse, t.orderings, impl_->n_factor, t.factorize, t.applications, t.apply);
+  return buf;
+}
 
 }  // namespace sinter

@@ -15,10 +15,20 @@ class CholmodSolver final : public LinearSolver {
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   void invalidate() override;
+  void set_ordering_hint(NodePairs pairs) override;
   std::string name() const override { return "cholmod"; }
+  std::string summary() const override;
   /// Number of numeric factorizations and symbolic analyses done so far.
   long factorizations() const;
   long analyses() const;
+  /// Where the time went so far (wall seconds) and the size of the current factor (benchmarks).
+  struct Timings {
+    double analyse = 0.0, factorize = 0.0, apply = 0.0;  ///< s: symbolic analyses, numeric factorizations, L Lᵀ solves
+    long applications = 0;                               ///< factor applications (solves with L Lᵀ)
+    long orderings = 0;                                  ///< node orderings computed (node-metis)
+    double factor_nonzeros = 0.0, factor_flops = 0.0;    ///< of the current factor (CHOLMOD's lnz and fl)
+  };
+  Timings timings() const;
 
  private:
   struct Impl;

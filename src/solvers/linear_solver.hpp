@@ -2,7 +2,10 @@
 /// The one narrow interface behind which the linear-solver backends live.
 #include <Eigen/Core>
 #include <memory>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "assembly/block_system.hpp"
 
@@ -22,7 +25,11 @@ struct SolverOptions {
   int max_iterations = 2000;
   /// CHOLMOD: reuse a factorization as CG preconditioner for later matrices ("lagged"), refactoring
   /// when CG needs more than this many iterations; 0 = factorize every matrix ("fresh").
-  int lag_max_iterations = 30;
+  int lag_max_iterations = 0;
+  /// CHOLMOD fill-reducing ordering: node-metis (METIS on the particle graph, reused while the
+  /// factor grows by less than cholmod_reorder_growth) | metis | nesdis | amd (on the scalar matrix).
+  std::string cholmod_ordering = "node-metis";
+  double cholmod_reorder_growth = 0.05;
   std::string petsc_options;        ///< PETSc options database string from the case file
   std::string eigen_preconditioner = "ic";  ///< ic | jacobi
 };
@@ -37,9 +44,15 @@ class LinearSolver {
   virtual SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
   /// Forget any reused factorization/preconditioner (next solve starts fresh).
   virtual void invalidate() {}
+  /// Ordering hint: a function that appends node pairs (3×3 blocks) likely to be coupled soon, so a
+  /// fill-reducing ordering computed with them survives new contacts. Called only when needed.
+  using NodePairs = std::function<void(std::vector<std::pair<int, int>>&)>;
+  virtual void set_ordering_hint(NodePairs /*pairs*/) {}
   /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes.
   virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
   virtual std::string name() const = 0;
+  /// One line on where the solver's time went so far (for the log); empty if it keeps no account.
+  virtual std::string summary() const { return {}; }
 };
 
 /// Creates the backend named in opts; throws InputError for an unknown name.

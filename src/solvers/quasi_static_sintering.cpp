@@ -59,9 +59,13 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * a) = s.p.x[a];
   xyz_.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
+  if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
+    solver_->set_ordering_hint(
+        [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
   if (V.size() != K.n) V.setZero(K.n);
   for (int d : ns_.pinned_dofs) V[d] = 0.0;
   const SolveReport sr = solver_->solve(F_, V);
+  solver_->set_ordering_hint(nullptr);  // it refers to s
   rec.iterations = sr.iterations;
   rec.factorizations = sr.factorized ? 1 : 0;
   remove_null_modes(ns_, n, V);
@@ -100,9 +104,13 @@ double QuasiStaticSinterer::solve_with_retries(const Sample& s, const ContactNet
   for (int attempt = 0;; ++attempt) {
     solve(dt);
     if (ctl_.fixed_dt > 0) return dt;
-    ratio = step_error_ratio(s, net, V, dt, law_, ctl_, &rec.displacement_ratio);
+    double bond_ratio = 0.0;
+    ratio = step_error_ratio(s, net, V, dt, law_, ctl_, &rec.displacement_ratio, &bond_ratio);
     rec.error_ratio = ratio;
-    if (ratio <= 1.0 || attempt >= ctl_.max_retries) return dt;
+    // The displacement limit is a target for the step proposal; a step is redone only when it
+    // overshoots it by more than displacement_slack (the bond-growth error must be <= 1).
+    const bool accept = bond_ratio <= 1.0 && rec.displacement_ratio <= ctl_.displacement_slack;
+    if (accept || attempt >= ctl_.max_retries) return dt;
     dt *= std::max(0.1, 0.9 / ratio);
   }
 }
@@ -122,9 +130,15 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     dt = fixed ? ctl_.fixed_dt : dt_next_;
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
     V_half_ = V_;
+    const std::size_t n_start = net.size();
+    const int formed_at_start = rec.new_contacts;
     dt = solve_with_retries(s, net, dt, V_half_, rec, ratio, [&](double d) {
       half_ = s;
       move_geometry(half_, net, V_, 0.5 * d, a2_half_, h_half_);
+      if (ctl_.midstep_contacts) {  // contacts that touch at mid-step act over the whole step
+        net.truncate(n_start);      // (those of a rejected, longer attempt are dropped)
+        rec.new_contacts = formed_at_start + update_contacts(half_, net);
+      }
       accumulate(rec, solve_at(half_, net, net.a2, V_half_, d));
     });
     return finish_step(s, net, V_half_, dt, ratio, rec);
@@ -149,6 +163,7 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
     half_ = s;
     move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
     V_half_ = V_;
+    if (ctl_.midstep_contacts) rec.new_contacts += update_contacts(half_, net);
     // Corrector at the mid-step geometry; local-exact keeps the step-averaged bond of the start.
     if (local) accumulate(rec, solve_at(half_, net, net.a2, V_half_, dt));
     else accumulate(rec, solve_at(half_, net, a2_half_, V_half_, 0.0));

@@ -45,6 +45,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
     V_.resize(0);       // zero initial guess, as after a restart
   }
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
+  std::string solver_summary() const override { return solver_->summary(); }
 
  private:
   /// Calls solve(dt) (which fills V) and shrinks dt until the a-posteriori error ratio of V at the

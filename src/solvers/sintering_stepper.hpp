@@ -20,6 +20,8 @@ class SinteringStepper {
   /// Drops reused solver state so that a resumed run continues exactly like an uninterrupted one.
   virtual void reset_solver_state() {}
   virtual std::string describe() const = 0;
+  /// One line on where the linear solver's time went (for the log); empty if nothing to say.
+  virtual std::string solver_summary() const { return {}; }
 };
 
 }  // namespace sinter

@@ -24,15 +24,28 @@ double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactG
 }
 
 namespace {
-double max_speed(const Sample& s, const Eigen::VectorXd& V) {
+/// The speed the displacement limit applies to (m/s): the largest particle speed, or the largest
+/// relative velocity across a bond (a plane bond: relative to its plane).
+double max_speed(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, DisplacementMeasure m) {
   double vmax = 0.0;
-  for (std::size_t a = 0; a < s.p.size(); ++a) vmax = std::max(vmax, V.segment<3>(3 * long(a)).norm());
+  if (m == DisplacementMeasure::Absolute) {
+    for (std::size_t a = 0; a < s.p.size(); ++a) vmax = std::max(vmax, V.segment<3>(3 * long(a)).norm());
+    return vmax;
+  }
+  const long n = long(s.p.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    Vec3 vj = Vec3::Zero();
+    if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * long(net.j[c]));
+    else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
+    vmax = std::max(vmax, (vj - V.segment<3>(3 * long(net.i[c]))).norm());
+  }
   return vmax;
 }
 }  // namespace
 
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio) {
+                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio,
+                        double* bond_ratio) {
   const int n = int(s.p.size());
   double worst = 0.0;
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -47,8 +60,9 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
     const SinteringContactTerms mid = law.evaluate(net.a2[c] + 0.5 * du_act, g.r_star, plane);
     worst = std::max(worst, std::abs(used.c_n - mid.c_n) * std::abs(rate) / (ctl.max_dh * used.f_s));
   }
-  const double disp = max_speed(s, V) * dt / (ctl.max_displacement * s.mean_radius());
+  const double disp = max_speed(s, net, V, ctl.displacement) * dt / (ctl.max_displacement * s.mean_radius());
   if (displacement_ratio) *displacement_ratio = disp;
+  if (bond_ratio) *bond_ratio = worst;
   return std::max(worst, disp);
 }
 
@@ -64,7 +78,7 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
     const double scale = std::max(net.a2[c] / (4.0 * g.r_star), ctl.h_floor * g.r_star);
     if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
   }
-  const double vmax = max_speed(s, V);
+  const double vmax = max_speed(s, net, V, ctl.displacement);
   if (vmax > 0) dt = std::min(dt, ctl.max_displacement * s.mean_radius() / vmax);
   if (ctl.dt_max > 0) dt = std::min(dt, ctl.dt_max);
   if (dt_cap_growth > 0) dt = std::min(dt, dt_cap_growth);

@@ -32,6 +32,13 @@ enum class BondIntegration {
   Frozen       ///< c_n from the bond radius at the start of the (sub)step: the textbook scheme
 };
 
+/// What the displacement limit of a step measures.
+enum class DisplacementMeasure {
+  Relative,  ///< relative displacement of the two sides of each bond (default): the change of contact
+             ///< geometry; uniform densification or rigid motion of the sample does not count
+  Absolute   ///< displacement of each particle: also limits the collective shrinkage per step
+};
+
 /// Step-size control: accuracy limits on the change of geometry per step (no stability limit).
 struct StepControl {
   Integrator integrator = Integrator::LaggedMidpoint;
@@ -39,15 +46,25 @@ struct StepControl {
                                 ///< (= Δh/h for a Coble bond); local-exact: max relative deviation of
                                 ///< the bond growth from the force-free law (see step_error_ratio)
   double h_floor = 1e-3;        ///< frozen bonds: floor of the indentation scale, relative to R*
-  double max_displacement = 0.1;   ///< max particle displacement per step relative to the mean radius
+  double max_displacement = 0.1;   ///< max displacement per step relative to the mean radius (see below)
+  DisplacementMeasure displacement = DisplacementMeasure::Relative;  ///< what max_displacement limits
+  double displacement_slack = 1.25;  ///< local-exact: a step whose displacement exceeds the limit by
+                                     ///< less than this factor is kept (the next one is shortened)
   double growth = 2.0;          ///< max ratio dt_new / dt_old
   double dt_max = 0.0;          ///< s; 0 = no limit
   double fixed_dt = 0.0;        ///< s; > 0 disables adaptivity (time-step convergence studies)
   double equilibrium_tol = 1e-6;  ///< max force residual relative to the largest sintering force
+  /// Midpoint integrators: also form the contacts that touch at the mid-step geometry before the
+  /// mid-step solve, so a contact forming during a step is early or late by at most dt/2 (unbiased)
+  /// instead of always late by up to dt (a first-order error in dt).
+  bool midstep_contacts = true;
   InitialBond initial_bond = InitialBond::Coble;
   BondIntegration bond_integration = BondIntegration::LocalExact;
   double pattern_skin = 0.0;    ///< pairs closer than this gap (× mean radius) enter the sparsity
                                 ///< pattern ahead of bonding, so the pattern survives new contacts
+  double ordering_skin = 0.05;  ///< pairs closer than this gap (× mean radius) join the graph that
+                                ///< the CHOLMOD node ordering is computed on (not the matrix), so the
+                                ///< ordering stays good as they bond
   int max_retries = 4;          ///< step-size reductions per step when the a-posteriori check fails
 };
 
@@ -64,9 +81,11 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
 /// A-posteriori error ratio of a local-exact step of length dt with velocities V (accept if <= 1):
 /// the larger of max_c |c_eff − c_n(a²_mid)|·|dh/dt| / (max_dh · f_s) — the normal-force error of the
 /// step-averaged viscosity against the mid-step viscosity on the actual path, relative to the
-/// sintering force — and max_i |v_i| dt / (max_displacement · mean radius).
+/// sintering force — and the displacement ratio: u dt / (max_displacement · mean radius), with u the
+/// largest relative velocity across a bond (Relative) or the largest particle speed (Absolute).
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio = nullptr);
+                        const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio = nullptr,
+                        double* bond_ratio = nullptr);
 
 /// Moves particles and plate of s by dt·V and returns the bond radii squared and indentations that
 /// E4 gives for the new geometry (s is modified; net is not).

@@ -1,0 +1,153 @@
+/// sinter_bench: cost of one implicit sintering step on a given state, stage by stage and backend by
+/// backend (contact detection, assembly, linear solve), plus the memory-bandwidth limit of the
+/// sparse matrix–vector product. Prints one JSON object per run on stdout (bench/README.md).
+///
+///   sinter_bench --case DIR --state SNAPSHOT [--backend NAME] [--repeat N] [--dt S] [-- PETSc options]
+///
+/// The state is prepared as `sinter sinter` would (a green snapshot loses its pore formers and gets
+/// its sintering bonds); dt defaults to the snapshot's step proposal (s).
+#include <sys/resource.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "app/pipeline.hpp"
+#include "core/error.hpp"
+#include "io/case_file.hpp"
+#include "io/snapshot.hpp"
+#include "solvers/cholmod_solver.hpp"
+#include "solvers/petsc_solver.hpp"
+#include "solvers/quasi_static_sintering.hpp"
+
+using namespace sinter;
+
+namespace {
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
+  std::string case_dir, state, backend = "cholmod", ordering;
+  int repeat = 3;
+  double dt = 0.0;
+  std::vector<std::string> petsc_args;
+  app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
+  app.add_option("--state", state, "snapshot to take the step from")->required();
+  app.add_option("--backend", backend, "cholmod (fresh factorization) | petsc | eigen-cg");
+  app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
+  app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
+  app.add_option("--dt", dt, "step length for the step-averaged viscosities, s (default: the snapshot's proposal)");
+  app.add_option("petsc", petsc_args, "PETSc options after --");
+  app.allow_extras(false);
+  CLI11_PARSE(app, argc, argv);
+  try {
+    CaseSettings cs = load_case(case_dir + "/case.toml");
+    cs.solver.backend = backend;
+    if (!ordering.empty()) cs.solver.cholmod_ordering = ordering;
+    cs.solver.lag_max_iterations = 0;  // every repetition measures a fresh setup
+    std::unique_ptr<PetscEnvironment> petsc;
+    if (backend == "petsc") petsc = std::make_unique<PetscEnvironment>(petsc_args);
+    Sample s;
+    ContactNetwork net;
+    SnapshotMeta meta;
+    MaterialTable mats;
+    read_snapshot(state, s, net, mats, meta);
+    SinteringLaws laws{SinteringLaw(cs.sintering)};
+    for (const auto& mp : cs.pair_params) laws.set_pair(mp.a, mp.b, mp.p);
+    QuasiStaticSinterer stepper(laws, cs.control, make_linear_solver(cs.solver));
+    if (meta.stage == "green") prepare_sintering(s, net, cs, stepper);
+    if (dt <= 0) dt = meta.dt_next;
+    nlohmann::json out;
+    out["state"] = state;
+    out["backend"] = backend;
+    if (backend == "cholmod") out["ordering"] = cs.solver.cholmod_ordering;
+    out["particles"] = s.p.size();
+    out["contacts"] = net.size();
+    out["dt_s"] = dt;
+
+    // Contact detection: a full cell-list pass that finds every touching pair (no new ones here).
+    double t_det = 1e300;
+    for (int r = 0; r < repeat; ++r) {
+      ContactNetwork copy = net;
+      const double t0 = now();
+      stepper.update_contacts(s, copy);
+      t_det = std::min(t_det, now() - t0);
+    }
+    out["t_contacts_s"] = t_det;
+
+    double t_asm = 1e300, t_solve = 1e300, t_first = 0.0;
+    int iterations = 0;
+    Eigen::VectorXd V;
+    auto* ch = dynamic_cast<CholmodSolver*>(&stepper.solver());
+    double t_an = 1e300, t_fa = 1e300;
+    for (int r = 0; r < repeat; ++r) {
+      const CholmodSolver::Timings before = ch ? ch->timings() : CholmodSolver::Timings{};
+      stepper.solver().invalidate();
+      V.resize(0);  // zero initial guess: every repetition is a fresh solve
+      const double t0 = now();
+      const StepRecord rec = stepper.solve_at(s, net, net.a2, V, dt);
+      if (r == 0) t_first = now() - t0;
+      t_asm = std::min(t_asm, rec.t_assembly);
+      t_solve = std::min(t_solve, rec.t_solve);
+      iterations = rec.iterations;
+      if (ch) {
+        t_an = std::min(t_an, ch->timings().analyse - before.analyse);
+        t_fa = std::min(t_fa, ch->timings().factorize - before.factorize);
+      }
+      out["residual"] = rec.residual;
+    }
+    out["t_first_step_s"] = t_first;  // includes building the sparsity pattern (and CHOLMOD's analysis)
+    out["t_assembly_s"] = t_asm;
+    out["t_solve_s"] = t_solve;
+    out["iterations"] = iterations;
+    if (ch) {
+      const CholmodSolver::Timings t = ch->timings();
+      out["cholmod_analyse_s"] = t_an;  // minimum over the repetitions, as the other times
+      out["cholmod_factorize_s"] = t_fa;
+      out["cholmod_apply_s"] = t.applications ? t.apply / double(t.applications) : 0.0;
+      out["factor_nonzeros"] = t.factor_nonzeros;
+      out["factor_gflop"] = t.factor_flops * 1e-9;
+    }
+
+    // The limit: one K·x against a plain copy of the same number of bytes.
+    const CsrMatrix& K = stepper.assembler().matrix();
+    Eigen::VectorXd x = Eigen::VectorXd::Ones(K.n), y(K.n);
+    const double bytes = double(K.val.size()) * (8 + 4) + double(K.rowptr.size()) * 4 + 3.0 * 8 * K.n;
+    const int reps = std::max(5, int(2e9 / std::max(bytes, 1.0)));
+    double t0 = now();
+    for (int r = 0; r < reps; ++r) K.multiply(x, y);
+    const double t_spmv = (now() - t0) / reps;
+    const std::size_t nbytes = std::size_t(bytes);
+    std::vector<char> src(nbytes, 1), dst(nbytes);
+    t0 = now();
+    for (int r = 0; r < reps; ++r) {
+      std::memcpy(dst.data(), src.data(), src.size());
+      src[std::size_t(r) % src.size()] = dst[std::size_t(r * 7) % dst.size()];
+    }
+    const double t_copy = (now() - t0) / reps;
+    out["matrix_nonzeros"] = K.val.size();
+    out["t_spmv_s"] = t_spmv;
+    out["spmv_gb_per_s"] = bytes / t_spmv * 1e-9;
+    out["copy_gb_per_s"] = 2.0 * bytes / t_copy * 1e-9;  // read + write
+    out["solve_in_spmv"] = t_solve / t_spmv;
+    out["peak_rss_mb"] = peak_rss_mb();
+    std::cout << out.dump() << std::endl;
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 3;
+  }
+}
