@@ -143,6 +143,13 @@ int main(int argc, char** argv) {
     out["peak_rss_mb"] = peak_rss_mb();
     std::cout << out.dump() << std::endl;
     return 0;
+  } catch (const NumericalError& e) {  // a backend that does not converge is a result, not a crash
+    nlohmann::json out;
+    out["state"] = state;
+    out["backend"] = backend;
+    out["error"] = e.what();
+    std::cout << out.dump() << std::endl;
+    return 3;
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

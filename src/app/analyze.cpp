@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "analysis/section.hpp"
 #include "analysis/voxel_image.hpp"
@@ -44,24 +46,66 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
-bool run_figure_script(const std::string& args, bool quiet) {
+namespace {
+/// The shell command that draws figures with args, or "" (after a warning) if the script is missing.
+std::string figure_command(const std::string& args, bool quiet) {
   const char* env = std::getenv("SINTER_TOOLS_DIR");
   const std::string dir = env && *env ? env : SINTER_TOOLS_DIR;
   const std::string script = dir + "/sinter_figures.py";
   if (!fs::exists(script)) {
     std::fprintf(stderr, "warning: figure script %s not found (set SINTER_TOOLS_DIR); no figures\n", script.c_str());
-    return false;
+    return "";
   }
   // The Debian interpreter is the one apt's python3-matplotlib belongs to; SINTER_PYTHON overrides.
   const char* py_env = std::getenv("SINTER_PYTHON");
   const std::string python = py_env && *py_env ? py_env : fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string cmd = quoted(python) + " " + quoted(script) + " " + args + (quiet ? " >/dev/null" : "");
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    std::fprintf(stderr, "warning: figures failed (python3 with matplotlib needed: apt-get install python3-matplotlib)\n");
+  return quoted(python) + " " + quoted(script) + " " + args + (quiet ? " >/dev/null" : "");
+}
+void warn_figures_failed() {
+  std::fprintf(stderr, "warning: figures failed (python3 with matplotlib needed: apt-get install python3-matplotlib)\n");
+}
+}  // namespace
+
+bool run_figure_script(const std::string& args, bool quiet) {
+  const std::string cmd = figure_command(args, quiet);
+  if (cmd.empty()) return false;
+  if (std::system(cmd.c_str()) != 0) {
+    warn_figures_failed();
     return false;
   }
   return true;
+}
+
+bool FigureJobs::start(const std::string& args, const std::string& key) {
+  bool ok = true;
+  for (std::size_t k = 0; k < jobs_.size();)
+    if (jobs_[k].second == key) wait_for(k, ok);
+    else ++k;
+  if (!ok) warn_figures_failed();
+  const std::string cmd = figure_command(args, true);
+  if (cmd.empty()) return false;
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid < 0) return run_figure_script(args, true);  // no process to spare: draw them now
+  jobs_.emplace_back(pid, key);
+  return true;
+}
+
+void FigureJobs::wait_for(std::size_t k, bool& ok) {
+  int status = 0;
+  if (waitpid(jobs_[k].first, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) ok = false;
+  jobs_.erase(jobs_.begin() + long(k));
+}
+
+bool FigureJobs::wait_all() {
+  bool ok = true;
+  while (!jobs_.empty()) wait_for(0, ok);
+  if (!ok) warn_figures_failed();
+  return ok;
 }
 
 std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt) {
@@ -156,7 +200,9 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
     out += b;
   }
   for (const auto& f : write_analysis_record(stem, rep, mats, src, image ? &*image : nullptr)) files.push_back(f);
-  if (opt.figures && opt.exports.figures && run_figure_script("snapshot " + quoted(stem), true)) {
+  const std::string fig_args = "snapshot " + quoted(stem);
+  if (opt.figures && opt.exports.figures &&
+      (opt.jobs ? opt.jobs->start(fig_args, stem) : run_figure_script(fig_args, true))) {
     files.push_back(stem + ".profile.png");
     files.push_back(stem + ".section.png");
     files.push_back(stem + ".section_coordination.png");
@@ -167,7 +213,10 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 
 void collect_run(const std::string& folder, const std::string& csv_path, const AnalyzeOptions& opt) {
   collect_series(folder, csv_path);
-  if (opt.figures && opt.exports.figures) run_figure_script("series " + quoted(csv_path), true);
+  if (!opt.figures || !opt.exports.figures) return;
+  const std::string args = "series " + quoted(csv_path);
+  if (opt.jobs) opt.jobs->start(args, csv_path);
+  else run_figure_script(args, true);
 }
 
 }  // namespace sinter

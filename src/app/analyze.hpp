@@ -2,11 +2,33 @@
 /// `sinter analyze` and the per-stop analysis of `sinter run`: reads snapshots, measures them,
 /// writes records, tables, sections, voxel images and figures next to them.
 #include <string>
+#include <sys/types.h>
+#include <utility>
+#include <vector>
 
 #include "analysis/microstructure.hpp"
 #include "io/analysis_record.hpp"
 
 namespace sinter {
+
+/// Figure drawing in child processes, so a run does not wait for python: start() returns at once,
+/// a job with the same key is awaited before its successor starts (it writes the same files), and
+/// wait_all() (also called by the destructor) reaps every job and warns about failed ones.
+class FigureJobs {
+ public:
+  FigureJobs() = default;
+  FigureJobs(const FigureJobs&) = delete;
+  FigureJobs& operator=(const FigureJobs&) = delete;
+  ~FigureJobs() { wait_all(); }
+  /// Starts tools/sinter_figures.py with args; false if the script cannot be found or started.
+  bool start(const std::string& args, const std::string& key);
+  /// Waits for every job; returns false if any failed.
+  bool wait_all();
+
+ private:
+  std::vector<std::pair<pid_t, std::string>> jobs_;  // pid, key
+  void wait_for(std::size_t k, bool& ok);
+};
 
 /// Everything an analysis run needs to know.
 struct AnalyzeOptions {
@@ -15,6 +37,7 @@ struct AnalyzeOptions {
   std::string green;    ///< green snapshot for shrinkage and E11; "" = look for *_green.h5 beside the snapshot
   bool figures = true;  ///< allow figures (exports.figures must be true as well)
   bool quiet = false;
+  FigureJobs* jobs = nullptr;  ///< draw figures in the background through these; nullptr = wait for them
 };
 
 /// Analyses one snapshot file; writes STEM.analysis.json, the CSV tables, STEM.section.csv, optionally

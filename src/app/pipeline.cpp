@@ -86,6 +86,7 @@ struct StopAnalysis {
   const CaseSettings& cs;
   const RunOptions& opt;
   const OutputFolder& out;
+  FigureJobs* jobs = nullptr;  ///< figures drawn in the background (the run waits for them at its end)
   /// Returns the summary table ("" when analysis is off).
   std::string operator()(const fs::path& snapshot) const {
     if (!opt.analyze) return "";
@@ -94,9 +95,19 @@ struct StopAnalysis {
     a.exports = cs.exports;
     a.figures = opt.figures;
     a.quiet = true;
+    a.jobs = jobs;
     const std::string table = analyze_snapshot(snapshot.string(), a);
+    a.figures = false;  // the series figure is drawn once, when the run ends (series_figure)
     collect_run((out.root / "snapshots").string(), (out.root / "analysis.csv").string(), a);
     return table;
+  }
+  /// Draws OUTPUT/series.png from analysis.csv (waits for it).
+  void series_figure() const {
+    if (!opt.analyze) return;
+    AnalyzeOptions a;
+    a.exports = cs.exports;
+    a.figures = opt.figures;
+    collect_run((out.root / "snapshots").string(), (out.root / "analysis.csv").string(), a);
   }
 };
 
@@ -123,7 +134,7 @@ std::size_t pair_contacts(const ContactNetwork& net) {
 
 /// Sinters s from its current state through the remaining stops; writes snapshots and history.
 int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
-                 const OutputFolder& out, Reporter& say, const MaterialTable& mats) {
+                 const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
   const auto t_start = std::chrono::steady_clock::now();
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs);
   const bool fresh = meta.stage == "green";
@@ -208,7 +219,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       stepper->reset_solver_state();
       say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
           fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
-      const std::string table = StopAnalysis{cs, opt, out}(file);
+      const std::string table = StopAnalysis{cs, opt, out, &figures}(file);
       if (!table.empty()) say.log.line(table);
       continue;
     }
@@ -249,6 +260,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
   if (const std::string sum = stepper->solver_summary(); !sum.empty()) say(sum);
+  StopAnalysis{cs, opt, out, &figures}.series_figure();
+  figures.wait_all();
   return 0;
 }
 
@@ -308,6 +321,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   ContactNetwork net;
   SnapshotMeta meta;
   MaterialTable mats = cs.materials;
+  FigureJobs figures;  // stop figures are drawn while sintering goes on
   if (resuming) {
     const fs::path last = snaps.back();
     read_snapshot(last.string(), s, net, mats, meta);
@@ -323,10 +337,10 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     say(summary);
     meta = green_meta(s, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
-    const std::string table = StopAnalysis{cs, opt, out}(out.snapshot(0, "green"));
+    const std::string table = StopAnalysis{cs, opt, out, &figures}(out.snapshot(0, "green"));
     if (!table.empty()) say.log.line(table);
   }
-  return sinter_stops(cs, opt, s, net, meta, out, say, mats);
+  return sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
 }
 
 int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
@@ -354,7 +368,8 @@ int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   read_snapshot(from, s, net, mats, meta);
   meta.case_hash = case_hash(cs.file);
   say("sintering from " + from + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
-  return sinter_stops(cs, opt, s, net, meta, out, say, mats);
+  FigureJobs figures;
+  return sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
 }
 
 }  // namespace sinter

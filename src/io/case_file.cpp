@@ -281,6 +281,8 @@ CaseSettings load_case(const std::string& path) {
   cs.control.max_displacement = positive(s, "max_displacement", cs.control.max_displacement);
   cs.control.displacement = s.choice("displacement", "relative", {"relative", "absolute"}) == "relative"
                                 ? DisplacementMeasure::Relative : DisplacementMeasure::Absolute;
+  cs.control.displacement_slack = s.number("displacement_slack", cs.control.displacement_slack);
+  if (cs.control.displacement_slack < 1.0) s.fail("displacement_slack", "must be >= 1");
   cs.control.midstep_contacts = s.choice("new_contacts", "midstep", {"midstep", "step-start"}) == "midstep";
   cs.control.growth = s.number("dt_growth", cs.control.growth);
   if (cs.control.growth < 1.0) s.fail("dt_growth", "must be >= 1");

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Benchmark: cost of one implicit sintering step against the number of particles, per stage and
+# per linear-solver backend (issue 8). For each N it packs a NiO/YSZ column with the aspect of
+# cases/nio-ysz (lateral size ∝ N^(1/3)), prepares it for sintering, and runs build/sinter_bench
+# on that first sintering step with every backend. Prints one JSON line per (N, backend) and writes
+# them, with a CSV digest, to OUT (default bench/results/scaling.{jsonl,csv}).
+#
+# Usage: bench/scaling.sh [BUILD_DIR]      environment: SIZES="1000 10000 100000", OUT=DIR,
+#        BACKENDS="cholmod gamg hypre icc eigen-cg", REPEAT=3, KEEP=1 (keep the packings)
+set -euo pipefail
+build=${1:-build}
+sizes=${SIZES:-"1000 10000 100000"}
+backends=${BACKENDS:-"cholmod gamg hypre icc eigen-cg"}
+repeat=${REPEAT:-3}
+out=${OUT:-bench/results}
+mkdir -p "$out"
+work=$(mktemp -d)
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+jsonl="$out/scaling.jsonl"
+: > "$jsonl"
+for n in $sizes; do
+  dir="$work/n$n"
+  mkdir -p "$dir"
+  lateral=$(python3 -c "print(6.25e-6 * ($n / 1e4) ** (1.0 / 3.0))")
+  sed -e "s/^particles = .*/particles = $n/" -e "s/^lateral_size = .*/lateral_size = $lateral/" \
+      -e "s/^stops = .*/stops = [0.45]/" cases/nio-ysz/case.toml > "$dir/case.toml"
+  t0=$(date +%s.%N)
+  "$build/sinter" pack "$dir" --output "$dir/output" --quiet --no-figures
+  echo "packed $n particles in $(python3 -c "print(round($(date +%s.%N) - $t0, 1))") s" >&2
+  for b in $backends; do
+    case $b in
+      cholmod)  args=(--backend cholmod) ;;
+      gamg)     args=(--backend petsc -- -ksp_type cg -pc_type gamg) ;;
+      hypre)    args=(--backend petsc -- -ksp_type cg -pc_type hypre) ;;
+      icc)      args=(--backend petsc -- -ksp_type cg -pc_type icc) ;;
+      eigen-cg) args=(--backend eigen-cg) ;;
+      *) echo "unknown backend $b" >&2; exit 2 ;;
+    esac
+    line=$("$build/sinter_bench" --case "$dir" --state "$dir/output/snapshots/000_green.h5" \
+             --repeat "$repeat" "${args[@]}" 2>&1 | tail -1) || true
+    [[ $line == \{* ]] || line=$(python3 -c 'import json,sys; print(json.dumps({"error": sys.argv[1]}))' "$line")
+    echo "{\"label\": \"$b\", \"n\": $n, \"result\": $line}" | tee -a "$jsonl"
+  done
+done
+python3 - "$jsonl" "$out/scaling.csv" <<'PY'
+import json, math, sys
+rows = []
+for line in open(sys.argv[1]):
+    try:
+        d = json.loads(line)
+    except json.JSONDecodeError:
+        continue
+    r = d.get("result") or {}
+    if not isinstance(r, dict) or "t_solve_s" not in r:
+        rows.append([d["label"], d["n"], "", "", "", "", "", "", "failed"])
+        continue
+    step = r["t_contacts_s"] + r["t_assembly_s"] + r["t_solve_s"]
+    rows.append([d["label"], d["n"], r["t_contacts_s"], r["t_assembly_s"], r["t_solve_s"], r["iterations"],
+                 step / r["particles"] * 1e6, r["peak_rss_mb"] * 1024 / r["particles"], ""])
+with open(sys.argv[2], "w") as f:
+    f.write("backend,particles,t_contacts_s,t_assembly_s,t_solve_s,iterations,us_per_particle_step,peak_rss_kb_per_particle,note\n")
+    for r in rows:
+        f.write(",".join(str(x) for x in r) + "\n")
+# Fitted exponent of solve time vs N per backend (log-log least squares over the sizes measured).
+by = {}
+for r in rows:
+    if r[-1] == "":
+        by.setdefault(r[0], []).append((math.log(r[1]), math.log(r[4])))
+for b, pts in by.items():
+    if len(pts) >= 2:
+        mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
+        k = sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
+        print(f"{b}: solve time ~ N^{k:.2f} over {len(pts)} sizes")
+print("wrote", sys.argv[2])
+PY
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
+[ "${KEEP:-0}" = 1 ] && echo "packings kept in $work" || rm -rf "$work"
