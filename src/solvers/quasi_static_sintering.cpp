@@ -182,8 +182,11 @@ StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, cons
   ++s.step;
   rec.dt = dt;
   dt_next_ = ctl_.growth * dt;
-  if (ctl_.bond_integration == BondIntegration::LocalExact && ctl_.fixed_dt <= 0 && ratio > 0)
-    dt_next_ = std::min(dt_next_, 0.9 * dt / ratio);
+  if (ctl_.bond_integration == BondIntegration::LocalExact && ctl_.fixed_dt <= 0 && ratio > 0) {
+    // Far below every accuracy limit (a start from a tiny first step), grow faster than `growth`.
+    const double cap = ratio < ctl_.fast_growth_ratio ? ctl_.fast_growth : ctl_.growth;
+    dt_next_ = std::min(cap * dt, 0.9 * dt / ratio);
+  }
   return rec;
 }
 

@@ -51,6 +51,8 @@ struct StepControl {
   double displacement_slack = 1.25;  ///< local-exact: a step whose displacement exceeds the limit by
                                      ///< less than this factor is kept (the next one is shortened)
   double growth = 2.0;          ///< max ratio dt_new / dt_old
+  double fast_growth = 10.0;    ///< local-exact: max ratio while the error ratio is below fast_growth_ratio
+  double fast_growth_ratio = 0.05;
   double dt_max = 0.0;          ///< s; 0 = no limit
   double fixed_dt = 0.0;        ///< s; > 0 disables adaptivity (time-step convergence studies)
   double equilibrium_tol = 1e-6;  ///< max force residual relative to the largest sintering force
