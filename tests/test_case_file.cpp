@@ -95,8 +95,13 @@ TEST(CaseFile, ValidCaseLoads) {
 }
 
 TEST(CaseFile, ShippedCasesLoad) {
-  for (const char* c : {"nio-ysz", "small"})
-    EXPECT_NO_THROW(load_case(std::string(SINTER_SOURCE_DIR) + "/cases/" + c)) << c;
+  int n = 0;
+  for (const auto& d : std::filesystem::directory_iterator(std::string(SINTER_SOURCE_DIR) + "/cases")) {
+    if (!std::filesystem::exists(d.path() / "case.toml")) continue;
+    EXPECT_NO_THROW(load_case(d.path().string())) << d.path();
+    ++n;
+  }
+  EXPECT_GE(n, 11);  // nio-ysz, small, the four other reference electrodes and the five small variants
 }
 
 struct Bad {
@@ -138,6 +143,12 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'species[0].spread': uniform spread must be < 1 (relative half-width)"},
       {"[packing]", "[packing]\ninitial_porosity = 0.4", "initial_porosity",
        "key 'packing.initial_porosity': must be between packing.porosity and 1"},
+      {"backend = \"cholmod\"", "backend = \"cholmod\"\ncholmod_ordering = \"colamd\"", "cholmod_ordering",
+       "key 'solver.cholmod_ordering': \"colamd\" is not one of: node-metis, node-amd, metis, nesdis, amd"},
+      {"stops = [0.45, 0.40]", "stops = [0.45, 0.40]\ndisplacement_slack = 0.5", "displacement_slack",
+       "key 'sintering.displacement_slack': must be >= 1"},
+      {"stops = [0.45, 0.40]", "stops = [0.45, 0.40]\ndisplacement = \"total\"", "displacement =",
+       "key 'sintering.displacement': \"total\" is not one of: relative, absolute"},
   };
   for (const Bad& b : cases) {
     const int line = write_case(b.from, b.to, b.marker);
