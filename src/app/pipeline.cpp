@@ -293,6 +293,7 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary) {
 
 void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper) {
   remove_fugitive(s, cs.materials);
+  s.p.reorder(spatial_order(s));  // neighbours close in memory: assembly and K·x stay in cache at large N
   s.box.periodic_xy = false;  // free lateral surfaces: bonds across the former boundary are not formed
   s.box.top = cs.top;
   s.time = 0.0;

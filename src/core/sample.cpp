@@ -26,6 +26,50 @@ void Particles::filter(const std::vector<bool>& keep) {
   layer.resize(k);
 }
 
+void Particles::reorder(const std::vector<std::size_t>& order) {
+  auto permute = [&order](auto& v) {
+    auto w = v;
+    for (std::size_t k = 0; k < order.size(); ++k) w[k] = v[order[k]];
+    v.swap(w);
+  };
+  permute(id);
+  permute(x);
+  permute(radius);
+  permute(material);
+  permute(species);
+  permute(layer);
+}
+
+namespace {
+/// Spreads the low 21 bits of v so that two zero bits separate each (for a 3D Morton code).
+std::uint64_t spread3(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+std::vector<std::size_t> spatial_order(const Sample& s) {
+  const std::size_t n = s.p.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  if (n == 0) return order;
+  Vec3 lo = s.p.x[0];
+  for (const Vec3& x : s.p.x) lo = lo.cwiseMin(x);
+  const double cell = 2.0 * s.mean_radius();
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 c = (s.p.x[k] - lo) / cell;
+    key[k] = spread3(std::uint64_t(c.x())) | spread3(std::uint64_t(c.y())) << 1 | spread3(std::uint64_t(c.z())) << 2;
+  }
+  std::stable_sort(order.begin(), order.end(), [&key](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 double Sample::mean_radius() const {
   if (p.size() == 0) return 0.0;
   return std::accumulate(p.radius.begin(), p.radius.end(), 0.0) / double(p.size());

@@ -29,6 +29,8 @@ struct Particles {
   }
   /// Keeps only the particles with keep[i] true, preserving order.
   void filter(const std::vector<bool>& keep);
+  /// Renumbers the particles: new index k holds the particle at old index order[k] (ids move along).
+  void reorder(const std::vector<std::size_t>& order);
 };
 
 /// What bounds the sample at the top during sintering.
@@ -53,5 +55,9 @@ struct Sample {
   double max_radius() const;
   double solid_volume() const;  ///< sum of particle volumes (overlaps counted twice), m^3
 };
+
+/// Particle indices sorted along a Morton (Z-order) curve through cells of one mean diameter, so
+/// that particles close in space are close in memory (cache-friendly assembly and K·x).
+std::vector<std::size_t> spatial_order(const Sample& s);
 
 }  // namespace sinter
