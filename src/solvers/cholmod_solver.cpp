@@ -42,20 +42,22 @@ struct CholmodSolver::Impl {
   std::vector<std::pair<int, int>> edges;     // workspace of order_nodes
 
   explicit Impl(const SolverOptions& o) : opts(o) {
-    // CHOLMOD's own OpenMP loops gain nothing on these factors, and their idle worker threads spin
-    // against OpenBLAS's threads: on the 2-core reference machine one OpenMP thread made the
-    // cases/nio-ysz sintering stage 15-20 % faster (docs/method.md). BLAS threads are left as they are.
-    omp_set_max_active_levels(0);  // its regions run on the calling thread (a num_threads clause cannot override this)
+    // Debian's CHOLMOD runs its OpenMP loops with a fixed team of 4 threads whose idle spinning
+    // competes with OpenBLAS's threads: serialized, a 10,000-particle factorization went from
+    // 0.18-0.20 s to 0.11-0.13 s on the 2-core machine (docs/method.md). BLAS threads are left as
+    // they are. (omp_set_num_threads does not reach a num_threads clause; this does.)
+    omp_set_max_active_levels(0);
     cholmod_start(&common);
     common.supernodal = CHOLMOD_SUPERNODAL;
     common.nmethods = 1;
-    // Nested dissection (METIS) gives ~25 % less fill than AMD on sintered pillars (bench/README).
+    // Scalar orderings (the node orderings override this per analysis): bench/README.md compares them.
     const std::string& ord = opts.cholmod_ordering;
     common.method[0].ordering = ord == "amd" ? CHOLMOD_AMD : ord == "nesdis" ? CHOLMOD_NESDIS : CHOLMOD_METIS;
     common.print = 0;
   }
   bool node_ordering() const { return opts.cholmod_ordering.rfind("node-", 0) == 0; }
-  /// METIS on the node graph of K (3×3 blocks), expanded to scalar unknowns, into perm.
+  /// METIS (or AMD) on the node graph of K (3×3 blocks) plus the hint's pairs, expanded to scalar
+  /// unknowns, into perm.
   void order_nodes(const CsrMatrix& m) {
     const int nn = m.n / 3;
     // Node pairs (b <= a) of K's blocks and of the hint, sorted by column a, without duplicates.
