@@ -32,6 +32,7 @@ add_library(sinter_core
   src/core/sample.cpp
   src/models/materials.cpp
   src/models/sintering_law.cpp
+  src/models/elastic_bond.cpp
   src/assembly/contact_network.cpp
   src/assembly/cell_list.cpp
   src/assembly/block_system.cpp

@@ -24,3 +24,4 @@ add_test(NAME cli_analyze COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_analyze.sh $<T
 set_tests_properties(cli_analyze PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 sinter_test(test_layers)
 sinter_test(test_reference_cases)
+sinter_test(test_elastic_bond)
