@@ -62,9 +62,7 @@ int main(int argc, char** argv) {
     SnapshotMeta meta;
     MaterialTable mats;
     read_snapshot(state, s, net, mats, meta);
-    SinteringLaws laws{SinteringLaw(cs.sintering)};
-    for (const auto& mp : cs.pair_params) laws.set_pair(mp.a, mp.b, mp.p);
-    QuasiStaticSinterer stepper(laws, cs.control, make_linear_solver(cs.solver));
+    QuasiStaticSinterer stepper(make_sintering_laws(cs), cs.control, make_linear_solver(cs.solver));
     if (meta.stage == "green") prepare_sintering(s, net, cs, stepper);
     if (dt <= 0) dt = meta.dt_next;
     nlohmann::json out;

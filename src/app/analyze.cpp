@@ -213,10 +213,11 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 
 void collect_run(const std::string& folder, const std::string& csv_path, const AnalyzeOptions& opt) {
   collect_series(folder, csv_path);
-  if (!opt.figures || !opt.exports.figures) return;
-  const std::string args = "series " + quoted(csv_path);
-  if (opt.jobs) opt.jobs->start(args, csv_path);
-  else run_figure_script(args, true);
+  series_figure(csv_path, opt);
+}
+
+void series_figure(const std::string& csv_path, const AnalyzeOptions& opt) {
+  if (opt.figures && opt.exports.figures) run_figure_script("series " + quoted(csv_path), true);
 }
 
 }  // namespace sinter

@@ -47,6 +47,9 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 /// Collects the records of a snapshots folder into RUN/analysis.csv and draws the series figure.
 void collect_run(const std::string& snapshots_folder, const std::string& csv_path, const AnalyzeOptions& opt);
 
+/// Draws RUN/series.png from analysis.csv at csv_path (if opt allows figures), waiting for it.
+void series_figure(const std::string& csv_path, const AnalyzeOptions& opt);
+
 /// Runs tools/sinter_figures.py with the given arguments; returns false (after a warning on stderr)
 /// if python3 or matplotlib is missing or the script fails.
 bool run_figure_script(const std::string& args, bool quiet);

@@ -97,17 +97,17 @@ struct StopAnalysis {
     a.quiet = true;
     a.jobs = jobs;
     const std::string table = analyze_snapshot(snapshot.string(), a);
-    a.figures = false;  // the series figure is drawn once, when the run ends (series_figure)
-    collect_run((out.root / "snapshots").string(), (out.root / "analysis.csv").string(), a);
+    // The series table is kept current at every stop; its figure is drawn once, when the run ends.
+    collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
     return table;
   }
   /// Draws OUTPUT/series.png from analysis.csv (waits for it).
-  void series_figure() const {
+  void draw_series() const {
     if (!opt.analyze) return;
     AnalyzeOptions a;
     a.exports = cs.exports;
     a.figures = opt.figures;
-    collect_run((out.root / "snapshots").string(), (out.root / "analysis.csv").string(), a);
+    series_figure((out.root / "analysis.csv").string(), a);
   }
 };
 
@@ -260,7 +260,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
   if (const std::string sum = stepper->solver_summary(); !sum.empty()) say(sum);
-  StopAnalysis{cs, opt, out, &figures}.series_figure();
+  StopAnalysis{cs, opt, out, &figures}.draw_series();
   figures.wait_all();
   return 0;
 }
@@ -302,9 +302,14 @@ void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, S
   stepper.update_contacts(s, net);
 }
 
-std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
+SinteringLaws make_sintering_laws(const CaseSettings& cs) {
   SinteringLaws law{SinteringLaw(cs.sintering)};
   for (const auto& mp : cs.pair_params) law.set_pair(mp.a, mp.b, mp.p);
+  return law;
+}
+
+std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
+  const SinteringLaws law = make_sintering_laws(cs);
   if (cs.method == SinteringMethod::Explicit)
     return std::make_unique<ExplicitSinterer>(law, cs.control, cs.materials, cs.explicit_integrator.mass_scaling,
                                               cs.explicit_integrator.safety, cs.explicit_integrator.damping);

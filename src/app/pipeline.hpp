@@ -29,6 +29,9 @@ void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, S
 /// Creates the stepper the case asks for (implicit with its solver backend, or explicit).
 std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs);
 
+/// The sintering laws of a case: the reference set plus its [[sintering.pairs]].
+SinteringLaws make_sintering_laws(const CaseSettings& cs);
+
 /// `sinter run`: packing, sintering to every stop, snapshots, history and log in the output folder.
 int run_case(const CaseSettings& cs, const RunOptions& opt);
 

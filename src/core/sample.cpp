@@ -56,7 +56,7 @@ std::uint64_t spread3(std::uint64_t v) {
 std::vector<std::size_t> spatial_order(const Sample& s) {
   const std::size_t n = s.p.size();
   std::vector<std::size_t> order(n);
-  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  std::iota(order.begin(), order.end(), std::size_t(0));
   if (n == 0) return order;
   Vec3 lo = s.p.x[0];
   for (const Vec3& x : s.p.x) lo = lo.cwiseMin(x);

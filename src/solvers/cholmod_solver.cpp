@@ -92,25 +92,23 @@ struct CholmodSolver::Impl {
     perm.resize(std::size_t(m.n));
     for (int a = 0; a < nn; ++a)
       for (int r = 0; r < 3; ++r) perm[std::size_t(3 * a + r)] = 3 * pn[std::size_t(a)] + r;
+    ++times.orderings;
   }
   /// Symbolic analysis of K; with the node ordering, an older permutation is reused until the factor
   /// has grown by more than opts.cholmod_reorder_growth since that permutation was computed.
   cholmod_factor* analyse(cholmod_sparse& A) {
     if (!node_ordering()) return cholmod_analyze(&A, &common);
-    const bool fresh = perm.size() != A.nrow;
-    if (fresh) order_nodes(*K);
+    bool ordered = perm.size() != A.nrow;
+    if (ordered) order_nodes(*K);
     common.method[0].ordering = CHOLMOD_GIVEN;
     cholmod_factor* f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
-    if (f && !fresh && common.lnz > (1.0 + opts.cholmod_reorder_growth) * lnz_at_order) {
+    if (f && !ordered && common.lnz > (1.0 + opts.cholmod_reorder_growth) * lnz_at_order) {
       cholmod_free_factor(&f, &common);
       order_nodes(*K);
+      ordered = true;
       f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
-      ++times.orderings;
-      lnz_at_order = common.lnz;
-    } else if (fresh) {
-      ++times.orderings;
-      lnz_at_order = common.lnz;
     }
+    if (ordered) lnz_at_order = common.lnz;
     return f;
   }
   ~Impl() {
@@ -205,7 +203,7 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   // Lagged CG is given at most what a factorization costs: beyond that, refactoring is cheaper.
   const int lag = std::min(m.opts.lag_max_iterations, std::max(5, int(std::ceil(m.factor_cost))));
   if (m.skip_lag > 0) --m.skip_lag;
-  else if (m.L && lag > 0 && m.opts.lag_max_iterations > 0 && !m.refactor_next) {
+  else if (m.L && lag > 0 && !m.refactor_next) {
     // lagged: an older factor preconditions CG on the new matrix
     PcgResult r = pcg(*m.K, b, x, pre, m.opts.rtol, lag);
     rep.iterations = r.iterations;

@@ -14,13 +14,20 @@ int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, I
   });
 }
 
+namespace {
+/// Velocity of side j of contact c relative to particle i (m/s): j's velocity, the plate's, or 0
+/// for the fixed bottom plane.
+Vec3 relative_velocity(const ContactNetwork& net, std::size_t c, const Eigen::VectorXd& V, long n) {
+  Vec3 vj = Vec3::Zero();
+  if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * long(net.j[c]));
+  else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
+  return vj - V.segment<3>(3 * long(net.i[c]));
+}
+}  // namespace
+
 double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactGeometry& g,
                         const Eigen::VectorXd& V, int n) {
-  const Vec3 vi = V.segment<3>(3 * net.i[c]);
-  Vec3 vj = Vec3::Zero();
-  if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * net.j[c]);
-  else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
-  return -g.n.dot(vj - vi);
+  return -g.n.dot(relative_velocity(net, c, V, n));
 }
 
 namespace {
@@ -32,13 +39,8 @@ double max_speed(const Sample& s, const ContactNetwork& net, const Eigen::Vector
     for (std::size_t a = 0; a < s.p.size(); ++a) vmax = std::max(vmax, V.segment<3>(3 * long(a)).norm());
     return vmax;
   }
-  const long n = long(s.p.size());
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    Vec3 vj = Vec3::Zero();
-    if (net.kind[c] == ContactKind::Pair) vj = V.segment<3>(3 * long(net.j[c]));
-    else if (net.kind[c] == ContactKind::Top) vj = Vec3(0, 0, V[3 * n + 2]);
-    vmax = std::max(vmax, (vj - V.segment<3>(3 * long(net.i[c]))).norm());
-  }
+  for (std::size_t c = 0; c < net.size(); ++c)
+    vmax = std::max(vmax, relative_velocity(net, c, V, long(s.p.size())).norm());
   return vmax;
 }
 }  // namespace

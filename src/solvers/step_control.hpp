@@ -52,7 +52,7 @@ struct StepControl {
                                      ///< less than this factor is kept (the next one is shortened)
   double growth = 2.0;          ///< max ratio dt_new / dt_old
   double fast_growth = 10.0;    ///< local-exact: max ratio while the error ratio is below fast_growth_ratio
-  double fast_growth_ratio = 0.05;
+  double fast_growth_ratio = 0.05;  ///< error ratio below which a step is far from every accuracy limit
   double dt_max = 0.0;          ///< s; 0 = no limit
   double fixed_dt = 0.0;        ///< s; > 0 disables adaptivity (time-step convergence studies)
   double equilibrium_tol = 1e-6;  ///< max force residual relative to the largest sintering force
