@@ -1,6 +1,9 @@
 // The three linear-solver backends give the same velocities on a ~1,000-particle sintering step.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <unordered_map>
+
 #include "solvers/cholmod_solver.hpp"
 #include "test_support.hpp"
 
@@ -109,4 +112,44 @@ TEST(Backends, CholmodLaggedFactorMatchesFresh) {
   Eigen::VectorXd w;
   fresh.solve_at(st.s, st.net, a2, w, 0.0);
   EXPECT_LT((v - w).norm() / w.norm(), 1e-7);
+}
+
+// Renumbering particles along the Morton curve (as prepare_sintering does) is a permutation that
+// brings bonded neighbours closer in memory and changes no physics: the equilibrium velocities of
+// every particle, matched by id, equal those of the original numbering.
+TEST(Backends, SpatialRenumberingKeepsTheVelocities) {
+  Sample a = test::packed(1000, 4e-6, 5);
+  Sample b = a;
+  const std::vector<std::size_t> order = spatial_order(b);
+  std::vector<std::size_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k);
+  b.p.reorder(order);
+  SinteringLaw law{SinteringParams{}};
+  QuasiStaticSinterer qa(law, StepControl{}, make_linear_solver(SolverOptions{}));
+  QuasiStaticSinterer qb(law, StepControl{}, make_linear_solver(SolverOptions{}));
+  ContactNetwork na, nb;
+  test::to_sintering(a, na, qa);
+  test::to_sintering(b, nb, qb);
+  ASSERT_EQ(na.size(), nb.size());
+  auto spread = [](const ContactNetwork& n) {
+    double d = 0;
+    for (std::size_t c = 0; c < n.size(); ++c)
+      if (n.kind[c] == ContactKind::Pair) d += std::abs(n.j[c] - n.i[c]);
+    return d / double(n.size());
+  };
+  std::printf("mean index distance of bonded pairs: %.1f before, %.1f after renumbering\n", spread(na), spread(nb));
+  EXPECT_LT(spread(nb), 0.5 * spread(na));
+  Eigen::VectorXd va, vb;
+  qa.solve_velocities(a, na, va);
+  qb.solve_velocities(b, nb, vb);
+  std::unordered_map<std::int64_t, long> where;  // id -> index in the original numbering
+  for (std::size_t k = 0; k < a.p.size(); ++k) where[a.p.id[k]] = long(k);
+  double err = 0.0;
+  for (std::size_t k = 0; k < b.p.size(); ++k) {
+    const long ka = where.at(b.p.id[k]);
+    EXPECT_EQ(b.p.x[k], a.p.x[std::size_t(ka)]);
+    err = std::max(err, (vb.segment<3>(3 * long(k)) - va.segment<3>(3 * ka)).norm());
+  }
+  EXPECT_LT(err, 1e-8 * va.lpNorm<Eigen::Infinity>());
 }
