@@ -33,6 +33,7 @@ add_library(sinter_core
   src/models/materials.cpp
   src/models/sintering_law.cpp
   src/models/elastic_bond.cpp
+  src/solvers/reduction.cpp
   src/assembly/contact_network.cpp
   src/assembly/cell_list.cpp
   src/assembly/block_system.cpp

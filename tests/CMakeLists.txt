@@ -25,3 +25,4 @@ set_tests_properties(cli_analyze PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=
 sinter_test(test_layers)
 sinter_test(test_reference_cases)
 sinter_test(test_elastic_bond)
+sinter_test(test_reduction)

@@ -16,17 +16,22 @@ double ElasticBondLaw::tangential_stiffness(double a, double length) const {
   return p_.youngs_modulus / (2.0 * (1.0 + p_.poisson)) * kPi * a * a / length;
 }
 
-BondResponse ElasticBondLaw::respond(double a, double length, const Eigen::Vector3d& n,
-                                     const Eigen::Vector3d& u) const {
+BondResponse ElasticBondLaw::respond(double a, double length, const Eigen::Vector3d& n0,
+                                     const Eigen::Vector3d& d) const {
   const double kn = normal_stiffness(a, length), kt = tangential_stiffness(a, length);
-  const Eigen::Matrix3d nn = n * n.transpose();
+  const double l = d.norm();
+  const Eigen::Vector3d n = d / l;
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d P0 = I - n0 * n0.transpose();
+  const Eigen::Vector3d shear = P0 * d;
+  const double stretch = l - length;
   BondResponse r;
-  r.stiffness = kn * nn + kt * (Eigen::Matrix3d::Identity() - nn);
-  r.force_on_j = -(r.stiffness * u);
+  r.force_on_j = -kn * stretch * n - kt * shear;
+  r.stiffness = kn * (n * n.transpose()) + (kn * stretch / l) * (I - n * n.transpose()) + kt * P0;
+  r.energy = 0.5 * kn * stretch * stretch + 0.5 * kt * shear.squaredNorm();
   const double area = kPi * a * a;
-  const double un = n.dot(u);
-  r.normal_stress = kn * un / area;
-  r.shear_stress = kt * (u - un * n).norm() / area;
+  r.normal_stress = kn * stretch / area;
+  r.shear_stress = kt * shear.norm() / area;
   return r;
 }
 
@@ -40,6 +45,7 @@ HertzResponse hertz_contact(double e_star, double r_star, double overlap) {
   const double s = std::sqrt(r_star * overlap);
   r.force = 4.0 / 3.0 * e_star * s * overlap;
   r.stiffness = 2.0 * e_star * s;  // d/dh of (4/3) E* √R* h^{3/2}
+  r.energy = 0.4 * r.force * overlap;  // (8/15) E* √R* h^{5/2}
   return r;
 }
 

@@ -3,19 +3,25 @@
 /// tangent stiffness and breaking of one bond as functions of its radius and relative displacement.
 ///
 /// A bond of radius a between particles i and j is an elastic cylinder of cross-section A = π a²
-/// spanning the centre distance L (its length when bonded), with Young's modulus E and Poisson's
-/// ratio ν (the bonded-particle model of Potyondy & Cundall, Int. J. Rock Mech. Min. Sci. 41 (2004)
-/// 1329, without bond moments since particles here carry no rotations):
+/// and rest length L (the centre distance at which it carries no force), with Young's modulus E and
+/// Poisson's ratio ν (the bonded-particle model of Potyondy & Cundall, Int. J. Rock Mech. Min. Sci.
+/// 41 (2004) 1329, without bond moments since particles here carry no rotations):
 ///   normal stiffness      k_n = E A / L                      (N/m, axial stiffness of the cylinder)
 ///   tangential stiffness  k_t = G A / L,  G = E / (2(1 + ν)) (N/m, its shear stiffness)
-/// For a relative displacement u = u_j − u_i of the two centres since bonding and the bond axis n
-/// (unit, from i to j), the force on j is F = −(k_n n nᵀ + k_t (I − n nᵀ)) u: tension when the
-/// centres separate (u·n > 0). Breaking (ElasticBondLaw::breaks): the tensile stress
-/// σ = k_n (u·n)/A or the shear stress τ = k_t |u − (u·n) n|/A exceeds the strength; compression
-/// never breaks a bond, and an infinite strength makes it unbreakable.
+/// The bond keeps the axis n0 it had when it was made. For the current centre vector d = x_j − x_i
+/// (length ℓ, direction n) its elastic energy is
+///   W = ½ k_n (ℓ − L)² + ½ k_t |P0 d|²,   P0 = I − n0 n0ᵀ,
+/// so the force on j is F = −k_n (ℓ − L) n − k_t P0 d (tension pulls j back when ℓ > L; the shear
+/// part resists motion of j across the original axis) and the tangent stiffness is
+///   H = ∂²W/∂d² = k_n n nᵀ + k_n (ℓ − L)/ℓ (I − n nᵀ) + k_t P0.
+/// For small displacements u = d − L n0 this is Hooke's law F = −(k_n n0 n0ᵀ + k_t P0) u.
+/// Breaking (ElasticBondLaw::breaks): the tensile stress σ = k_n (ℓ − L)/A = E (ℓ − L)/L or the
+/// shear stress τ = k_t |P0 d|/A exceeds the strength; compression never breaks a bond, and an
+/// infinite strength makes it unbreakable.
 ///
 /// A unilateral contact (particles that touch during reduction) is a Hertz contact: force
-/// (4/3) E* √R* h^{3/2} for an overlap h > 0, none otherwise, with 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j.
+/// (4/3) E* √R* h^{3/2} for an overlap h > 0, none otherwise, energy (8/15) E* √R* h^{5/2}, with
+/// 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j.
 #include <Eigen/Core>
 #include <limits>
 
@@ -28,10 +34,11 @@ struct ElasticParams {
   double strength = std::numeric_limits<double>::infinity();  ///< tensile and shear strength, Pa
 };
 
-/// Force on j and the 3×3 stiffness of one elastic bond (see the file comment).
+/// Force on j, energy and the 3×3 tangent stiffness of one elastic bond (see the file comment).
 struct BondResponse {
   Eigen::Vector3d force_on_j = Eigen::Vector3d::Zero();  ///< N
-  Eigen::Matrix3d stiffness = Eigen::Matrix3d::Zero();   ///< ∂(−force_on_j)/∂u, N/m (symmetric)
+  Eigen::Matrix3d stiffness = Eigen::Matrix3d::Zero();   ///< H = ∂(−force_on_j)/∂d, N/m (symmetric)
+  double energy = 0.0;          ///< W, J
   double normal_stress = 0.0;   ///< Pa, tension positive
   double shear_stress = 0.0;    ///< Pa
 };
@@ -44,8 +51,9 @@ class ElasticBondLaw {
   double normal_stiffness(double a, double length) const;
   /// k_t = E/(2(1+ν)) π a² / L (N/m).
   double tangential_stiffness(double a, double length) const;
-  /// Response to the relative displacement u (m) of j against i, bond axis n (unit vector).
-  BondResponse respond(double a, double length, const Eigen::Vector3d& n, const Eigen::Vector3d& u) const;
+  /// Response of a bond of radius a (m), rest length L (m) and original axis n0 (unit vector, from
+  /// i to j) to the current centre vector d = x_j − x_i (m).
+  BondResponse respond(double a, double length, const Eigen::Vector3d& n0, const Eigen::Vector3d& d) const;
   /// True when the bond's tensile or shear stress exceeds the strength.
   bool breaks(const BondResponse& r) const {
     return r.normal_stress > p_.strength || r.shear_stress > p_.strength;
@@ -61,8 +69,9 @@ double hertz_modulus(const ElasticParams& a, const ElasticParams& b);
 
 /// Hertz normal force (N, repulsive, ≥ 0) and its derivative dF/dh (N/m) for overlap h (m) and R* (m).
 struct HertzResponse {
-  double force = 0.0;
-  double stiffness = 0.0;
+  double force = 0.0;      ///< N
+  double stiffness = 0.0;  ///< dF/dh, N/m
+  double energy = 0.0;     ///< (8/15) E* √R* h^{5/2}, J
 };
 HertzResponse hertz_contact(double e_star, double r_star, double overlap);
 

@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "models/elastic_bond.hpp"
+
 namespace sinter {
 
 /// Which conducting phase a material belongs to (used by TPB and percolation).
@@ -13,6 +15,7 @@ struct Material {
   std::string name;
   Phase phase = Phase::Inert;
   double density = 6000.0;  ///< kg/m^3, used only for the explicit reference integrator's masses
+  ElasticParams elastic;    ///< reduction stage: modulus, Poisson ratio and bond strength (docs/method.md)
 };
 
 /// The materials of a run; particles refer to them by index.

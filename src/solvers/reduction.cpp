@@ -1,0 +1,386 @@
+#include "solvers/reduction.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "assembly/cell_list.hpp"
+#include "assembly/null_space.hpp"
+#include "core/error.hpp"
+
+namespace sinter {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Union-find with path halving, for the bonded clusters.
+struct Clusters {
+  std::vector<int> parent;
+  explicit Clusters(int n) : parent(std::size_t(n)) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int a) {
+    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
+    return a;
+  }
+  void join(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+  }
+};
+}  // namespace
+
+ElasticParams bond_params(const Material& a, const Material& b) {
+  const Material& weak = a.elastic.youngs_modulus <= b.elastic.youngs_modulus ? a : b;
+  ElasticParams p;
+  p.youngs_modulus = weak.elastic.youngs_modulus;
+  p.poisson = weak.elastic.poisson;
+  p.strength = std::min(a.elastic.strength, b.elastic.strength);
+  return p;
+}
+
+double Reducer::radius_factor(double dv) { return std::cbrt(1.0 - dv); }
+
+Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
+                 std::unique_ptr<LinearSolver> solver)
+    : s_(s), set_(set), solver_(std::move(solver)) {
+  SINTER_VERIFY(set_.material >= 0 && std::size_t(set_.material) < mats.size(), InputError,
+                "reduction: the reducing material is not in the material table");
+  s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
+  s_.box.periodic_xy = false;
+  const int n = int(s_.p.size());
+  r0_ = s_.p.radius;
+  id_ = s_.p.id;
+  reducing_.assign(std::size_t(n), 0);
+  for (int k = 0; k < n; ++k) reducing_[std::size_t(k)] = s_.p.material[std::size_t(k)] == set_.material;
+  mean_radius_ = s_.mean_radius();
+  const std::size_t nm = mats.size();
+  std::vector<int> law_of(nm * nm, -1);
+  double e_min = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; m < nm; ++m) mat_params_.push_back(mats.items[m].elastic);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    if (net.kind[c] != ContactKind::Pair) continue;  // plane bonds: no substrate in reduction
+    Bond b{};
+    b.i = net.i[c];
+    b.j = net.j[c];
+    const Vec3 d = s_.p.x[std::size_t(b.j)] - s_.p.x[std::size_t(b.i)];
+    const double l = d.norm(), ri = r0_[std::size_t(b.i)], rj = r0_[std::size_t(b.j)];
+    SINTER_VERIFY(l > 0 && net.a2[c] > 0, InputError,
+                  "reduction: bond " << c << " between particles " << id_[std::size_t(b.i)] << " and "
+                                     << id_[std::size_t(b.j)] << " has zero length or bond radius");
+    b.ci = (l * l + ri * ri - rj * rj) / (2 * l);  // radical plane: the neck plane of the pair
+    b.cj = l - b.ci;
+    b.n0 = d / l;
+    b.a0 = std::sqrt(net.a2[c]);
+    const std::size_t mi = std::size_t(s_.p.material[std::size_t(b.i)]), mj = std::size_t(s_.p.material[std::size_t(b.j)]);
+    int& law = law_of[mi * nm + mj];
+    if (law < 0) {
+      const ElasticParams p = bond_params(mats.items[mi], mats.items[mj]);
+      laws_.emplace_back(p);
+      law = law_of[mj * nm + mi] = int(laws_.size() - 1);
+      e_min = std::min(e_min, p.youngs_modulus);
+    }
+    b.law = law;
+    b.e_star = hertz_modulus(mats.items[mi].elastic, mats.items[mj].elastic);
+    bonds_.push_back(b);
+  }
+  if (!std::isfinite(e_min))
+    for (const auto& p : mat_params_) e_min = std::min(e_min, p.youngs_modulus);
+  force_scale_ = e_min * mean_radius_ * mean_radius_;
+  for (const Bond& b : bonds_) active_.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
+  asm_.set_skin(0.05 * mean_radius_);
+}
+
+double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R) {
+  const std::size_t nb = bonds_.size();
+  const std::vector<double>& r = s_.p.radius;
+  double W = 0.0;
+  // Hertz contact of pair (i, j) at contact distance D (m): energy, and optionally its block.
+  auto hertz = [&](int i, int j, double D, double e_star, ContactBlock* blk) {
+    if (loose_[std::size_t(i)] || loose_[std::size_t(j)]) return 0.0;  // loose particles do not push (docs)
+    const Vec3 d = x[std::size_t(j)] - x[std::size_t(i)];
+    const double l = d.norm(), h = D - l;
+    if (h <= 0.0) return 0.0;
+    const double ri = r[std::size_t(i)], rj = r[std::size_t(j)];
+    const HertzResponse hz = hertz_contact(e_star, ri * rj / (ri + rj), h);
+    if (blk) {
+      const Vec3 n = d / l;
+      blk->C = hz.stiffness * (n * n.transpose());  // the compressive geometric term −F/ℓ (I − nnᵀ) is left out
+      blk->f = -hz.force * n;                        // pushes i away from j
+    }
+    return hz.energy;
+  };
+  auto entry = [&](std::size_t c, ContactBlock* blk) -> double {
+    if (blk) {
+      blk->C.setZero();
+      blk->f.setZero();
+    }
+    if (c < nb) {
+      const Bond& b = bonds_[c];
+      if (b.broken)
+        return hertz(b.i, b.j, rest_length(b), b.e_star, blk);
+      const BondResponse br = laws_[std::size_t(b.law)].respond(bond_radius(b), rest_length(b), b.n0,
+                                                                 x[std::size_t(b.j)] - x[std::size_t(b.i)]);
+      if (blk) {
+        blk->C = br.stiffness;
+        blk->f = -br.force_on_j;
+      }
+      return br.energy;
+    }
+    const Contact& k = contacts_[c - nb];
+    return hertz(k.i, k.j, r[std::size_t(k.i)] + r[std::size_t(k.j)], k.e_star, blk);
+  };
+  if (!assemble) {
+    for (std::size_t c = 0; c < active_.size(); ++c) W += entry(c, nullptr);
+    return W;
+  }
+  asm_.prepare(s_, active_);
+  asm_.assemble(
+      active_,
+      [&](std::size_t c) {
+        ContactBlock blk;
+        W += entry(c, &blk);
+        return blk;
+      },
+      *R);
+  return W;
+}
+
+void Reducer::update_pins() {
+  const int n = int(s_.p.size());
+  Clusters cl(n);
+  std::vector<int> degree(std::size_t(n), 0);
+  for (const Bond& b : bonds_)
+    if (!b.broken) {
+      cl.join(b.i, b.j);
+      ++degree[std::size_t(b.i)];
+      ++degree[std::size_t(b.j)];
+    }
+  loose_.assign(std::size_t(n), 0);
+  std::vector<int> size(std::size_t(n), 0), anchor(std::size_t(n), -1);
+  for (int k = 0; k < n; ++k) {
+    if (degree[std::size_t(k)] == 0) {
+      loose_[std::size_t(k)] = 1;
+      continue;
+    }
+    const int root = cl.find(k);
+    ++size[std::size_t(root)];
+    int& a = anchor[std::size_t(root)];
+    if (a < 0 || id_[std::size_t(k)] < id_[std::size_t(a)]) a = k;  // lowest global id: stable across renumbering
+  }
+  pinned_.clear();
+  long clusters = 0;
+  largest_ = 0;
+  for (int k = 0; k < n; ++k) {
+    if (loose_[std::size_t(k)] || anchor[std::size_t(cl.find(k))] == k)
+      for (int c = 0; c < 3; ++c) pinned_.push_back(3 * k + c);
+    if (size[std::size_t(k)] > 0) {
+      ++clusters;
+      largest_ = std::max<long>(largest_, size[std::size_t(k)]);
+    }
+  }
+  for (int c = 0; c < 3; ++c) pinned_.push_back(3 * n + c);  // the (absent) plate node of the assembler
+  detached_ = clusters > 0 ? clusters - 1 : 0;
+}
+
+bool Reducer::equilibrate(IncrementRecord& rec) {
+  update_pins();
+  NullSpaceInfo pins;
+  pins.pinned_dofs = pinned_;
+  rec.residual_history.clear();
+  const std::size_t n = s_.p.size();
+  trial_.resize(n);
+  for (int it = 0; it <= set_.newton.max_iterations; ++it) {
+    auto t0 = std::chrono::steady_clock::now();
+    const double W = evaluate(s_.p.x, true, &R_);
+    apply_pinning(pins, asm_.matrix(), R_);
+    rec.t_assembly += seconds_since(t0);
+    const double res = R_.lpNorm<Eigen::Infinity>() / force_scale_;
+    SINTER_VERIFY(std::isfinite(res), NumericalError, "reduction: the residual force is not finite");
+    rec.residual_history.push_back(res);
+    rec.residual = res;
+    if (res <= set_.newton.tolerance) return true;
+    if (it == set_.newton.max_iterations) break;
+    t0 = std::chrono::steady_clock::now();
+    solver_->set_matrix(asm_.matrix());
+    solver_->set_ordering_hint(
+        [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
+    dx_.setZero(R_.size());
+    SolveReport sr;
+    try {
+      sr = solver_->solve(R_, dx_);
+    } catch (const NumericalError&) {
+      solver_->set_ordering_hint(nullptr);
+      rec.t_solve += seconds_since(t0);
+      return false;  // e.g. a tangent that is not positive definite: cut the increment back
+    }
+    solver_->set_ordering_hint(nullptr);
+    rec.t_solve += seconds_since(t0);
+    if (sr.factorized) ++rec.factorizations;
+    ++rec.newton_iterations;
+    // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.
+    const double slope = -R_.dot(dx_);  // dW/dα at α = 0
+    if (!(slope < 0)) return false;
+    const double noise = 1e-12 * std::abs(W) + 1e-300;
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int ls = 0; ls <= set_.newton.max_line_search; ++ls, alpha *= 0.5) {
+      for (std::size_t k = 0; k < n; ++k) trial_[k] = s_.p.x[k] + alpha * dx_.segment<3>(3 * Eigen::Index(k));
+      if (evaluate(trial_, false, nullptr) <= W + 1e-4 * alpha * slope + noise) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) return false;
+    s_.p.x.swap(trial_);
+  }
+  return false;
+}
+
+int Reducer::break_bonds() {
+  int count = 0;
+  for (std::size_t c = 0; c < bonds_.size(); ++c) {
+    Bond& b = bonds_[c];
+    if (b.broken) continue;
+    const ElasticBondLaw& law = laws_[std::size_t(b.law)];
+    if (!std::isfinite(law.params().strength)) continue;
+    const BondResponse r = law.respond(bond_radius(b), rest_length(b), b.n0, s_.p.x[std::size_t(b.j)] - s_.p.x[std::size_t(b.i)]);
+    if (law.breaks(r)) {
+      b.broken = true;
+      ++count;
+    }
+  }
+  broken_total_ += count;
+  return count;
+}
+
+int Reducer::detect_contacts(double& seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CellList cells;
+  cells.build(s_.p.x, 2.0 * s_.max_radius(), false, 0.0, 0.0);
+  int added = 0;
+  cells.for_each_pair(s_.p.x, [&](int i, int j, const Vec3& d) {
+    const double reach = s_.p.radius[std::size_t(i)] + s_.p.radius[std::size_t(j)];
+    if (d.squaredNorm() >= reach * reach || active_.has(ContactKind::Pair, std::min(i, j), std::max(i, j))) return;
+    Contact k{std::min(i, j), std::max(i, j), -1,
+              hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
+                            mat_params_[std::size_t(s_.p.material[std::size_t(j)])])};
+    contacts_.push_back(k);
+    active_.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
+    ++added;
+  });
+  seconds += seconds_since(t0);
+  return added;
+}
+
+IncrementRecord Reducer::advance_to(double dv) {
+  SINTER_VERIFY(dv > dv_ && dv < 1.0, InputError, "reduction: volume loss " << dv << " must be in (" << dv_ << ", 1)");
+  const auto t_start = std::chrono::steady_clock::now();
+  IncrementRecord rec;
+  const long broken_start = broken_total_;
+  const std::size_t contacts_start = contacts_.size();
+  double stride = dv - dv_;
+  int halvings = 0;  // consecutive failures of the current sub-increment
+  if (loose_.empty()) update_pins();
+  while (dv_ < dv) {
+    const double dv_try = std::min(dv, dv_ + stride);
+    Saved st{s_.p.x, {}, contacts_.size(), f_};
+    st.broken.reserve(bonds_.size());
+    for (const Bond& b : bonds_) st.broken.push_back(b.broken);
+    const long broken_before = broken_total_;
+    f_ = radius_factor(dv_try);
+    for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+    bool ok = false;
+    for (int round = 0; round < set_.max_rounds; ++round) {
+      ++rec.rounds;
+      if (!equilibrate(rec)) break;
+      const int changes = break_bonds() + detect_contacts(rec.t_contacts);
+      if (changes == 0) {
+        ok = true;
+        break;
+      }
+    }
+    if (ok) {
+      dv_ = dv_try;
+      if (halvings > 0) stride *= 2.0;  // after a cut-back, try longer sub-increments again
+      halvings = 0;
+      continue;
+    }
+    // Cut back: restore the state of the last equilibrium and halve the sub-increment.
+    s_.p.x = st.x;
+    for (std::size_t c = 0; c < bonds_.size(); ++c) bonds_[c].broken = st.broken[c];
+    broken_total_ = broken_before;
+    contacts_.resize(st.contacts);
+    active_.truncate(bonds_.size() + st.contacts);
+    f_ = st.f;
+    for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+    update_pins();
+    ++rec.cutbacks;
+    ++halvings;
+    stride *= 0.5;
+    SINTER_VERIFY(halvings <= set_.max_cutbacks, NumericalError,
+                  "reduction: no equilibrium found from volume loss " << dv_ << " to " << dv_try << " after "
+                      << halvings - 1 << " cut-backs (last residual " << rec.residual
+                      << " E_min r^2; raise reduction.max_cutbacks or newton_max_iterations)");
+  }
+  rec.volume_loss = dv_;
+  rec.radius_factor = f_;
+  rec.bonds_broken = int(broken_total_ - broken_start);
+  rec.contacts_gained = int(contacts_.size() - contacts_start);
+  rec.seconds = seconds_since(t_start);
+  return rec;
+}
+
+double Reducer::residual_force() {
+  update_pins();
+  NullSpaceInfo pins;
+  pins.pinned_dofs = pinned_;
+  evaluate(s_.p.x, true, &R_);
+  for (int d : pinned_) R_[d] = 0.0;
+  return R_.lpNorm<Eigen::Infinity>();
+}
+
+ContactNetwork Reducer::network() const {
+  ContactNetwork out;
+  const auto& x = s_.p.x;
+  const auto& r = s_.p.radius;
+  auto overlap = [&](int i, int j) { return r[std::size_t(i)] + r[std::size_t(j)] - (x[std::size_t(j)] - x[std::size_t(i)]).norm(); };
+  auto r_star = [&](int i, int j) { return r[std::size_t(i)] * r[std::size_t(j)] / (r[std::size_t(i)] + r[std::size_t(j)]); };
+  for (const Bond& b : bonds_) {
+    if (!b.broken) {
+      const double a = bond_radius(b);
+      out.add(ContactKind::Pair, b.i, b.j, a * a, overlap(b.i, b.j));
+      continue;
+    }
+    const double h = rest_length(b) - (x[std::size_t(b.j)] - x[std::size_t(b.i)]).norm();
+    if (h > 0 && !loose_[std::size_t(b.i)] && !loose_[std::size_t(b.j)])
+      out.add(ContactKind::Pair, b.i, b.j, r_star(b.i, b.j) * h, overlap(b.i, b.j));
+  }
+  for (const Contact& k : contacts_) {
+    const double h = overlap(k.i, k.j);
+    if (h > 0) out.add(ContactKind::Pair, k.i, k.j, r_star(k.i, k.j) * h, h);
+  }
+  return out;
+}
+
+ReductionCounts Reducer::counts() const {
+  ReductionCounts c;
+  for (const Bond& b : bonds_) {
+    if (!b.broken) {
+      ++c.bonds;
+      continue;
+    }
+    ++c.bonds_broken;
+  }
+  c.contacts = long(contacts_.size());
+  const ContactNetwork net = network();
+  c.touching = long(net.size()) - c.bonds;
+  c.loose = std::count(loose_.begin(), loose_.end(), char(1));
+  c.detached_clusters = detached_;
+  c.largest_cluster = largest_;
+  return c;
+}
+
+}  // namespace sinter

@@ -1,0 +1,156 @@
+#pragma once
+/// The reduction stage NiO → Ni (SPEC §6): the sintered bonds become elastic bonds, the reducing
+/// particles shrink in increments, and after each increment the packing is brought to force
+/// equilibrium by Newton's method on the sparse tangent stiffness, with bonds breaking and new
+/// unilateral (Hertz) contacts forming along the way. Method and rules: docs/method.md, "Reduction".
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "assembly/contact_assembly.hpp"
+#include "assembly/contact_network.hpp"
+#include "core/sample.hpp"
+#include "models/elastic_bond.hpp"
+#include "models/materials.hpp"
+#include "solvers/linear_solver.hpp"
+
+namespace sinter {
+
+/// Settings of the Newton solve of one increment.
+struct NewtonSettings {
+  /// Converged when max |residual force| ≤ tolerance · E_min r̄² (E_min: the softest bond modulus,
+  /// r̄: mean radius); the displacement error is then about tolerance · r̄.
+  double tolerance = 1e-8;
+  int max_iterations = 25;       ///< Newton iterations per equilibrium solve before a cut-back
+  int max_line_search = 30;      ///< step halvings of the energy line search
+};
+
+/// Settings of the reduction stage (the [reduction] table of the case file).
+struct ReductionSettings {
+  int material = -1;             ///< index of the reducing material (NiO) in the run's MaterialTable
+  int product = -1;              ///< material the reduced particles become (Ni), −1 = keep the material
+  double volume_loss = 0.41;     ///< target ΔV: relative volume loss of each reducing particle
+  int increments = 20;           ///< equal steps of ΔV to the target
+  std::vector<double> records;   ///< ΔV at which snapshots are written (always includes the target)
+  int max_cutbacks = 10;         ///< successive halvings of a sub-increment before the stage gives up
+  int max_rounds = 200;          ///< break/contact rounds per increment
+  NewtonSettings newton;
+  std::vector<int> from_stops;   ///< `sinter run`: sintering stops (1-based) to reduce from; empty = none
+};
+
+/// What one increment did.
+struct IncrementRecord {
+  double volume_loss = 0.0;       ///< ΔV reached
+  double radius_factor = 1.0;     ///< r / r_before_reduction of the reducing particles
+  int newton_iterations = 0;      ///< over all rounds and sub-increments
+  int rounds = 0;                 ///< equilibrium solves (one more after each break/contact event)
+  int cutbacks = 0;               ///< sub-increments added because Newton failed
+  int bonds_broken = 0;           ///< in this increment
+  int contacts_gained = 0;        ///< new unilateral contacts in this increment
+  double residual = 0.0;          ///< final max |force| / (E_min r̄²)
+  std::vector<double> residual_history;  ///< per Newton iteration of the last round (for the tests)
+  double seconds = 0.0;
+  double t_assembly = 0.0, t_solve = 0.0, t_contacts = 0.0;  ///< s
+  long factorizations = 0;
+};
+
+/// Counts of the elastic network now.
+struct ReductionCounts {
+  long bonds = 0;            ///< intact bonds
+  long bonds_broken = 0;     ///< since the start of reduction
+  long contacts = 0;         ///< unilateral contacts in the list (touching or not)
+  long touching = 0;         ///< of which touch now (overlap > 0)
+  long loose = 0;            ///< particles with no intact bond (held in place, see docs)
+  long detached_clusters = 0;  ///< bonded clusters other than the largest one
+  long largest_cluster = 0;  ///< particles in the largest bonded cluster
+};
+
+/// Elastic properties of a bond between materials a and b: the weaker side's modulus and Poisson
+/// ratio, the smaller strength (a bond is as stiff and as strong as its weaker side).
+ElasticParams bond_params(const Material& a, const Material& b);
+
+/// Drives the reduction of one sintered state.
+class Reducer {
+ public:
+  /// s and net: a sintered state (its bonds become elastic bonds, stress-free at the current
+  /// geometry); mats: elastic properties per material; the sample is free on all sides.
+  Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
+          std::unique_ptr<LinearSolver> solver);
+  /// Shrinks the reducing particles to volume loss dv (> the current one) and finds the
+  /// equilibrium, cutting the increment back when Newton fails. Throws NumericalError (state kept
+  /// at the last equilibrium) when max_cutbacks is spent.
+  IncrementRecord advance_to(double dv);
+  /// The current state; radii are the shrunk radii.
+  const Sample& sample() const { return s_; }
+  /// The current contacts in the form the analysis reads: intact bonds (bond radius a = a₀·min(s_i, s_j))
+  /// and touching unilateral contacts (a² = R* h, the Hertz contact radius).
+  ContactNetwork network() const;
+  ReductionCounts counts() const;
+  double volume_loss() const { return dv_; }
+  /// Reducing particles' radius factor for a volume loss dv: (1 − dv)^{1/3}.
+  static double radius_factor(double dv);
+  /// Force scale E_min r̄² (N) of the convergence test.
+  double force_scale() const { return force_scale_; }
+  /// Max |residual force| (N) at the current positions, over the unpinned dofs.
+  double residual_force();
+  const LinearSolver& solver() const { return *solver_; }
+
+ private:
+  struct Bond {
+    int i, j;
+    double a0;        // bond radius at the start of reduction, m
+    double ci, cj;    // distances from the centres to the neck plane at the start, m
+    Vec3 n0;          // axis at the start (unit, i → j)
+    int law;          // index into laws_
+    double e_star;    // Hertz modulus of the pair once the bond is broken, Pa
+    bool broken = false;
+  };
+  struct Contact {
+    int i, j;
+    int bond;         // the broken bond this contact replaces (its rest length is the contact distance), −1: none
+    double e_star;    // Pa
+  };
+  struct Saved {      // state at the start of an increment (for cut-backs)
+    std::vector<Vec3> x;
+    std::vector<char> broken;
+    std::size_t contacts = 0;
+    double f = 1.0;
+  };
+  // Shrink factor of particle k at the current reducing factor.
+  double factor(int k) const { return reducing_[std::size_t(k)] ? f_ : 1.0; }
+  double rest_length(const Bond& b) const { return factor(b.i) * b.ci + factor(b.j) * b.cj; }
+  double bond_radius(const Bond& b) const { return b.a0 * std::min(factor(b.i), factor(b.j)); }
+  // Newton on the current bond and contact set; false if it did not converge (or a solve failed).
+  bool equilibrate(IncrementRecord& rec);
+  // Energy (J) at positions x, and with grad=true the residual R = −∇W and tangent into the assembler.
+  double evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R);
+  // Breaks every overstressed bond; returns how many.
+  int break_bonds();
+  // Adds unilateral contacts for overlapping pairs without one; returns how many.
+  int detect_contacts(double& seconds);
+  // Recomputes loose particles, cluster anchors and the pinned dofs.
+  void update_pins();
+
+  Sample s_;
+  std::vector<double> r0_;
+  std::vector<char> reducing_;
+  std::vector<std::int64_t> id_;
+  std::vector<ElasticBondLaw> laws_;
+  std::vector<ElasticParams> mat_params_;
+  std::vector<Bond> bonds_;
+  std::vector<Contact> contacts_;
+  ReductionSettings set_;
+  std::unique_ptr<LinearSolver> solver_;
+  ContactAssembler asm_;
+  ContactNetwork active_;      // every bond (broken ones contribute nothing) then every contact, as pairs
+  std::vector<int> pinned_;    // pinned scalar dofs (sorted)
+  std::vector<char> loose_;
+  long detached_ = 0, largest_ = 0, broken_total_ = 0;
+  double f_ = 1.0, dv_ = 0.0;
+  double force_scale_ = 1.0, mean_radius_ = 0.0;
+  Eigen::VectorXd R_, dx_;
+  std::vector<Vec3> trial_;
+};
+
+}  // namespace sinter
