@@ -160,7 +160,10 @@ TEST(Reduction, NewtonConvergesQuadratically) {
   set.newton.tolerance = 1e-13;
   Reducer red(s, net, materials(std::numeric_limits<double>::infinity()), set, cholmod());
   const IncrementRecord rec = red.advance_to(0.10);
-  const std::vector<double>& r = rec.residual_history;
+  // The rounds continue one Newton sequence (a round that changes nothing re-evaluates its last state).
+  std::vector<double> r;
+  for (double v : rec.residual_history)
+    if (r.empty() || v != r.back()) r.push_back(v);
   ASSERT_GE(r.size(), 3u);
   EXPECT_LE(r.back(), 1e-13);
   EXPECT_LE(rec.newton_iterations, 6);
@@ -178,7 +181,7 @@ TEST(Reduction, NewtonConvergesQuadratically) {
   EXPECT_TRUE(seen) << "log10 residuals:" << hist;
 }
 
-// A single increment to ΔV = 41 % with at most three Newton iterations per solve cannot converge; the
+// A single increment to ΔV = 41 % with at most two Newton iterations per solve cannot converge; the
 // increment is cut back until it does, and (elastic, no breaking: the equilibrium does not depend on
 // the path) it ends where twenty increments end.
 TEST(Reduction, CutBacksRecoverWhenNewtonFails) {
@@ -186,7 +189,7 @@ TEST(Reduction, CutBacksRecoverWhenNewtonFails) {
   const ContactNetwork net = bond_overlaps(s);
   const MaterialTable mats = materials(std::numeric_limits<double>::infinity());
   ReductionSettings set = settings(1);
-  set.newton.max_iterations = 3;
+  set.newton.max_iterations = 2;
   Reducer coarse(s, net, mats, set, cholmod());
   const IncrementRecord rec = coarse.advance_to(0.41);
   EXPECT_GE(rec.cutbacks, 1);

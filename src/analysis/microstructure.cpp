@@ -45,7 +45,8 @@ struct Size {
 
 Size sample_size(const Sample& s, const std::vector<bool>& skip) {
   const Region b = surface_bounds(s, [&](std::size_t k) { return !skip[k]; });
-  const double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius());
+  double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius());
+  if (s.box.bottom_free) h -= column_bottom_height(s, skip, 2.0 * s.mean_radius());
   return {h, b.hi.x() - b.lo.x(), b.hi.y() - b.lo.y()};
 }
 
@@ -91,19 +92,30 @@ struct Stats {
 
 }  // namespace
 
-double column_top_height(const Sample& s, const std::vector<bool>& skip, double column) {
-  std::map<std::pair<long, long>, double> top;
+namespace {
+/// Mean over lateral columns of the highest (top) or lowest particle surface in each column.
+double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top) {
+  std::map<std::pair<long, long>, double> ext;
   for (std::size_t k = 0; k < s.p.size(); ++k) {
     if (!skip.empty() && skip[k]) continue;
     const auto key = std::make_pair(long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column)));
-    const double z = s.p.x[k].z() + s.p.radius[k];
-    auto it = top.find(key);
-    if (it == top.end()) top.emplace(key, z);
-    else it->second = std::max(it->second, z);
+    const double z = top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k];
+    auto it = ext.find(key);
+    if (it == ext.end()) ext.emplace(key, z);
+    else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
   }
   double sum = 0.0;
-  for (const auto& [key, z] : top) sum += z;
-  return top.empty() ? 0.0 : sum / double(top.size());
+  for (const auto& [key, z] : ext) sum += z;
+  return ext.empty() ? 0.0 : sum / double(ext.size());
+}
+}  // namespace
+
+double column_top_height(const Sample& s, const std::vector<bool>& skip, double column) {
+  return column_surface(s, skip, column, true);
+}
+
+double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column) {
+  return column_surface(s, skip, column, false);
 }
 
 double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }

@@ -130,6 +130,9 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& r, double voxel,
 /// single high particle moves it by 1/columns only.
 double column_top_height(const Sample& s, const std::vector<bool>& skip, double column);
 
+/// Mean height of the bottom surface: the lowest particle surface in each lateral column, averaged
+/// over the columns (m); the counterpart of column_top_height for a sample free at the bottom.
+double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column);
 /// Interface heights between consecutive layers: for layers k and k+1, the z that minimizes the number of
 /// layer-k particle centres above it plus layer-(k+1) centres below it (midpoint of the best interval).
 std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip);

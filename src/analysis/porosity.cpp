@@ -17,7 +17,7 @@ Region measuring_region(const Sample& s, double margin, double top_margin) {
   const Region b = surface_bounds(s);
   const Vec3& lo = b.lo;
   const Vec3& hi = b.hi;
-  r.lo = Vec3(lo.x() + margin, lo.y() + margin, 0.0);
+  r.lo = Vec3(lo.x() + margin, lo.y() + margin, s.box.bottom_free ? lo.z() + top_margin : 0.0);
   const double top = s.box.top == TopMode::Plate ? s.box.top_z : hi.z() - top_margin;
   r.hi = Vec3(hi.x() - margin, hi.y() - margin, top);
   SINTER_VERIFY(r.hi.x() > r.lo.x() && r.hi.y() > r.lo.y() && r.hi.z() > r.lo.z(), InputError,

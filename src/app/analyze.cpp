@@ -26,7 +26,14 @@ std::string stem_of(const std::string& snapshot) {
   return (p.parent_path() / p.stem()).string();
 }
 
-/// The green snapshot beside `snapshot` (the first *_green.h5 in its folder), or "".
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
 std::string find_green(const std::string& snapshot) {
   const fs::path dir = fs::path(snapshot).parent_path().empty() ? fs::path(".") : fs::path(snapshot).parent_path();
   std::vector<fs::path> found;
@@ -38,13 +45,6 @@ std::string find_green(const std::string& snapshot) {
   return found.empty() ? std::string() : found.front().string();
 }
 
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-}  // namespace
 
 namespace {
 /// The shell command that draws figures with args, or "" (after a warning) if the script is missing.

@@ -40,6 +40,9 @@ struct AnalyzeOptions {
   FigureJobs* jobs = nullptr;  ///< draw figures in the background through these; nullptr = wait for them
 };
 
+/// The green snapshot beside `snapshot` (the first *_green.h5 in its folder), or "".
+std::string find_green(const std::string& snapshot);
+
 /// Analyses one snapshot file; writes STEM.analysis.json, the CSV tables, STEM.section.csv, optionally
 /// the voxel image and figures (STEM = the snapshot path without .h5). Returns the printed summary.
 std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt);

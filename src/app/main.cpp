@@ -129,8 +129,12 @@ int main(int argc, char** argv) {
   CLI::App* sint = app.add_subcommand("sinter", "sinter from a snapshot (green or a stop) to the case's stops");
   common(sint);
   sint->add_option("--from", from, "snapshot to start from")->required();
+  CLI::App* red = app.add_subcommand("reduce", "reduce NiO to Ni from a sintered snapshot ([reduction] of the case)");
+  common(red);
+  std::string reduce_from;
+  red->add_option("snapshot", reduce_from, "sintered snapshot to reduce (e.g. OUTPUT/snapshots/003_stop.h5)")->required();
   bool no_figures = false;
-  for (CLI::App* sc : {run, pack, sint})
+  for (CLI::App* sc : {run, pack, sint, red})
     sc->add_flag("--no-figures", no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
   AnalyzeFlags af;
   CLI::App* an = app.add_subcommand("analyze", "characterize snapshots: porosity, pore surface, TPB, contacts, "
@@ -174,6 +178,7 @@ int main(int argc, char** argv) {
     int rc = 0;
     if (run->parsed()) rc = run_case(cs, opt);
     else if (pack->parsed()) rc = pack_case(cs, opt, out_file);
+    else if (red->parsed()) rc = reduce_case(cs, opt, reduce_from);
     else rc = sinter_case(cs, opt, from);
     if (petsc && cs.solver.backend == "petsc")
       for (const auto& o : unused_petsc_options())

@@ -16,6 +16,7 @@
 #include "io/snapshot.hpp"
 #include "solvers/explicit_sintering.hpp"
 #include "solvers/quasi_static_sintering.hpp"
+#include "solvers/reduction.hpp"
 
 namespace fs = std::filesystem;
 
@@ -265,6 +266,197 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   return 0;
 }
 
+const char* kReductionHeader =
+    "increment,volume_loss,radius_factor,porosity,e8_porosity,height_m,extent_x_m,extent_y_m,shrink_z,shrink_x,"
+    "shrink_y,height_shrink,extent_x_shrink,pore_surface_per_m,tpb_total_per_m2,tpb_active_per_m2,mean_coordination,bonds,bonds_lost,"
+    "contacts_gained,touching_contacts,loose,detached_clusters,newton_iterations,rounds,cutbacks,residual,"
+    "factorizations,t_assembly_s,t_solve_s,t_contacts_s,t_analysis_s";
+
+/// The materials of a snapshot with the case's elastic properties (matched by name), plus the
+/// reduction product if the snapshot lacks it; returns the reducing and product indices in it.
+MaterialTable reduction_materials(const CaseSettings& cs, const MaterialTable& snap, int& reducing, int& product) {
+  MaterialTable m = snap;
+  for (auto& mat : m.items) {
+    const int k = cs.materials.find(mat.name);
+    SINTER_VERIFY(k >= 0, InputError,
+                  "the snapshot's material \"" << mat.name << "\" is not declared in " << cs.file << " [[materials]]");
+    mat.elastic = cs.materials.items[std::size_t(k)].elastic;
+  }
+  const std::string& rname = cs.materials.items[std::size_t(cs.reduction.material)].name;
+  reducing = m.find(rname);
+  SINTER_VERIFY(reducing >= 0, InputError, "reduction.material \"" << rname << "\" is not in the snapshot");
+  product = -1;
+  if (cs.reduction.product >= 0) {
+    const Material& p = cs.materials.items[std::size_t(cs.reduction.product)];
+    product = m.find(p.name);
+    if (product < 0) {
+      m.items.push_back(p);
+      product = int(m.size() - 1);
+    }
+  }
+  return m;
+}
+
+/// Reduces the sintered state in `from` as [reduction] says, writing into folder out_root:
+/// history.csv (one row per increment, row 0 = before reduction), log lines through say, and a
+/// snapshot (with its analysis) at each record volume loss.
+void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& from, const fs::path& out_root,
+                 Reporter& say, FigureJobs& figures) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Sample s;
+  ContactNetwork net;
+  MaterialTable snap_mats;
+  SnapshotMeta meta;
+  read_snapshot(from.string(), s, net, snap_mats, meta);
+  SINTER_VERIFY(meta.stage == "sintering", InputError,
+                "reduction starts from a sintered state; " << from.string() << " is a " << meta.stage << " snapshot");
+  int reducing = -1, product = -1;
+  const MaterialTable mats = reduction_materials(cs, snap_mats, reducing, product);
+  ReductionSettings set = cs.reduction;
+  set.material = reducing;
+  OutputFolder out(out_root.string());
+  for (const auto& p : out.snapshots()) fs::remove(p);
+  Reducer red(s, net, mats, set, make_linear_solver(cs.solver));
+  const double column = 2.0 * s.mean_radius();
+  const double bottom0 = column_bottom_height(red.sample(), {}, column);
+  // Solid fraction of the reducing material (E8's Φ_NiO): its share of the particle volume.
+  double v_red = 0.0, v_all = 0.0;
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    if (mats.items[std::size_t(s.p.material[k])].phase == Phase::Fugitive) continue;
+    const double v = s.p.radius[k] * s.p.radius[k] * s.p.radius[k];
+    v_all += v;
+    if (s.p.material[k] == reducing) v_red += v;
+  }
+  const double phi = v_all > 0 ? v_red / v_all : 0.0;
+  MicrostructureReport before;
+  HistoryWriter hist((out.root / "history.csv").string(), kReductionHeader, -1);
+  const std::string source = from.filename().string();
+  say("reduction of " + source + ": " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) +
+      " bonds, " + cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
+      ", to volume loss " + fmt("%.3f", set.volume_loss) + " in " + std::to_string(set.increments) + " increments, " +
+      red.solver().name());
+  // The state as the analysis and the snapshots see it: the product material for reduced particles.
+  auto current = [&](Sample& view) {
+    view = red.sample();
+    if (product >= 0 && red.volume_loss() > 0)
+      for (auto& m : view.p.material)
+        if (m == reducing) m = product;
+  };
+  // Sample size by second moments of the centres (σ_z, σ_x, σ_y): robust against surface roughness
+  // and exact for a homogeneous shrinkage; shrink = 1 − σ/σ_before.
+  auto spread = [&]() {
+    const auto& x = red.sample().p.x;
+    Vec3 m = Vec3::Zero(), q = Vec3::Zero();
+    for (const Vec3& v : x) m += v;
+    m /= double(x.size());
+    for (const Vec3& v : x) q += (v - m).cwiseAbs2();
+    return Vec3((q / double(x.size())).cwiseSqrt());
+  };
+  const Vec3 spread0 = spread();
+  auto row = [&](int k, const IncrementRecord& r, const MicrostructureReport& rep, double t_an) {
+    const ReductionCounts c = red.counts();
+    const Vec3 sp = spread();
+    std::ostringstream os;
+    os.precision(10);
+    os << k << "," << r.volume_loss << "," << r.radius_factor << "," << rep.porosity << ","
+       << e8_porosity(before.porosity, r.volume_loss, phi) << "," << rep.height << "," << rep.extent_x << ","
+       << rep.extent_y << "," << 1.0 - sp.z() / spread0.z() << "," << 1.0 - sp.x() / spread0.x() << ","
+       << 1.0 - sp.y() / spread0.y() << "," << 1.0 - rep.height / before.height << ","
+       << 1.0 - rep.extent_x / before.extent_x << "," << rep.pore_surface << "," << rep.tpb_total << ","
+       << rep.tpb_active << "," << rep.mean_coordination << "," << c.bonds << "," << c.bonds_broken << ","
+       << c.contacts << "," << c.touching << "," << c.loose << "," << c.detached_clusters << ","
+       << r.newton_iterations << "," << r.rounds << "," << r.cutbacks << "," << r.residual << ","
+       << r.factorizations << "," << r.t_assembly << "," << r.t_solve << "," << r.t_contacts << "," << t_an;
+    hist.row(os.str());
+  };
+  auto measure = [&](double& seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Sample view;
+    current(view);
+    MicrostructureReport rep = analyze_microstructure(view, red.network(), mats, cs.analysis);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+  };
+  double t_an = 0.0;
+  before = measure(t_an);
+  IncrementRecord rec0;
+  row(0, rec0, before, t_an);
+  // Increments: equal steps of ΔV, plus the record points.
+  std::vector<double> targets;
+  for (int k = 1; k <= set.increments; ++k) targets.push_back(set.volume_loss * k / set.increments);
+  for (double r : set.records) targets.push_back(r);
+  std::sort(targets.begin(), targets.end());
+  targets.erase(std::unique(targets.begin(), targets.end(), [](double a, double b) { return std::abs(a - b) < 1e-12; }),
+                targets.end());
+  const std::string green = find_green(from.string());
+  Progress bar(opt.quiet, 1);
+  std::size_t next_record = 0;
+  int index = 0;
+  long newton = 0, factorizations = 0;
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    IncrementRecord rec;
+    try {
+      rec = red.advance_to(targets[k]);
+    } catch (const NumericalError&) {
+      bar.finish();
+      Sample view;
+      current(view);
+      SnapshotMeta fm = meta;
+      fm.stage = "reduction";
+      fm.label = "last equilibrium before a numerical failure (volume loss " + fmt("%.4f", red.volume_loss()) + ")";
+      const fs::path file = out.root / "snapshots" / "failed_last_good.h5";
+      write_snapshot(file.string(), view, red.network(), mats, fm);
+      say("reduction failed after volume loss " + fmt("%.4f", red.volume_loss()) + "; last equilibrium saved to " +
+          file.string());
+      throw;
+    }
+    // Keep the bottom surface where it was: the sample shrinks about its middle, not about z = 0.
+    red.translate(Vec3(0, 0, bottom0 - column_bottom_height(red.sample(), {}, column)));
+    newton += rec.newton_iterations;
+    factorizations += rec.factorizations;
+    const MicrostructureReport rep = measure(t_an);
+    row(int(k + 1), rec, rep, t_an);
+    bar.update(double(k + 1) / double(targets.size()), long(k + 1),
+               "dV " + fmt("%.3f", rec.volume_loss) + " eps " + fmt("%.4f", rep.porosity) + " newton " +
+                   std::to_string(rec.newton_iterations));
+    if (next_record < set.records.size() && std::abs(targets[k] - set.records[next_record]) < 1e-12) {
+      ++next_record;
+      Sample view;
+      current(view);
+      SnapshotMeta rm = meta;
+      rm.stage = "reduction";
+      rm.porosity = rep.porosity;
+      rm.label = "reduced to volume loss " + fmt("%.3f", rec.volume_loss) + " from " + source;
+      const fs::path file = out.snapshot(++index, "dv" + fmt("%.3f", rec.volume_loss));
+      save(out, file, view, red.network(), mats, rm);
+      bar.finish();
+      say(rm.label + ": porosity " + fmt("%.4f", rep.porosity) + " (E8 " +
+          fmt("%.4f", e8_porosity(before.porosity, rec.volume_loss, phi)) + "), shrinkage z " +
+          fmt("%.4f", 1.0 - spread().z() / spread0.z()) + " x " + fmt("%.4f", 1.0 - spread().x() / spread0.x()) + ", TPB " + fmt("%.4g", rep.tpb_total) +
+          " m^-2 -> " + file.string());
+      if (opt.analyze) {
+        AnalyzeOptions a;
+        a.settings = cs.analysis;
+        a.exports = cs.exports;
+        a.figures = opt.figures;
+        a.quiet = true;
+        a.jobs = &figures;
+        a.green = green;
+        say.log.line(analyze_snapshot(file.string(), a));
+        collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
+      }
+    }
+  }
+  bar.finish();
+  const ReductionCounts c = red.counts();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  say("reduction done: " + std::to_string(targets.size()) + " increments, " + std::to_string(newton) +
+      " Newton iterations, " + std::to_string(factorizations) + " factorizations, " + std::to_string(c.bonds_broken) +
+      " bonds lost, " + std::to_string(c.contacts) + " contacts gained, " + std::to_string(c.loose) +
+      " loose particles, " + std::to_string(c.detached_clusters) + " detached clusters, " + fmt("%.2f", wall) + " s");
+  if (const std::string sum = red.solver().summary(); !sum.empty()) say(sum);
+}
+
 SnapshotMeta green_meta(const Sample& s, const std::string& hash) {
   SnapshotMeta meta;
   meta.stage = "green";
@@ -346,7 +538,12 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     const std::string table = StopAnalysis{cs, opt, out, &figures}(out.snapshot(0, "green"));
     if (!table.empty()) say.log.line(table);
   }
-  return sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
+  const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
+  if (cs.has_reduction)
+    for (int stop : cs.reduction.from_stops)
+      reduce_from(cs, opt, out.snapshot(stop, "stop"), out.root / ("reduction_stop" + std::to_string(stop)), say, figures);
+  figures.wait_all();
+  return rc;
 }
 
 int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
@@ -376,6 +573,24 @@ int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   say("sintering from " + from + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
   FigureJobs figures;
   return sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
+}
+
+}  // namespace sinter
+
+namespace sinter {
+
+int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
+  SINTER_VERIFY(cs.has_reduction, InputError, cs.file << " has no [reduction] table (it says which material reduces)");
+  SINTER_VERIFY(fs::is_regular_file(from), InputError, from << ": no such snapshot");
+  const fs::path root = opt.output_override.empty()
+                            ? fs::path(cs.output_directory) / ("reduction_" + fs::path(from).stem().string())
+                            : fs::path(opt.output_override);
+  OutputFolder out(root.string());
+  Reporter say(out.root / "log.txt", false, opt.quiet);
+  FigureJobs figures;
+  reduce_from(cs, opt, from, out.root, say, figures);
+  figures.wait_all();
+  return 0;
 }
 
 }  // namespace sinter

@@ -43,6 +43,7 @@ struct Box {
   double top_z = 0.0;        ///< height of the top plane/plate, m
   bool periodic_xy = true;   ///< true in packing, false (free lateral surfaces) in sintering
   TopMode top = TopMode::Plate;
+  bool bottom_free = false;  ///< no bottom plane (reduction): measuring regions keep a margin from the bottom surface too
 };
 
 /// A sample: particles plus box plus the clock of the process.

@@ -139,6 +139,10 @@ CaseSettings load_case(const std::string& path) {
     if (cs.materials.find(mat.name) >= 0) m.fail("name", "duplicate material \"" + mat.name + "\"");
     mat.phase = parse_phase(m);
     mat.density = positive(m, "density", 6000.0);
+    mat.elastic.youngs_modulus = positive(m, "youngs_modulus", mat.elastic.youngs_modulus);
+    mat.elastic.poisson = m.number("poisson", mat.elastic.poisson);
+    if (!(mat.elastic.poisson > -1.0 && mat.elastic.poisson < 0.5)) m.fail("poisson", "must be in (-1, 0.5)");
+    mat.elastic.strength = positive(m, "bond_strength", mat.elastic.strength);
     cs.materials.items.push_back(mat);
     m.check_unknown();
   }
@@ -375,6 +379,47 @@ CaseSettings load_case(const std::string& path) {
   cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
   so.check_unknown();
+
+  // Reduction.
+  if (top.has("reduction")) {
+    TomlSection rd = top.table("reduction");
+    ReductionSettings& r = cs.reduction;
+    cs.has_reduction = true;
+    const std::string mname = rd.string("material");
+    r.material = cs.materials.find(mname);
+    if (r.material < 0) rd.fail("material", "unknown material \"" + mname + "\" (declare it in [[materials]])");
+    if (rd.has("product")) {
+      const std::string pname = rd.string("product");
+      r.product = cs.materials.find(pname);
+      if (r.product < 0) rd.fail("product", "unknown material \"" + pname + "\" (declare it in [[materials]])");
+    }
+    r.volume_loss = rd.number("volume_loss", r.volume_loss);
+    if (!(r.volume_loss > 0 && r.volume_loss < 1)) rd.fail("volume_loss", "must be in (0, 1), got " + num(r.volume_loss));
+    r.increments = int(rd.integer("increments", r.increments));
+    if (r.increments < 1) rd.fail("increments", "must be >= 1");
+    r.records = rd.numbers("records");
+    for (std::size_t k = 0; k < r.records.size(); ++k) {
+      if (!(r.records[k] > 0 && r.records[k] <= r.volume_loss))
+        rd.fail("records", "record volume loss " + num(r.records[k]) + " must be in (0, volume_loss]");
+      if (k && !(r.records[k] > r.records[k - 1])) rd.fail("records", "record volume losses must be increasing");
+    }
+    if (r.records.empty() || r.records.back() < r.volume_loss) r.records.push_back(r.volume_loss);
+    for (double k : rd.numbers("from_stops")) {
+      const long stop = long(k);
+      const std::size_t nstops = cs.stop_porosities.empty() ? cs.stop_times.size() : cs.stop_porosities.size();
+      if (double(stop) != k || stop < 1 || std::size_t(stop) > nstops)
+        rd.fail("from_stops", "stop " + num(k) + " is not one of the sintering stops 1.." + std::to_string(nstops));
+      r.from_stops.push_back(int(stop));
+    }
+    r.max_cutbacks = int(rd.integer("max_cutbacks", r.max_cutbacks));
+    if (r.max_cutbacks < 0) rd.fail("max_cutbacks", "must be >= 0");
+    r.max_rounds = int(rd.integer("max_rounds", r.max_rounds));
+    if (r.max_rounds < 1) rd.fail("max_rounds", "must be >= 1");
+    r.newton.tolerance = positive(rd, "newton_tolerance", r.newton.tolerance);
+    r.newton.max_iterations = int(rd.integer("newton_max_iterations", r.newton.max_iterations));
+    if (r.newton.max_iterations < 1) rd.fail("newton_max_iterations", "must be >= 1");
+    rd.check_unknown();
+  }
 
   // Output.
   TomlSection out = top.table("output");

@@ -11,6 +11,7 @@
 #include "solvers/green_packing.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
+#include "solvers/reduction.hpp"
 
 namespace sinter {
 
@@ -52,6 +53,8 @@ struct CaseSettings {
   SolverOptions solver;
   AnalysisSettings analysis;            ///< how states are measured ([analysis])
   AnalysisExports exports;              ///< what each stop's analysis writes besides its record
+  bool has_reduction = false;           ///< the case has a [reduction] table
+  ReductionSettings reduction;          ///< [reduction]: NiO → Ni after sintering
   std::string output_directory;         ///< absolute or relative to the case directory
   int progress_every = 10;              ///< steps between progress lines on a non-terminal
 };

@@ -126,6 +126,7 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
     attr_double(f, "top_z", s.box.top_z);
     attr_long(f, "periodic_xy", s.box.periodic_xy ? 1 : 0);
     attr_string(f, "top", s.box.top == TopMode::Plate ? "plate" : "free");
+    attr_long(f, "bottom_free", s.box.bottom_free ? 1 : 0);
 
     const std::size_t n = s.p.size();
     H5Id gp(H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -202,6 +203,7 @@ void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, Mate
   s.box.top_z = read_attr_double(f, "top_z", path);
   s.box.periodic_xy = read_attr_long(f, "periodic_xy", path) != 0;
   s.box.top = read_attr_string(f, "top", path) == "free" ? TopMode::Free : TopMode::Plate;
+  s.box.bottom_free = H5Aexists(f, "bottom_free") > 0 && read_attr_long(f, "bottom_free", path) != 0;  // optional
 
   H5Id gp(H5Gopen2(f, "particles", H5P_DEFAULT), H5Gclose);
   SINTER_VERIFY(gp.ok(), InputError, path << ": group /particles missing");

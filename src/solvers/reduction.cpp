@@ -50,6 +50,7 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
                 "reduction: the reducing material is not in the material table");
   s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
   s_.box.periodic_xy = false;
+  s_.box.bottom_free = true;
   const int n = int(s_.p.size());
   r0_ = s_.p.radius;
   id_ = s_.p.id;
@@ -185,11 +186,10 @@ void Reducer::update_pins() {
   detached_ = clusters > 0 ? clusters - 1 : 0;
 }
 
-bool Reducer::equilibrate(IncrementRecord& rec) {
+bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
   update_pins();
   NullSpaceInfo pins;
   pins.pinned_dofs = pinned_;
-  rec.residual_history.clear();
   const std::size_t n = s_.p.size();
   trial_.resize(n);
   for (int it = 0; it <= set_.newton.max_iterations; ++it) {
@@ -201,7 +201,7 @@ bool Reducer::equilibrate(IncrementRecord& rec) {
     SINTER_VERIFY(std::isfinite(res), NumericalError, "reduction: the residual force is not finite");
     rec.residual_history.push_back(res);
     rec.residual = res;
-    if (res <= set_.newton.tolerance) return true;
+    if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
     t0 = std::chrono::steady_clock::now();
     solver_->set_matrix(asm_.matrix());
@@ -290,19 +290,37 @@ IncrementRecord Reducer::advance_to(double dv) {
     st.broken.reserve(bonds_.size());
     for (const Bond& b : bonds_) st.broken.push_back(b.broken);
     const long broken_before = broken_total_;
+    rec.residual_history.clear();
     f_ = radius_factor(dv_try);
     for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+    // Predictor: the previous sub-increment's displacement, scaled to this one's change of radius.
+    if (!last_dx_.empty() && last_df_ != 0.0) {
+      const double scale = (f_ - st.f) / last_df_;
+      if (scale > 0 && scale <= 4.0)
+        for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.x[k] += scale * last_dx_[k];
+    }
+    // Rounds: equilibrium, then break the overstressed bonds and add the new contacts, until nothing
+    // changes. Rounds that find changes need the state only to decide which bonds break, so they stop
+    // at a looser tolerance (1e-5 r̄ in displacement, far below the ~0.05 r̄ a bond stretches before it
+    // breaks); the last round is always converged to the full tolerance.
     bool ok = false;
+    bool loose_round = set_.newton.tolerance < kRoundTolerance;
     for (int round = 0; round < set_.max_rounds; ++round) {
       ++rec.rounds;
-      if (!equilibrate(rec)) break;
+      if (!equilibrate(rec, loose_round ? kRoundTolerance : set_.newton.tolerance)) break;
       const int changes = break_bonds() + detect_contacts(rec.t_contacts);
-      if (changes == 0) {
-        ok = true;
-        break;
+      if (changes > 0) continue;
+      if (loose_round) {  // nothing changed at the loose tolerance: converge fully and check again
+        loose_round = false;
+        continue;
       }
+      ok = true;
+      break;
     }
     if (ok) {
+      last_dx_.resize(s_.p.size());
+      for (std::size_t k = 0; k < s_.p.size(); ++k) last_dx_[k] = s_.p.x[k] - st.x[k];
+      last_df_ = f_ - st.f;
       dv_ = dv_try;
       if (halvings > 0) stride *= 2.0;  // after a cut-back, try longer sub-increments again
       halvings = 0;

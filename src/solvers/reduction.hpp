@@ -49,7 +49,7 @@ struct IncrementRecord {
   int bonds_broken = 0;           ///< in this increment
   int contacts_gained = 0;        ///< new unilateral contacts in this increment
   double residual = 0.0;          ///< final max |force| / (E_min r̄²)
-  std::vector<double> residual_history;  ///< per Newton iteration of the last round (for the tests)
+  std::vector<double> residual_history;  ///< per Newton evaluation over the rounds of the last sub-increment
   double seconds = 0.0;
   double t_assembly = 0.0, t_solve = 0.0, t_contacts = 0.0;  ///< s
   long factorizations = 0;
@@ -87,6 +87,11 @@ class Reducer {
   /// and touching unilateral contacts (a² = R* h, the Hertz contact radius).
   ContactNetwork network() const;
   ReductionCounts counts() const;
+  /// Moves every particle by t (m): a rigid translation, which changes no force (used to keep the
+  /// sample's bottom surface where it was, so measuring regions stay comparable).
+  void translate(const Vec3& t) {
+    for (auto& x : s_.p.x) x += t;
+  }
   double volume_loss() const { return dv_; }
   /// Reducing particles' radius factor for a volume loss dv: (1 − dv)^{1/3}.
   static double radius_factor(double dv);
@@ -122,7 +127,8 @@ class Reducer {
   double rest_length(const Bond& b) const { return factor(b.i) * b.ci + factor(b.j) * b.cj; }
   double bond_radius(const Bond& b) const { return b.a0 * std::min(factor(b.i), factor(b.j)); }
   // Newton on the current bond and contact set; false if it did not converge (or a solve failed).
-  bool equilibrate(IncrementRecord& rec);
+  bool equilibrate(IncrementRecord& rec, double tolerance);
+  static constexpr double kRoundTolerance = 1e-5;  // of the rounds that find bonds to break (see advance_to)
   // Energy (J) at positions x, and with grad=true the residual R = −∇W and tangent into the assembler.
   double evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R);
   // Breaks every overstressed bond; returns how many.
@@ -151,6 +157,8 @@ class Reducer {
   double force_scale_ = 1.0, mean_radius_ = 0.0;
   Eigen::VectorXd R_, dx_;
   std::vector<Vec3> trial_;
+  std::vector<Vec3> last_dx_;  // displacement of the last accepted sub-increment (predictor)
+  double last_df_ = 0.0;       // its change of the radius factor
 };
 
 }  // namespace sinter
