@@ -1,11 +1,22 @@
 #!/usr/bin/env bash
 # End-to-end check of the command line: `sinter run` analyses every stop and collects analysis.csv;
-# `sinter analyze` redoes a run folder and one snapshot (with a voxel image); bad flags exit with 2.
+# `sinter reduce` and [reduction] from_stops reduce a stop; `sinter analyze` redoes a run folder and one snapshot (with a voxel image); bad flags exit with 2.
 set -euo pipefail
 sinter=$1 src=$2 tmp=$3
 rm -rf "$tmp" && mkdir -p "$tmp"
 "$sinter" run "$src/cases/small" --output "$tmp/run" --quiet --no-figures
 test "$(wc -l < "$tmp/run/analysis.csv")" -eq 5   # header + green + 3 stops
+# Reduction from stop 3 ([reduction] from_stops): 8 increments + the record at 0.25, row 0 before.
+red="$tmp/run/reduction_stop3"
+test "$(wc -l < "$red/history.csv")" -eq 11
+test -s "$red/snapshots/001_dv0.250.h5" && test -s "$red/snapshots/002_dv0.410.h5"
+test "$(wc -l < "$red/analysis.csv")" -eq 3
+grep -q "reduction done" "$tmp/run/log.txt"
+# The porosity rises with the volume loss and stays below E8's no-shrinkage estimate.
+awk -F, 'NR == 2 { e0 = $4 } NR == 11 { exit !($4 > e0 + 0.05 && $4 <= $5 + 1e-3) }' "$red/history.csv"
+# `sinter reduce` on a snapshot gives the same final row.
+"$sinter" reduce "$src/cases/small" "$tmp/run/snapshots/003_stop.h5" --output "$tmp/red" --quiet --no-figures
+cmp <(tail -1 "$red/history.csv" | cut -d, -f1-21) <(tail -1 "$tmp/red/history.csv" | cut -d, -f1-21)
 "$sinter" analyze "$tmp/run" --no-figures --quiet --voxels 12
 test "$(wc -l < "$tmp/run/analysis.csv")" -eq 5
 "$sinter" analyze "$tmp/run/snapshots/003_stop.h5" --no-figures --image --image-voxels 8 --image-format raw \

@@ -149,6 +149,16 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'sintering.displacement_slack': must be >= 1"},
       {"stops = [0.45, 0.40]", "stops = [0.45, 0.40]\ndisplacement = \"total\"", "displacement =",
        "key 'sintering.displacement': \"total\" is not one of: relative, absolute"},
+      {"[solver]", "[reduction]\nmaterial = \"Ni\"\n[solver]", "material = \"Ni\"",
+       "key 'reduction.material': unknown material \"Ni\" (declare it in [[materials]])"},
+      {"[solver]", "[reduction]\nmaterial = \"NiO\"\nvolume_loss = 1.2\n[solver]", "volume_loss",
+       "key 'reduction.volume_loss': must be in (0, 1), got 1.2"},
+      {"[solver]", "[reduction]\nmaterial = \"NiO\"\nfrom_stops = [3]\n[solver]", "from_stops",
+       "key 'reduction.from_stops': stop 3 is not one of the sintering stops 1..2"},
+      {"[solver]", "[reduction]\nmaterial = \"NiO\"\nrecords = [0.3, 0.2]\n[solver]", "records",
+       "key 'reduction.records': record volume losses must be increasing"},
+      {"name = \"YSZ\"", "name = \"YSZ\"\nbond_strength = -1.0", "bond_strength",
+       "key 'materials[1].bond_strength': must be > 0, got -1"},
   };
   for (const Bad& b : cases) {
     const int line = write_case(b.from, b.to, b.marker);

@@ -309,10 +309,14 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   touch.top.assign(n, 0);
   const double near = set.plane_distance * dia.mean;
   const double top_depth = s.box.top == TopMode::Plate ? near : set.free_top_depth * dia.mean;
+  // A free bottom (reduction: no substrate) is treated like a free top: its mean column surface.
+  const double bottom_z = s.box.bottom_free ? column_bottom_height(s, skip, 2.0 * s.mean_radius()) : 0.0;
+  const double bottom_depth = s.box.bottom_free ? set.free_top_depth * dia.mean : near;
+  const double top_z = bottom_z + sz.height;
   for (std::size_t k = 0; k < n; ++k) {
     if (skip[k]) continue;
-    touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= near;
-    touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= sz.height - top_depth;
+    touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= bottom_z + bottom_depth;
+    touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= top_z - top_depth;
   }
   const PhaseClusters pc = find_clusters(n, phase_of, bonds, touch, skip);
   for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
