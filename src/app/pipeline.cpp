@@ -316,7 +316,12 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   set.material = reducing;
   OutputFolder out(out_root.string());
   for (const auto& p : out.snapshots()) fs::remove(p);
-  Reducer red(s, net, mats, set, make_linear_solver(cs.solver));
+  // Inexact Newton: each linear solve to linear_rtol; with CHOLMOD a factor is reused as the CG
+  // preconditioner while it converges fast (measured on nio-ysz: 44 s against 85 s, same result).
+  SolverOptions so = cs.solver;
+  so.rtol = set.linear_rtol;
+  if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;
+  Reducer red(s, net, mats, set, make_linear_solver(so));
   const double column = 2.0 * s.mean_radius();
   const double bottom0 = column_bottom_height(red.sample(), {}, column);
   // Solid fraction of the reducing material (E8's Φ_NiO): its share of the particle volume.

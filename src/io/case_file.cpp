@@ -416,6 +416,9 @@ CaseSettings load_case(const std::string& path) {
     r.max_rounds = int(rd.integer("max_rounds", r.max_rounds));
     if (r.max_rounds < 1) rd.fail("max_rounds", "must be >= 1");
     r.newton.tolerance = positive(rd, "newton_tolerance", r.newton.tolerance);
+    r.linear_rtol = positive(rd, "linear_rtol", r.linear_rtol);
+    if (r.linear_rtol >= 0.1) rd.fail("linear_rtol", "must be < 0.1");
+    r.cholmod_lagged = rd.choice("cholmod_reuse", "lagged", {"lagged", "fresh"}) == "lagged";
     r.newton.max_iterations = int(rd.integer("newton_max_iterations", r.newton.max_iterations));
     if (r.newton.max_iterations < 1) rd.fail("newton_max_iterations", "must be >= 1");
     rd.check_unknown();

@@ -353,8 +353,6 @@ IncrementRecord Reducer::advance_to(double dv) {
 
 double Reducer::residual_force() {
   update_pins();
-  NullSpaceInfo pins;
-  pins.pinned_dofs = pinned_;
   evaluate(s_.p.x, true, &R_);
   for (int d : pinned_) R_[d] = 0.0;
   return R_.lpNorm<Eigen::Infinity>();

@@ -37,6 +37,10 @@ struct ReductionSettings {
   int max_rounds = 200;          ///< break/contact rounds per increment
   NewtonSettings newton;
   std::vector<int> from_stops;   ///< `sinter run`: sintering stops (1-based) to reduce from; empty = none
+  /// Relative residual of each Newton linear solve (inexact Newton): iterative backends and the
+  /// lagged CHOLMOD factor stop there; the Newton tolerance still bounds the force residual.
+  double linear_rtol = 1e-4;
+  bool cholmod_lagged = true;    ///< CHOLMOD: reuse a factor as CG preconditioner across Newton iterations
 };
 
 /// What one increment did.
