@@ -317,7 +317,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   OutputFolder out(out_root.string());
   for (const auto& p : out.snapshots()) fs::remove(p);
   // Inexact Newton: each linear solve to linear_rtol; with CHOLMOD a factor is reused as the CG
-  // preconditioner while it converges fast (measured on nio-ysz: 44 s against 85 s, same result).
+  // preconditioner while it converges fast (measured on nio-ysz: 40 s against 85 s, same result).
   SolverOptions so = cs.solver;
   so.rtol = set.linear_rtol;
   if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;

@@ -39,7 +39,7 @@ struct ReductionSettings {
   std::vector<int> from_stops;   ///< `sinter run`: sintering stops (1-based) to reduce from; empty = none
   /// Relative residual of each Newton linear solve (inexact Newton): iterative backends and the
   /// lagged CHOLMOD factor stop there; the Newton tolerance still bounds the force residual.
-  double linear_rtol = 1e-4;
+  double linear_rtol = 1e-2;
   bool cholmod_lagged = true;    ///< CHOLMOD: reuse a factor as CG preconditioner across Newton iterations
 };
 
