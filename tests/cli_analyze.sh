@@ -31,4 +31,14 @@ set +e
 "$sinter" analyze "$tmp/run" --section q=2 --quiet; rc=$?
 set -e
 test $rc -eq 2
+# A stop below the densest state the sample reaches is refused once the porosity rises again (exit 2),
+# and the stops reached are kept.
+mkdir -p "$tmp/floor"
+sed 's/^stops = \[.*\]/stops = [0.45, 0.02]/; /^\[reduction\]/,/^$/d' "$src/cases/small/case.toml" > "$tmp/floor/case.toml"
+set +e
+"$sinter" run "$tmp/floor" --output "$tmp/floor/out" --quiet --no-figures 2> "$tmp/floor/err.txt"; rc=$?
+set -e
+test $rc -eq 2
+grep -q "stop 2 (porosity 0.02) cannot be reached: the porosity passed its minimum" "$tmp/floor/err.txt"
+test -s "$tmp/floor/out/snapshots/001_stop.h5"
 echo "cli analyze: ok"

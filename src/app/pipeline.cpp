@@ -124,6 +124,9 @@ struct Reporter {
   }
 };
 
+/// How far the porosity may rise above its minimum before the remaining stops count as unreachable.
+constexpr double kPorosityRise = 0.01;
+
 const char* kHistoryHeader =
     "step,time_s,normalized_time,dt_s,porosity,mean_coordination,contacts,new_contacts,top_z_m,iterations,"
     "factorizations,solves,error_ratio,displacement_ratio,residual,isolated,floating_clusters,t_contacts_s,t_assembly_s,"
@@ -199,6 +202,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   const double land_tol = 1e-4;
   double eps_rate = meta.eps_rate;
   long steps_here = 0;
+  double eps_min = eps, time_min = s.time;  // densest state so far (for unreachable stops)
+  long step_min = s.step;
   auto fraction = [&] {
     if (by_porosity) return (eps_start - eps) / std::max(1e-12, eps_start - cs.stop_porosities.back());
     return s.time / (cs.stop_times.back() * tau);
@@ -249,6 +254,24 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     const double eps_new = measure(&t_por);
     if (rec.dt > 0) eps_rate = (eps - eps_new) / rec.dt;
     eps = eps_new;
+    if (eps < eps_min) {
+      eps_min = eps;
+      step_min = s.step;
+      time_min = s.time;
+    }
+    // Past its densest state the porosity rises again (the sample is at the end of what the model
+    // describes: lateral surfaces pull in, overlaps grow without bound); a lower stop is unreachable.
+    if (by_porosity && eps > eps_min + kPorosityRise) {
+      bar.finish();
+      const std::size_t k = std::size_t(meta.stops_done);
+      std::ostringstream os;
+      os << cs.file << ": sintering.stops: stop " << k + 1 << " (" << what << " " << cs.stop_porosities[k]
+         << ") cannot be reached: the " << what << " passed its minimum " << fmt("%.4f", eps_min) << " at step "
+         << step_min << " (t/tau " << fmt("%.4g", time_min / tau) << ") and has risen to " << fmt("%.4f", eps)
+         << " at step " << s.step << "; the stops reached so far are written";
+      say(os.str());
+      throw InputError(os.str());
+    }
     ++steps_here;
     row(rec);
     bar.update(fraction(), s.step,
