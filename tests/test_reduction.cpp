@@ -233,3 +233,37 @@ TEST(Reduction, ContactsFormWhenParticlesMeet) {
   EXPECT_LT(overlap, 0.01 * R);  // stiff YSZ–YSZ contact against soft NiO bonds
   EXPECT_LT(red.residual_force(), 1e-8 * red.force_scale());
 }
+
+// The backends reach the same equilibrium (inexact linear solves, lagged CHOLMOD factor, PETSc CG +
+// GAMG with the rigid-body modes, Eigen CG): the Newton tolerance, not the linear solver, sets the
+// answer. A jittered mixed cluster with unbreakable bonds shrunk to ΔV 0.41 in four increments.
+TEST(Reduction, BackendsReachTheSameEquilibrium) {
+  const Sample s = jittered_cluster(5, 3);
+  const ContactNetwork net = bond_overlaps(s);
+  const MaterialTable mats = materials(std::numeric_limits<double>::infinity());
+  std::vector<std::vector<Vec3>> x;
+  for (const std::string b : {"cholmod", "cholmod-lagged", "petsc", "eigen-cg"}) {
+    SolverOptions so;
+    so.backend = b == "cholmod-lagged" ? "cholmod" : b;
+    so.rtol = 1e-2;  // as the pipeline runs reduction (linear_rtol)
+    so.lag_max_iterations = b == "cholmod-lagged" ? 30 : 0;
+    so.petsc_options = "-ksp_type cg -pc_type gamg";
+    Reducer red(s, net, mats, settings(4), make_linear_solver(so));
+    IncrementRecord rec;
+    for (int k = 1; k <= 4; ++k) rec = red.advance_to(0.41 * k / 4);
+    EXPECT_LE(rec.residual, 1e-8) << b;
+    EXPECT_EQ(rec.cutbacks, 0) << b;
+    x.push_back(red.sample().p.x);
+  }
+  for (std::size_t m = 1; m < x.size(); ++m) {
+    double diff = 0.0;
+    for (std::size_t k = 0; k < s.p.size(); ++k) diff = std::max(diff, (x[m][k] - x[0][k]).norm());
+    EXPECT_LT(diff, 1e-7 * R) << "backend " << m;
+    Vec3 mean = Vec3::Zero();
+    for (std::size_t k = 0; k < s.p.size(); ++k) mean += x[m][k] - x[0][k];
+    mean /= double(s.p.size());
+    double rest = 0.0;
+    for (std::size_t k = 0; k < s.p.size(); ++k) rest = std::max(rest, (x[m][k] - x[0][k] - mean).norm());
+    std::printf("backend %zu: max difference %.3g R, mean %.3g R, after the mean %.3g R\n", m, diff / R, mean.norm() / R, rest / R);
+  }
+}

@@ -205,6 +205,10 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     if (it == set_.newton.max_iterations) break;
     t0 = std::chrono::steady_clock::now();
     solver_->set_matrix(asm_.matrix());
+    xyz_.resize(3 * Eigen::Index(n + 1));  // node coordinates (rigid-body modes for AMG), the plate node last
+    for (std::size_t k = 0; k < n; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
+    xyz_.segment<3>(3 * Eigen::Index(n)).setZero();
+    solver_->set_coordinates(xyz_);
     solver_->set_ordering_hint(
         [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
     dx_.setZero(R_.size());
@@ -218,6 +222,9 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     solver_->set_ordering_hint(nullptr);
     rec.t_solve += seconds_since(t0);
+    // An inexact solve with a preconditioner that couples the pinned dofs (AMG) leaves small values
+    // there; held particles must not move.
+    for (int d : pinned_) dx_[d] = 0.0;
     if (sr.factorized) ++rec.factorizations;
     ++rec.newton_iterations;
     // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.

@@ -159,7 +159,7 @@ class Reducer {
   long detached_ = 0, largest_ = 0, broken_total_ = 0;
   double f_ = 1.0, dv_ = 0.0;
   double force_scale_ = 1.0, mean_radius_ = 0.0;
-  Eigen::VectorXd R_, dx_;
+  Eigen::VectorXd R_, dx_, xyz_;
   std::vector<Vec3> trial_;
   std::vector<Vec3> last_dx_;  // displacement of the last accepted sub-increment (predictor)
   double last_df_ = 0.0;       // its change of the radius factor
