@@ -116,7 +116,7 @@ def main():
 
     def grid(title):
         n = len(cases)
-        fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.8), squeeze=False)
+        fig, axes = plt.subplots(1, n, figsize=(max(4.2 * n, 8.0), 3.8), squeeze=False)
         fig.suptitle(title)
         return fig, axes[0]
 
