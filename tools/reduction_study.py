@@ -121,29 +121,27 @@ def main():
         return fig, axes[0]
 
     colors = ["tab:blue", "tab:orange", "tab:green"]
-    fig, axes = grid("Porosity during reduction (solid) and E8 no-shrinkage estimate (dashed)")
-    for ax, c in zip(axes, cases):
-        for k in (1, 2, 3):
-            dv = series(c, k, "volume_loss")
-            ax.plot(dv, series(c, k, "porosity"), "-o", ms=3, color=colors[k - 1],
-                    label=f"from ε = {series(c, k, 'porosity')[0]:.3f}")
-            ax.plot(dv, series(c, k, "e8_porosity"), "--", color=colors[k - 1])
-        ax.set(title=c, xlabel="ΔV (NiO volume loss)", ylabel="porosity")
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "porosity_vs_dv.png"), dpi=120)
 
-    fig, axes = grid("TPB during reduction: total (solid), active (dotted)")
-    for ax, c in zip(axes, cases):
-        for k in (1, 2, 3):
-            dv = series(c, k, "volume_loss")
-            ax.plot(dv, [v * 1e-12 for v in series(c, k, "tpb_total_per_m2")], "-", color=colors[k - 1],
-                    label=f"from ε = {series(c, k, 'porosity')[0]:.3f}")
-            ax.plot(dv, [v * 1e-12 for v in series(c, k, "tpb_active_per_m2")], ":", color=colors[k - 1])
-        ax.set(title=c, xlabel="ΔV", ylabel="TPB (µm⁻²)")
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "tpb_vs_dv.png"), dpi=120)
+    def dv_figure(name, title, ylabel, solid, other, style, scale=1.0, marker="", xlabel="ΔV"):
+        """One panel per case: column `solid` (and `other`, in `style`) vs ΔV for each of the 3 stops."""
+        fig, axes = grid(title)
+        for ax, c in zip(axes, cases):
+            for k in (1, 2, 3):
+                dv = series(c, k, "volume_loss")
+                ax.plot(dv, [scale * v for v in series(c, k, solid)], "-" + marker, ms=3, color=colors[k - 1],
+                        label=f"from ε = {series(c, k, 'porosity')[0]:.3f}")
+                ax.plot(dv, [scale * v for v in series(c, k, other)], style, color=colors[k - 1])
+            ax.set(title=c, xlabel=xlabel, ylabel=ylabel)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, name), dpi=120)
+
+    dv_figure("porosity_vs_dv.png", "Porosity during reduction (solid) and E8 no-shrinkage estimate (dashed)",
+              "porosity", "porosity", "e8_porosity", "--", marker="o", xlabel="ΔV (NiO volume loss)")
+    dv_figure("tpb_vs_dv.png", "TPB during reduction: total (solid), active (dotted)", "TPB (µm⁻²)",
+              "tpb_total_per_m2", "tpb_active_per_m2", ":", scale=1e-12)
+    dv_figure("shrinkage_vs_dv.png", "Sample shrinkage during reduction: z (solid), x (dashed)", "shrinkage (%)",
+              "shrink_z", "shrink_x", "--", scale=100.0)
 
     fig, axes = grid("TPB vs porosity: sintering (grey) and reduction to ΔV 0.41 (arrows)")
     for ax, c in zip(axes, cases):
@@ -160,17 +158,6 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "tpb_vs_porosity.png"), dpi=120)
 
-    fig, axes = grid("Sample shrinkage during reduction: z (solid), x (dashed)")
-    for ax, c in zip(axes, cases):
-        for k in (1, 2, 3):
-            dv = series(c, k, "volume_loss")
-            ax.plot(dv, [100 * v for v in series(c, k, "shrink_z")], "-", color=colors[k - 1],
-                    label=f"from ε = {series(c, k, 'porosity')[0]:.3f}")
-            ax.plot(dv, [100 * v for v in series(c, k, "shrink_x")], "--", color=colors[k - 1])
-        ax.set(title=c, xlabel="ΔV", ylabel="shrinkage (%)")
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "shrinkage_vs_dv.png"), dpi=120)
     print(f"reduction study of {len(cases)} cases: {a.out}/reduction_study.csv and 4 figures")
 
 

@@ -381,15 +381,15 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
     return Vec3((q / double(x.size())).cwiseSqrt());
   };
   const Vec3 spread0 = spread();
+  auto shrinkage = [&]() { return Vec3(Vec3::Ones() - spread().cwiseQuotient(spread0)); };
   auto row = [&](int k, const IncrementRecord& r, const MicrostructureReport& rep, double t_an) {
     const ReductionCounts c = red.counts();
-    const Vec3 sp = spread();
+    const Vec3 sh = shrinkage();
     std::ostringstream os;
     os.precision(10);
     os << k << "," << r.volume_loss << "," << r.radius_factor << "," << rep.porosity << ","
        << e8_porosity(before.porosity, r.volume_loss, phi) << "," << rep.height << "," << rep.extent_x << ","
-       << rep.extent_y << "," << 1.0 - sp.z() / spread0.z() << "," << 1.0 - sp.x() / spread0.x() << ","
-       << 1.0 - sp.y() / spread0.y() << "," << 1.0 - rep.height / before.height << ","
+       << rep.extent_y << "," << sh.z() << "," << sh.x() << "," << sh.y() << "," << 1.0 - rep.height / before.height << ","
        << 1.0 - rep.extent_x / before.extent_x << "," << rep.pore_surface << "," << rep.tpb_total << ","
        << rep.tpb_active << "," << rep.mean_coordination << "," << c.bonds << "," << c.bonds_broken << ","
        << c.contacts << "," << c.touching << "," << c.loose << "," << c.detached_clusters << ","
@@ -458,9 +458,10 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
       const fs::path file = out.snapshot(++index, "dv" + fmt("%.3f", rec.volume_loss));
       save(out, file, view, red.network(), mats, rm);
       bar.finish();
+      const Vec3 sh = shrinkage();
       say(rm.label + ": porosity " + fmt("%.4f", rep.porosity) + " (E8 " +
           fmt("%.4f", e8_porosity(before.porosity, rec.volume_loss, phi)) + "), shrinkage z " +
-          fmt("%.4f", 1.0 - spread().z() / spread0.z()) + " x " + fmt("%.4f", 1.0 - spread().x() / spread0.x()) + ", TPB " + fmt("%.4g", rep.tpb_total) +
+          fmt("%.4f", sh.z()) + " x " + fmt("%.4f", sh.x()) + ", TPB " + fmt("%.4g", rep.tpb_total) +
           " m^-2 -> " + file.string());
       if (opt.analyze) {
         AnalyzeOptions a;
