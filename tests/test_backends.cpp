@@ -114,6 +114,75 @@ TEST(Backends, CholmodLaggedFactorMatchesFresh) {
   EXPECT_LT((v - w).norm() / w.norm(), 1e-7);
 }
 
+namespace {
+/// An SPD block system on a 12×12 grid of nodes: springs along the grid lines; with `zeros`, the
+/// diagonal neighbours are in the pattern too but carry explicit zero blocks (as contacts that may
+/// form do in reduction); with `extra` > 0 the first diagonal pair gets a spring of that stiffness.
+CsrMatrix grid_system(bool zeros, double extra) {
+  const int m = 12, n = m * m;
+  std::vector<std::pair<int, int>> springs, blank;
+  for (int y = 0; y < m; ++y)
+    for (int x = 0; x < m; ++x) {
+      const int a = y * m + x;
+      if (x + 1 < m) springs.emplace_back(a, a + 1);
+      if (y + 1 < m) springs.emplace_back(a, a + m);
+      if (x + 1 < m && y + 1 < m) blank.emplace_back(a, a + m + 1);
+    }
+  std::vector<std::pair<int, int>> edges = springs;
+  if (zeros || extra > 0) edges.insert(edges.end(), blank.begin(), blank.end());
+  BlockPattern p;
+  CsrMatrix K;
+  p.build(n, edges, K);
+  auto spring = [&](int a, int b, double k) {
+    const Eigen::Vector3d d(double(b % m - a % m), double(b / m - a / m), 0.3);
+    const Eigen::Matrix3d C = k * (d.normalized() * d.normalized().transpose()) + 0.05 * k * Eigen::Matrix3d::Identity();
+    add_block(K, p, a, a, C);
+    add_block(K, p, b, b, C);
+    add_block(K, p, a, b, -C);
+    add_block(K, p, b, a, -C);
+  };
+  for (const auto& [a, b] : springs) spring(a, b, 1.0 + 0.01 * a);
+  if (extra > 0) spring(blank[0].first, blank[0].second, extra);
+  for (int a = 0; a < n; ++a) add_block(K, p, a, a, 0.01 * Eigen::Matrix3d::Identity());  // held weakly
+  return K;
+}
+}  // namespace
+
+// Dropping the explicit zero blocks before the factorization changes no solution and leaves the
+// factor of the matrix assembled without those pairs (the same node graph, so the same ordering and
+// fill); a zero block that becomes nonzero gets a new symbolic analysis and is solved exactly.
+TEST(Backends, CholmodDropsZeroBlocks) {
+  const CsrMatrix with = grid_system(true, 0.0), without = grid_system(false, 0.0);
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(with.n, -1.0, 2.0);
+  auto solve = [&](const CsrMatrix& K, bool drop, CholmodSolver& s) {
+    s.set_matrix(K);
+    Eigen::VectorXd x;
+    s.solve(b, x);
+    Eigen::VectorXd r;
+    K.multiply(x, r);
+    EXPECT_LT((r - b).norm() / b.norm(), 1e-12) << drop;
+    return x;
+  };
+  SolverOptions keep, drop;
+  drop.cholmod_drop_zero_blocks = true;
+  CholmodSolver s_keep(keep), s_drop(drop), s_ref(keep);
+  const Eigen::VectorXd x_keep = solve(with, false, s_keep), x_drop = solve(with, true, s_drop);
+  solve(without, false, s_ref);
+  EXPECT_LT((x_drop - x_keep).norm() / x_keep.norm(), 1e-12);
+  EXPECT_EQ(s_drop.timings().factor_nonzeros, s_ref.timings().factor_nonzeros);
+  EXPECT_LT(s_drop.timings().factor_nonzeros, s_keep.timings().factor_nonzeros);
+  std::printf("factor nonzeros: %.0f with the zero blocks, %.0f without\n", s_keep.timings().factor_nonzeros,
+              s_drop.timings().factor_nonzeros);
+  // Same pattern, same values: no new analysis. One blank pair becomes a spring: a new analysis.
+  solve(with, true, s_drop);
+  EXPECT_EQ(s_drop.analyses(), 1);
+  const CsrMatrix touched = grid_system(true, 2.0);
+  CholmodSolver s_touched_ref(keep);
+  const Eigen::VectorXd x1 = solve(touched, true, s_drop), x1_ref = solve(touched, false, s_touched_ref);
+  EXPECT_EQ(s_drop.analyses(), 2);
+  EXPECT_LT((x1 - x1_ref).norm() / x1_ref.norm(), 1e-12);
+}
+
 // Renumbering particles along the Morton curve (as prepare_sintering does) is a permutation that
 // brings bonded neighbours closer in memory and changes no physics: the equilibrium velocities of
 // every particle, matched by id, equal those of the original numbering.

@@ -242,13 +242,20 @@ TEST(Reduction, BackendsReachTheSameEquilibrium) {
   const ContactNetwork net = bond_overlaps(s);
   const MaterialTable mats = materials(std::numeric_limits<double>::infinity());
   std::vector<std::vector<Vec3>> x;
-  for (const std::string b : {"cholmod", "cholmod-lagged", "petsc", "eigen-cg"}) {
+  // Fresh CHOLMOD (exact solves) is the reference; then the lagged factor as the pipeline runs it
+  // (zero blocks dropped, adaptive forcing), with fixed forcing, and without dropping; PETSc; Eigen.
+  for (const std::string b : {"cholmod", "cholmod-lagged", "cholmod-lagged-fixed", "cholmod-lagged-full", "petsc",
+                              "eigen-cg"}) {
     SolverOptions so;
-    so.backend = b == "cholmod-lagged" ? "cholmod" : b;
+    const bool lagged = b.rfind("cholmod-lagged", 0) == 0;
+    so.backend = lagged ? "cholmod" : b;
     so.rtol = 1e-2;  // as the pipeline runs reduction (linear_rtol)
-    so.lag_max_iterations = b == "cholmod-lagged" ? 30 : 0;
+    so.lag_max_iterations = lagged ? 30 : 0;
+    so.cholmod_drop_zero_blocks = b == "cholmod-lagged" || b == "cholmod-lagged-fixed";
     so.petsc_options = "-ksp_type cg -pc_type gamg";
-    Reducer red(s, net, mats, settings(4), make_linear_solver(so));
+    ReductionSettings set = settings(4);
+    set.adaptive_rtol = b != "cholmod-lagged-fixed";
+    Reducer red(s, net, mats, set, make_linear_solver(so));
     IncrementRecord rec;
     for (int k = 1; k <= 4; ++k) rec = red.advance_to(0.41 * k / 4);
     EXPECT_LE(rec.residual, 1e-8) << b;

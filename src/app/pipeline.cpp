@@ -344,6 +344,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   SolverOptions so = cs.solver;
   so.rtol = set.linear_rtol;
   if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;
+  so.cholmod_drop_zero_blocks = true;  // broken bonds and near pairs are zero blocks of the pattern
   Reducer red(s, net, mats, set, make_linear_solver(so));
   const double column = 2.0 * s.mean_radius();
   const double bottom0 = column_bottom_height(red.sample(), {}, column);

@@ -418,6 +418,10 @@ CaseSettings load_case(const std::string& path) {
     r.newton.tolerance = positive(rd, "newton_tolerance", r.newton.tolerance);
     r.linear_rtol = positive(rd, "linear_rtol", r.linear_rtol);
     if (r.linear_rtol >= 0.1) rd.fail("linear_rtol", "must be < 0.1");
+    r.adaptive_rtol = rd.boolean("adaptive_rtol", r.adaptive_rtol);
+    r.linear_rtol_max = positive(rd, "linear_rtol_max", r.linear_rtol_max);
+    if (!(r.linear_rtol_max >= r.linear_rtol && r.linear_rtol_max < 1))
+      rd.fail("linear_rtol_max", "must be in [linear_rtol, 1), got " + num(r.linear_rtol_max));
     r.cholmod_lagged = rd.choice("cholmod_reuse", "lagged", {"lagged", "fresh"}) == "lagged";
     r.newton.max_iterations = int(rd.integer("newton_max_iterations", r.newton.max_iterations));
     if (r.newton.max_iterations < 1) rd.fail("newton_max_iterations", "must be >= 1");

@@ -40,6 +40,12 @@ struct CholmodSolver::Impl {
   double lnz_at_order = 0.0;
   LinearSolver::NodePairs hint;               // extra node pairs for the ordering (near contacts)
   std::vector<std::pair<int, int>> edges;     // workspace of order_nodes
+  double nnz_at_order = 0.0;                  // entries of the matrix the ordering was computed for
+  // opts.cholmod_drop_zero_blocks: the matrix that is factored (K without its zero off-diagonal
+  // blocks) and workspaces of compress().
+  CsrMatrix Kc;
+  std::vector<int> kc_rowptr, kc_col;
+  std::vector<char> keep;
 
   explicit Impl(const SolverOptions& o) : opts(o) {
     // Debian's CHOLMOD runs its OpenMP loops with a fixed team of 4 threads whose idle spinning
@@ -94,22 +100,73 @@ struct CholmodSolver::Impl {
       for (int r = 0; r < 3; ++r) perm[std::size_t(3 * a + r)] = 3 * pn[std::size_t(a)] + r;
     ++times.orderings;
   }
-  /// Symbolic analysis of K; with the node ordering, an older permutation is reused until the factor
-  /// has grown by more than opts.cholmod_reorder_growth since that permutation was computed.
-  cholmod_factor* analyse(cholmod_sparse& A) {
+  /// Symbolic analysis of m (viewed as A); with the node ordering, an older permutation is reused
+  /// until the factor has grown by more than opts.cholmod_reorder_growth since that permutation was
+  /// computed, or the matrix has lost more than a tenth of its entries (bonds that broke).
+  cholmod_factor* analyse(const CsrMatrix& m, cholmod_sparse& A) {
     if (!node_ordering()) return cholmod_analyze(&A, &common);
-    bool ordered = perm.size() != A.nrow;
-    if (ordered) order_nodes(*K);
+    const double nnz = double(m.rowptr[std::size_t(m.n)]);
+    bool ordered = perm.size() != A.nrow || nnz < 0.9 * nnz_at_order;
+    if (ordered) order_nodes(m);
     common.method[0].ordering = CHOLMOD_GIVEN;
     cholmod_factor* f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
     if (f && !ordered && common.lnz > (1.0 + opts.cholmod_reorder_growth) * lnz_at_order) {
       cholmod_free_factor(&f, &common);
-      order_nodes(*K);
+      order_nodes(m);
       ordered = true;
       f = cholmod_analyze_p(&A, perm.data(), nullptr, 0, &common);
     }
-    if (ordered) lnz_at_order = common.lnz;
+    if (ordered) lnz_at_order = common.lnz, nnz_at_order = nnz;
     return f;
+  }
+  /// Kc = K without the off-diagonal 3×3 blocks whose nine entries are all zero; Kc's pattern
+  /// version changes only when the kept blocks change. Assumes K's rows are made of whole blocks.
+  void compress() {
+    const int nn = K->n / 3;
+    kc_rowptr.assign(std::size_t(K->n) + 1, 0);
+    kc_col.clear();
+    for (int a = 0; a < nn; ++a) {
+      const int k0 = K->rowptr[std::size_t(3 * a)], width = K->rowptr[std::size_t(3 * a + 1)] - k0;
+      keep.assign(std::size_t(width / 3), 0);
+      for (int t = 0; t < width / 3; ++t) {
+        bool any = K->col[std::size_t(k0 + 3 * t)] / 3 == a;
+        for (int r = 0; r < 3 && !any; ++r)
+          for (int c = 0; c < 3 && !any; ++c) any = K->val[std::size_t(K->rowptr[std::size_t(3 * a + r)] + 3 * t + c)] != 0.0;
+        keep[std::size_t(t)] = any;
+      }
+      for (int r = 0; r < 3; ++r) {
+        const int kr = K->rowptr[std::size_t(3 * a + r)];
+        for (int t = 0; t < width / 3; ++t)
+          if (keep[std::size_t(t)])
+            for (int c = 0; c < 3; ++c) kc_col.push_back(K->col[std::size_t(kr + 3 * t + c)]);
+        kc_rowptr[std::size_t(3 * a + r + 1)] = int(kc_col.size());
+      }
+    }
+    if (Kc.n != K->n || kc_rowptr != Kc.rowptr || kc_col != Kc.col) {
+      Kc.n = K->n;
+      Kc.rowptr.swap(kc_rowptr);
+      Kc.col.swap(kc_col);
+      ++Kc.pattern_version;
+    }
+    Kc.val.resize(Kc.col.size());
+    std::size_t w = 0;  // copy the kept values in the same order
+    for (int a = 0; a < nn; ++a) {
+      const int k0 = K->rowptr[std::size_t(3 * a)], width = K->rowptr[std::size_t(3 * a + 1)] - k0;
+      for (int r = 0; r < 3; ++r) {
+        const int kr = K->rowptr[std::size_t(3 * a + r)];
+        const int kept = Kc.rowptr[std::size_t(3 * a + r + 1)] - Kc.rowptr[std::size_t(3 * a + r)];
+        if (kept == width) {
+          std::memcpy(&Kc.val[w], &K->val[std::size_t(kr)], sizeof(double) * std::size_t(width));
+          w += std::size_t(width);
+          continue;
+        }
+        for (int t = 0, q = Kc.rowptr[std::size_t(3 * a + r)]; t < width / 3 && q < Kc.rowptr[std::size_t(3 * a + r + 1)]; ++t)
+          if (K->col[std::size_t(kr + 3 * t)] == Kc.col[std::size_t(q)]) {
+            for (int c = 0; c < 3; ++c) Kc.val[w++] = K->val[std::size_t(kr + 3 * t + c)];
+            q += 3;
+          }
+      }
+    }
   }
   ~Impl() {
     if (L) cholmod_free_factor(&L, &common);
@@ -137,15 +194,20 @@ struct CholmodSolver::Impl {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   void factorize() {
-    cholmod_sparse A = view(*K);
     auto t0 = std::chrono::steady_clock::now();
-    if (!L || analysed_pattern != K->pattern_version || analysed_for != K) {
+    const CsrMatrix* M = K;
+    if (opts.cholmod_drop_zero_blocks) {
+      compress();
+      M = &Kc;
+    }
+    cholmod_sparse A = view(*M);
+    if (!L || analysed_pattern != M->pattern_version || analysed_for != M) {
       if (L) cholmod_free_factor(&L, &common);
-      L = analyse(A);
+      L = analyse(*M, A);
       SINTER_VERIFY(L && common.status >= CHOLMOD_OK, NumericalError,
                     "CHOLMOD analysis failed (status " << common.status << ")");
-      analysed_pattern = K->pattern_version;
-      analysed_for = K;
+      analysed_pattern = M->pattern_version;
+      analysed_for = M;
       ++n_analyse;
       times.analyse += since(t0);
       t0 = std::chrono::steady_clock::now();
@@ -158,10 +220,12 @@ struct CholmodSolver::Impl {
                   "CHOLMOD factorization failed: matrix not positive definite (status "
                       << common.status << ", column " << L->minor << ")");
     ++n_factor;
-    // A factorization runs its fl flops about six times faster than a CG iteration with the factor
-    // runs its 4·lnz (measured with bench/solver_bench.cpp on 10,000-particle sintering states:
-    // 0.10 s for 1.4 Gflop against 6.5 ms per iteration).
-    factor_cost = common.lnz > 0 ? common.fl / (6.0 * 4.0 * common.lnz) : 20.0;
+    // Cost of a factorization in factor applications. The factorization's flop rate grows with the
+    // size of its dense blocks while an application stays bound by memory bandwidth, so the ratio
+    // grows like sqrt(fl/lnz) rather than like fl/lnz. Measured with bench/solver_bench.cpp on
+    // the 2-core machine: 10,000 particles, fl/lnz = 352: 0.11 s against 7 ms (15.7); 72,467
+    // particles, fl/lnz = 1350: 2.57 s against 84 ms (30.7). 0.84 sqrt(fl/lnz) gives 15.8 and 30.9.
+    factor_cost = common.lnz > 0 ? 0.84 * std::sqrt(common.fl / common.lnz) : 20.0;
     applications = 0.0;
     solves_with_factor = 0;
     refactor_next = false;
@@ -190,6 +254,7 @@ void CholmodSolver::set_matrix(const CsrMatrix& K) {
 void CholmodSolver::invalidate() {
   if (impl_->L) cholmod_free_factor(&impl_->L, &impl_->common);
   impl_->perm.clear();  // a resumed run starts without an ordering too
+  impl_->Kc = CsrMatrix{};
   impl_->refactor_next = false;
   impl_->skip_lag = impl_->lag_backoff = 0;
   for (cholmod_dense** d : {&impl_->B, &impl_->X})
@@ -234,6 +299,8 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
                 "CHOLMOD solve did not reach rtol " << m.opts.rtol << " (residual " << r.residual << ")");
   return rep;
 }
+
+void CholmodSolver::set_rtol(double rtol) { impl_->opts.rtol = rtol; }
 
 void CholmodSolver::set_ordering_hint(NodePairs pairs) { impl_->hint = std::move(pairs); }
 

@@ -15,6 +15,7 @@ class CholmodSolver final : public LinearSolver {
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   void invalidate() override;
+  void set_rtol(double rtol) override;
   void set_ordering_hint(NodePairs pairs) override;
   std::string name() const override { return "cholmod"; }
   std::string summary() const override;

@@ -38,9 +38,12 @@ void EigenCgSolver::set_matrix(const CsrMatrix& K) {
   else setup(impl_->jac);
 }
 
+void EigenCgSolver::set_rtol(double rtol) { impl_->opts.rtol = rtol; }
+
 SolveReport EigenCgSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   SolveReport rep;
   auto run = [&](auto& s) {
+    s.setTolerance(impl_->opts.rtol);
     x = s.solveWithGuess(b, x.size() == b.size() ? x : Eigen::VectorXd::Zero(b.size()).eval());
     rep.iterations = int(s.iterations());
     rep.residual = s.error();

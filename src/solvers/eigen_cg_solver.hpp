@@ -13,6 +13,7 @@ class EigenCgSolver final : public LinearSolver {
   ~EigenCgSolver() override;
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
+  void set_rtol(double rtol) override;
   std::string name() const override { return "eigen-cg"; }
 
  private:

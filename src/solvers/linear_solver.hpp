@@ -30,6 +30,10 @@ struct SolverOptions {
   /// factor grows by less than cholmod_reorder_growth) | metis | nesdis | amd (on the scalar matrix).
   std::string cholmod_ordering = "node-metis";
   double cholmod_reorder_growth = 0.05;
+  /// CHOLMOD: factor K without its off-diagonal 3×3 blocks that are exactly zero (pattern entries
+  /// kept for contacts that may form, bonds that broke): the same factor with less fill, at the
+  /// price of a symbolic analysis whenever the set of nonzero blocks changed. Used by reduction.
+  bool cholmod_drop_zero_blocks = false;
   std::string petsc_options;        ///< PETSc options database string from the case file
   std::string eigen_preconditioner = "ic";  ///< ic | jacobi
 };
@@ -42,6 +46,9 @@ class LinearSolver {
   virtual void set_matrix(const CsrMatrix& K) = 0;
   /// Solves K x = b; x holds the initial guess on entry for iterative methods.
   virtual SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
+  /// Relative residual target of the next solves (iterative backends and lagged CHOLMOD; a direct
+  /// solve is exact anyway). Replaces SolverOptions::rtol until called again.
+  virtual void set_rtol(double rtol) = 0;
   /// Forget any reused factorization/preconditioner (next solve starts fresh).
   virtual void invalidate() {}
   /// Ordering hint: a function that appends node pairs (3×3 blocks) likely to be coupled soon, so a

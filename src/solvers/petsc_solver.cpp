@@ -129,6 +129,17 @@ std::string PetscSolver::name() const {
   return std::string("petsc(") + (kt ? kt : "?") + "+" + (pt ? pt : "?") + ")";
 }
 
+void PetscSolver::set_rtol(double rtol) {
+  PetscBool user = PETSC_FALSE;
+  PetscOptionsHasName(nullptr, nullptr, "-ksp_rtol", &user);
+  if (user || rtol == impl_->opts.rtol) return;
+  impl_->opts.rtol = rtol;
+  PetscReal old_rtol, abstol, dtol;
+  PetscInt maxits;
+  check(KSPGetTolerances(impl_->ksp, &old_rtol, &abstol, &dtol, &maxits), "KSPGetTolerances");
+  check(KSPSetTolerances(impl_->ksp, rtol, abstol, dtol, maxits), "KSPSetTolerances");
+}
+
 void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) { impl_->coords = xyz; }
 
 void PetscSolver::set_matrix(const CsrMatrix& K) {

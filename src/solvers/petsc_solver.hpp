@@ -39,6 +39,8 @@ class PetscSolver final : public LinearSolver {
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   void set_coordinates(const Eigen::VectorXd& xyz) override;
+  /// Sets the KSP rtol, unless -ksp_rtol is in the options database (the user's flag wins).
+  void set_rtol(double rtol) override;
   std::string name() const override;
 
  private:

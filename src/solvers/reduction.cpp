@@ -192,6 +192,9 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
   pins.pinned_dofs = pinned_;
   const std::size_t n = s_.p.size();
   trial_.resize(n);
+  // Forcing term of the inexact Newton solves: 2-norms of the last residual and of the residual the
+  // linear model predicted for the accepted step.
+  double eta = set_.linear_rtol, last_norm = 0.0, predicted = 0.0;
   for (int it = 0; it <= set_.newton.max_iterations; ++it) {
     auto t0 = std::chrono::steady_clock::now();
     const double W = evaluate(s_.p.x, true, &R_);
@@ -203,7 +206,18 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     rec.residual = res;
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
+    const double norm = R_.norm();
+    if (set_.adaptive_rtol && it > 0) {
+      // Eisenstat–Walker choice 1: where the residual is ruled by the nonlinearity (contacts that open
+      // and close, a cut step), a tighter solve would not bring it down faster. Safeguarded against
+      // dropping faster than eta^golden, and held within [linear_rtol, linear_rtol_max].
+      const double floor = std::pow(eta, 1.618);
+      double e = std::abs(norm - predicted) / last_norm;
+      if (floor > 0.1) e = std::max(e, floor);
+      eta = std::clamp(e, set_.linear_rtol, set_.linear_rtol_max);
+    }
     t0 = std::chrono::steady_clock::now();
+    solver_->set_rtol(eta);
     solver_->set_matrix(asm_.matrix());
     xyz_.resize(3 * Eigen::Index(n + 1));  // node coordinates (rigid-body modes for AMG), the plate node last
     for (std::size_t k = 0; k < n; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
@@ -242,6 +256,12 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     if (!accepted) return false;
     s_.p.x.swap(trial_);
+    if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
+      asm_.matrix().multiply(dx_, lin_);
+      lin_ = R_ - lin_;
+      predicted = ((1.0 - alpha) * R_ + alpha * lin_).norm();
+      last_norm = norm;
+    }
   }
   return false;
 }
@@ -308,8 +328,9 @@ IncrementRecord Reducer::advance_to(double dv) {
     }
     // Rounds: equilibrium, then break the overstressed bonds and add the new contacts, until nothing
     // changes. Rounds that find changes need the state only to decide which bonds break, so they stop
-    // at a looser tolerance (1e-5 r̄ in displacement, far below the ~0.05 r̄ a bond stretches before it
-    // breaks); the last round is always converged to the full tolerance.
+    // at a looser tolerance (kRoundTolerance: a force error of 1e-4 E_min r̄², under 1 % of the force that
+    // breaks a 100 MPa bond, about 1e-4 r̄ in displacement against the ~0.05 r̄ a bond stretches before
+    // it breaks); the last round is always converged to the full tolerance.
     bool ok = false;
     bool loose_round = set_.newton.tolerance < kRoundTolerance;
     for (int round = 0; round < set_.max_rounds; ++round) {

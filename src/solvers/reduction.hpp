@@ -40,6 +40,11 @@ struct ReductionSettings {
   /// Relative residual of each Newton linear solve (inexact Newton): iterative backends and the
   /// lagged CHOLMOD factor stop there; the Newton tolerance still bounds the force residual.
   double linear_rtol = 1e-2;
+  /// Adaptive forcing (Eisenstat & Walker 1996, choice 1): each solve's relative residual follows how
+  /// well the last linear model predicted the new residual, between linear_rtol and linear_rtol_max;
+  /// false: every solve to linear_rtol.
+  bool adaptive_rtol = true;
+  double linear_rtol_max = 0.5;
   bool cholmod_lagged = true;    ///< CHOLMOD: reuse a factor as CG preconditioner across Newton iterations
 };
 
@@ -132,7 +137,7 @@ class Reducer {
   double bond_radius(const Bond& b) const { return b.a0 * std::min(factor(b.i), factor(b.j)); }
   // Newton on the current bond and contact set; false if it did not converge (or a solve failed).
   bool equilibrate(IncrementRecord& rec, double tolerance);
-  static constexpr double kRoundTolerance = 1e-5;  // of the rounds that find bonds to break (see advance_to)
+  static constexpr double kRoundTolerance = 1e-4;  // of the rounds that find bonds to break (see advance_to)
   // Energy (J) at positions x, and with grad=true the residual R = −∇W and tangent into the assembler.
   double evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R);
   // Breaks every overstressed bond; returns how many.
@@ -159,7 +164,7 @@ class Reducer {
   long detached_ = 0, largest_ = 0, broken_total_ = 0;
   double f_ = 1.0, dv_ = 0.0;
   double force_scale_ = 1.0, mean_radius_ = 0.0;
-  Eigen::VectorXd R_, dx_, xyz_;
+  Eigen::VectorXd R_, dx_, xyz_, lin_;  // lin_: linear residual R − K dx of the last Newton step
   std::vector<Vec3> trial_;
   std::vector<Vec3> last_dx_;  // displacement of the last accepted sub-increment (predictor)
   double last_df_ = 0.0;       // its change of the radius factor
