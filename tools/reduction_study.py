@@ -86,10 +86,16 @@ def main():
             subprocess.run([os.path.join(a.build, "sinter"), "run", work, "--output", out, "--quiet", "--no-figures"],
                            check=True, env=env)
             timings.append((c, "sinter run (pack, sinter, 3 reductions, analyses)", time.time() - t0))
-        for line in open(os.path.join(out, "log.txt")):
-            m = re.match(r"reduction done: .* ([0-9.]+) s$", line.strip())
-            if m:
-                timings.append((c, "reduction", float(m.group(1))))
+        # Reduction times: from the run's log, or from each reduction's own log when the reductions
+        # were run separately (`sinter reduce CASE SNAPSHOT --output OUT/CASE/reduction_stopK`).
+        logs = [os.path.join(out, "log.txt")] + [os.path.join(out, f"reduction_stop{k}", "log.txt") for k in (1, 2, 3)]
+        found = []
+        for log in filter(os.path.exists, logs):
+            for line in open(log):
+                m = re.match(r"reduction done: .* ([0-9.]+) s$", line.strip())
+                if m:
+                    found.append(float(m.group(1)))
+        timings += [(c, "reduction", t) for t in found[:3]]
 
     rows, sint = [], []
     for c in cases:
