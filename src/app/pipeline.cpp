@@ -43,6 +43,8 @@ struct OutputFolder {
     std::fclose(f);
     fs::remove(probe, ec);
   }
+  /// The sintering checkpoint (one file, replaced atomically; not part of the snapshot series).
+  fs::path checkpoint() const { return root / "checkpoint.h5"; }
   fs::path snapshot(int index, const std::string& what) const {
     char b[32];
     std::snprintf(b, sizeof b, "%03d_", index);
@@ -204,6 +206,19 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   long steps_here = 0;
   double eps_min = eps, time_min = s.time;  // densest state so far (for unreachable stops)
   long step_min = s.step;
+  auto last_checkpoint = std::chrono::steady_clock::now();
+  // Writes the checkpoint after a step; step checkpoints reset the solver state as stops do.
+  auto checkpoint = [&](bool by_steps) {
+    SnapshotMeta m = meta;
+    m.dt_next = stepper->dt_next();
+    m.porosity = eps;
+    m.eps_rate = eps_rate;
+    m.label = "checkpoint at step " + std::to_string(s.step) + " (" + what + " " + fmt("%.4f", eps) + ")";
+    write_snapshot(out.checkpoint().string(), s, net, mats, m);
+    if (by_steps) stepper->reset_solver_state();
+    last_checkpoint = std::chrono::steady_clock::now();
+    say.log.line(m.label + " -> " + out.checkpoint().string());
+  };
   auto fraction = [&] {
     if (by_porosity) return (eps_start - eps) / std::max(1e-12, eps_start - cs.stop_porosities.back());
     return s.time / (cs.stop_times.back() * tau);
@@ -274,12 +289,19 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     }
     ++steps_here;
     row(rec);
+    const bool by_steps = cs.checkpoint_steps > 0 && s.step % cs.checkpoint_steps == 0;
+    const bool by_time = cs.checkpoint_minutes > 0 &&
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >=
+                             60.0 * cs.checkpoint_minutes;
+    if (by_steps || by_time) checkpoint(by_steps);
     bar.update(fraction(), s.step,
                "eps " + fmt("%.4f", eps) + " t/tau " + fmt("%.4g", s.time / tau) + " it " +
                    std::to_string(rec.iterations));
     SINTER_VERIFY(std::isfinite(eps), NumericalError, "porosity is not finite at step " << s.step);
   }
   bar.finish();
+  std::error_code ec;
+  fs::remove(out.checkpoint(), ec);  // every stop is written: nothing left to resume from it
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
@@ -551,8 +573,28 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   MaterialTable mats = cs.materials;
   FigureJobs figures;  // stop figures are drawn while sintering goes on
   if (resuming) {
-    const fs::path last = snaps.back();
+    fs::path last = snaps.back();
     read_snapshot(last.string(), s, net, mats, meta);
+    // A checkpoint later than the newest snapshot is where the run got to; an unreadable one (a
+    // crash cannot leave a partial one: it is renamed into place) is reported and passed over.
+    if (fs::exists(out.checkpoint())) {
+      Sample cs_s;
+      ContactNetwork cs_net;
+      MaterialTable cs_mats;
+      SnapshotMeta cs_meta;
+      try {
+        read_snapshot(out.checkpoint().string(), cs_s, cs_net, cs_mats, cs_meta);
+        if (cs_meta.stage == "sintering" && cs_s.step > s.step) {
+          s = std::move(cs_s);
+          net = std::move(cs_net);
+          mats = std::move(cs_mats);
+          meta = std::move(cs_meta);
+          last = out.checkpoint();
+        }
+      } catch (const std::runtime_error& e) {
+        say("ignoring the checkpoint " + out.checkpoint().string() + ": " + e.what());
+      }
+    }
     SINTER_VERIFY(meta.case_hash == hash, InputError,
                   "cannot resume from " << last.string() << ": it was written for a different case file (hash "
                                         << meta.case_hash << ", case.toml now " << hash << ")");
@@ -560,6 +602,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   } else {
     for (const auto& p : snaps) fs::remove(p);
     fs::remove(out.root / "snapshots" / "failed_last_good.h5");
+    fs::remove(out.checkpoint());
     std::string summary;
     s = pack_stage(cs, &summary);
     say(summary);

@@ -433,6 +433,10 @@ CaseSettings load_case(const std::string& path) {
   cs.output_directory = out.string("directory", "output");
   cs.progress_every = int(out.integer("progress_every", 10));
   if (cs.progress_every < 1) out.fail("progress_every", "must be >= 1");
+  cs.checkpoint_steps = int(out.integer("checkpoint_steps", cs.checkpoint_steps));
+  if (cs.checkpoint_steps < 0) out.fail("checkpoint_steps", "must be >= 0 (0: no step checkpoints)");
+  cs.checkpoint_minutes = out.number("checkpoint_minutes", cs.checkpoint_minutes);
+  if (!(cs.checkpoint_minutes >= 0)) out.fail("checkpoint_minutes", "must be >= 0 (0: no wall-time checkpoints)");
   out.check_unknown();
 
   top.check_unknown();

@@ -57,6 +57,12 @@ struct CaseSettings {
   ReductionSettings reduction;          ///< [reduction]: NiO → Ni after sintering
   std::string output_directory;         ///< absolute or relative to the case directory
   int progress_every = 10;              ///< steps between progress lines on a non-terminal
+  /// Sintering checkpoints (OUTPUT/checkpoint.h5, replaced atomically) every this many steps; the
+  /// solver state is reset there as at stops, so a run resumed from one is bit-identical. 0 = none.
+  int checkpoint_steps = 20;
+  /// Also a checkpoint when this much wall time (min) passed since the last one; 0 = none. Such a
+  /// checkpoint does not reset the solver (runs stay deterministic): resuming from it is exact to round-off.
+  double checkpoint_minutes = 0.0;
 };
 
 /// Reads and validates a case; `path` is a case directory (containing case.toml) or a file.

@@ -1,6 +1,7 @@
 #include "io/history.hpp"
 
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <vector>
 
@@ -12,9 +13,13 @@ namespace sinter {
 HistoryWriter::HistoryWriter(const std::string& path, const std::string& header, long resume_step) {
   if (resume_step >= 0) {
     std::ifstream in(path);
+    std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // A run killed while appending may leave a last line without its newline: it is dropped.
+    if (!old.empty() && old.back() != '\n') old.erase(old.find_last_of('\n') == std::string::npos ? 0 : old.find_last_of('\n') + 1);
+    std::istringstream lines(old);
     std::string text = header + "\n", line;
     bool first = true;
-    while (std::getline(in, line)) {
+    while (std::getline(lines, line)) {
       if (first) {
         first = false;
         continue;  // old header
