@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "app/pipeline.hpp"
 #include "core/error.hpp"
@@ -75,5 +76,54 @@ TEST(Resume, RefusesSnapshotsOfAnotherCase) {
     FAIL() << "resume with a changed case file must be refused";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("different case file"), std::string::npos) << e.what();
+  }
+}
+
+// An unreadable checkpoint (here: garbage bytes) is reported and passed over: the run resumes from
+// the newest snapshot and still ends identical to an uninterrupted run.
+TEST(Resume, PassesOverAnUnreadableCheckpoint) {
+  RunOptions opt;
+  opt.quiet = true;
+  const fs::path a = make_case("resume_d"), b = make_case("resume_e");
+  ASSERT_EQ(run_case(load_case(a.string()), opt), 0);
+  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+  EXPECT_FALSE(fs::exists(b / "output/checkpoint.h5"));  // a finished run leaves none
+  fs::remove(b / "output/snapshots/002_stop.h5");
+  fs::remove(b / "output/snapshots/003_stop.h5");
+  std::ofstream(b / "output/checkpoint.h5") << "not an HDF5 file";
+  opt.resume = true;
+  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+  Sample sa, sb;
+  ContactNetwork na, nb;
+  MaterialTable ma, mb;
+  SnapshotMeta xa, xb;
+  read_snapshot((a / "output/snapshots/003_stop.h5").string(), sa, na, ma, xa);
+  read_snapshot((b / "output/snapshots/003_stop.h5").string(), sb, nb, mb, xb);
+  EXPECT_EQ(sa.step, sb.step);
+  for (std::size_t i = 0; i < sa.p.size(); ++i) ASSERT_EQ(sa.p.x[i], sb.p.x[i]) << "particle " << i;
+  std::ifstream log(b / "output/log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("ignoring the checkpoint"), std::string::npos);
+}
+
+// A checkpoint newer than the snapshots but written for another case file is refused, naming it.
+TEST(Resume, RefusesACheckpointOfAnotherCase) {
+  RunOptions opt;
+  opt.quiet = true;
+  const fs::path a = make_case("resume_f"), b = make_case("resume_g");
+  std::ofstream(a / "case.toml", std::ios::app) << "\n# another case\n";
+  ASSERT_EQ(run_case(load_case(a.string()), opt), 0);
+  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+  fs::remove(b / "output/snapshots/002_stop.h5");
+  fs::remove(b / "output/snapshots/003_stop.h5");
+  fs::copy_file(a / "output/snapshots/003_stop.h5", b / "output/checkpoint.h5");  // a later sintering state
+  opt.resume = true;
+  try {
+    run_case(load_case(b.string()), opt);
+    FAIL() << "a checkpoint of another case must be refused";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("checkpoint.h5"), std::string::npos) << m;
+    EXPECT_NE(m.find("different case file"), std::string::npos) << m;
   }
 }
