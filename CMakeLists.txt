@@ -14,6 +14,12 @@ if(SINTER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (fuzz/, tools/fuzz.sh): clang, every source instrumented for coverage + ASan/UBSan.
+option(SINTER_FUZZ "Build the libFuzzer targets in fuzz/ (configure with CXX=clang++)" OFF)
+if(SINTER_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -81,6 +87,14 @@ if(SINTER_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(SINTER_FUZZ)
+  foreach(target fuzz_case_file fuzz_snapshot)
+    add_executable(${target} fuzz/${target}.cpp)
+    target_link_libraries(${target} PRIVATE sinter_core)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
 
 # Benchmarks (bench/README.md): not part of ctest's pass/fail.

@@ -89,9 +89,18 @@ TEST(Snapshot, TruncatedFileIsRefused) {
 
 TEST(Snapshot, ForeignAndFutureFilesAreRefused) {
   const std::string foreign = tmp("foreign.h5");
-  hid_t f = H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
+  hid_t f = H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Fclose(f);
+  H5Pclose(fapl);
   EXPECT_EQ(read_error(foreign), foreign + ": not a sinter snapshot");
+  // An HDF5 file of the old format (no metadata checksums), as written by version 1 snapshots.
+  const std::string old = tmp("old_format.h5");
+  f = H5Fcreate(old.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(f);
+  EXPECT_NE(read_error(old).find("HDF5 superblock version 0, without metadata checksums"), std::string::npos)
+      << read_error(old);
   const std::string future = tmp("future.h5");
   fs::copy_file(tmp("roundtrip.h5"), future, fs::copy_options::overwrite_existing);
   f = H5Fopen(future.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
@@ -100,6 +109,18 @@ TEST(Snapshot, ForeignAndFutureFilesAreRefused) {
   H5Awrite(a, H5T_NATIVE_LLONG, &v);
   H5Aclose(a);
   H5Fclose(f);
-  EXPECT_EQ(read_error(future), future + ": snapshot format version 99, this program reads version 1");
+  EXPECT_EQ(read_error(future), future + ": snapshot format version 99, this program reads version 2");
   EXPECT_EQ(read_error(tmp("missing.h5")), "snapshot not found: " + tmp("missing.h5"));
+}
+
+// Inputs found by fuzzing the snapshot reader (tools/fuzz.sh) are refused with an InputError: a
+// dataset header claiming 26 TB of rows, and a corrupted object header of the old file format on
+// which HDF5 1.10.8 itself overflowed a buffer (refused now before any object header is read).
+TEST(Snapshot, FuzzFindingsAreRefused) {
+  for (const char* name : {"snapshot_huge_dataset.h5", "snapshot_hdf5_header_overflow.h5"}) {
+    const std::string path = std::string(SINTER_SOURCE_DIR) + "/tests/fuzz_regressions/" + name;
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const std::string e = read_error(path);
+    EXPECT_NE(e.find(path), std::string::npos) << e;
+  }
 }

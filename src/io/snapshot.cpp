@@ -18,7 +18,9 @@ namespace sinter {
 
 namespace {
 
-constexpr int kFormatVersion = 1;
+// Version 2: the file's metadata (superblock, object headers) carries HDF5's checksums (file format
+// of HDF5 1.10), which HDF5 verifies when it reads them.
+constexpr int kFormatVersion = 2;
 
 template <class T> hid_t h5type();
 template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
@@ -47,6 +49,12 @@ std::vector<T> read_dataset(hid_t loc, const char* name, hsize_t cols, const std
   const int nd = H5Sget_simple_extent_dims(space, dims, nullptr);
   SINTER_VERIFY((cols == 1 && nd == 1) || (cols > 1 && nd == 2 && dims[1] == cols), InputError,
                 path << ": dataset " << name << " has the wrong shape");
+  // Snapshots are written uncompressed, so a dataset cannot hold more bytes than the file: a larger
+  // size is a corrupted header (found by fuzzing: it asked for 26 TB).
+  std::error_code ec;
+  const auto file_bytes = std::filesystem::file_size(path, ec);
+  SINTER_VERIFY(!ec && dims[0] <= file_bytes / (sizeof(T) * cols), InputError,
+                path << ": dataset " << name << " claims " << dims[0] << " rows, more than the file holds (corrupted?)");
   std::vector<T> v(dims[0] * cols);
   if (!v.empty())
     SINTER_VERIFY(H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0, InputError,
@@ -106,7 +114,12 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   {
-    H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    // The HDF5 1.10 file format: checksummed metadata, so a corrupted header is refused by HDF5
+    // instead of being parsed (readable by HDF5 1.10 and later: h5py, ParaView).
+    H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    SINTER_VERIFY(fapl.ok() && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0, IoError,
+                  "cannot set the HDF5 file format for " << tmp);
+    H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp);
     attr_string(f, "format", "sinter-snapshot");
     attr_long(f, "version", kFormatVersion);
@@ -182,6 +195,14 @@ void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, Mate
   SINTER_VERIFY(H5Fis_hdf5(path.c_str()) > 0, InputError, path << ": not an HDF5 file (truncated or corrupted?)");
   H5Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   SINTER_VERIFY(f.ok(), InputError, path << ": cannot open as HDF5");
+  // Before any object header is read: snapshots have checksummed metadata (superblock version >= 2).
+  // An older file format has none, and HDF5 1.10.8 itself overflows a buffer on some corrupted
+  // headers of that format (found by fuzzing, tests/fuzz_regressions/).
+  H5F_info2_t info;
+  SINTER_VERIFY(H5Fget_info2(f, &info) >= 0 && info.super.version >= 2, InputError,
+                path << ": not a sinter snapshot of format version " << kFormatVersion
+                     << " (HDF5 superblock version " << info.super.version
+                     << ", without metadata checksums; older snapshots must be rewritten by re-running)");
   SINTER_VERIFY(H5Aexists(f, "format") > 0 && read_attr_string(f, "format", path) == "sinter-snapshot",
                 InputError, path << ": not a sinter snapshot");
   const long version = read_attr_long(f, "version", path);
