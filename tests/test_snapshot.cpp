@@ -29,6 +29,14 @@ std::string read_error(const std::string& path) {
   }
   return "no error";
 }
+/// Writes a valid snapshot of a small sintering state to path (each test its own file: ctest runs
+/// the tests of this file as separate processes, in parallel and in any order).
+void write_example(const std::string& path) {
+  test::SinteringStart st(200, 2.5e-6, 1);
+  SnapshotMeta meta;
+  meta.stage = "sintering";
+  write_snapshot(path, st.s, st.net, test::two_materials(), meta);
+}
 }  // namespace
 
 TEST(Snapshot, RoundTripIsExact) {
@@ -75,7 +83,8 @@ TEST(Snapshot, RoundTripIsExact) {
 }
 
 TEST(Snapshot, TruncatedFileIsRefused) {
-  const std::string f = tmp("roundtrip.h5"), t = tmp("truncated.h5");
+  const std::string f = tmp("truncated_source.h5"), t = tmp("truncated.h5");
+  write_example(f);
   std::ifstream in(f, std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 100u);
@@ -102,7 +111,7 @@ TEST(Snapshot, ForeignAndFutureFilesAreRefused) {
   EXPECT_NE(read_error(old).find("HDF5 superblock version 0, without metadata checksums"), std::string::npos)
       << read_error(old);
   const std::string future = tmp("future.h5");
-  fs::copy_file(tmp("roundtrip.h5"), future, fs::copy_options::overwrite_existing);
+  write_example(future);
   f = H5Fopen(future.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   hid_t a = H5Aopen(f, "version", H5P_DEFAULT);
   const long long v = 99;
