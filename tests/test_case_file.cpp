@@ -61,7 +61,9 @@ int write_case(const std::string& from, const std::string& to, const std::string
     EXPECT_NE(p, std::string::npos) << from;
     text.replace(p, from.size(), to);
   }
-  const fs::path dir = fs::path(SINTER_TEST_TMP) / "casefile";
+  // One folder per test: ctest runs the tests of this file as parallel processes.
+  const fs::path dir = fs::path(SINTER_TEST_TMP) /
+                       ("casefile_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   fs::create_directories(dir);
   g_path = (dir / "case.toml").string();
   std::ofstream(g_path) << text;
