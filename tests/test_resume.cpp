@@ -26,19 +26,10 @@ fs::path make_case(const std::string& name) {
   std::ofstream(dir / "case.toml") << text;
   return dir;
 }
-}  // namespace
 
-TEST(Resume, ResumedRunEndsIdentical) {
-  RunOptions opt;
-  opt.quiet = true;
-  const fs::path a = make_case("resume_a"), b = make_case("resume_b");
-  ASSERT_EQ(run_case(load_case(a.string()), opt), 0);
-  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
-  // Simulate a crash after stop 1: remove the later snapshots, then resume.
-  fs::remove(b / "output/snapshots/002_stop.h5");
-  fs::remove(b / "output/snapshots/003_stop.h5");
-  opt.resume = true;
-  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+/// The final stops of two runs hold the same state, bit for bit (step, time, plate, positions,
+/// contacts and bond radii, porosity).
+void expect_same_final_stop(const fs::path& a, const fs::path& b) {
   Sample sa, sb;
   ContactNetwork na, nb;
   MaterialTable ma, mb;
@@ -56,6 +47,21 @@ TEST(Resume, ResumedRunEndsIdentical) {
     ASSERT_EQ(na.i[c], nb.i[c]);
   }
   EXPECT_EQ(xa.porosity, xb.porosity);
+}
+}  // namespace
+
+TEST(Resume, ResumedRunEndsIdentical) {
+  RunOptions opt;
+  opt.quiet = true;
+  const fs::path a = make_case("resume_a"), b = make_case("resume_b");
+  ASSERT_EQ(run_case(load_case(a.string()), opt), 0);
+  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+  // Simulate a crash after stop 1: remove the later snapshots, then resume.
+  fs::remove(b / "output/snapshots/002_stop.h5");
+  fs::remove(b / "output/snapshots/003_stop.h5");
+  opt.resume = true;
+  ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
+  expect_same_final_stop(a, b);
   // The resumed history has one row per step, as the uninterrupted one.
   auto rows = [](const fs::path& p) {
     std::ifstream in(p);
@@ -93,14 +99,7 @@ TEST(Resume, PassesOverAnUnreadableCheckpoint) {
   std::ofstream(b / "output/checkpoint.h5") << "not an HDF5 file";
   opt.resume = true;
   ASSERT_EQ(run_case(load_case(b.string()), opt), 0);
-  Sample sa, sb;
-  ContactNetwork na, nb;
-  MaterialTable ma, mb;
-  SnapshotMeta xa, xb;
-  read_snapshot((a / "output/snapshots/003_stop.h5").string(), sa, na, ma, xa);
-  read_snapshot((b / "output/snapshots/003_stop.h5").string(), sb, nb, mb, xb);
-  EXPECT_EQ(sa.step, sb.step);
-  for (std::size_t i = 0; i < sa.p.size(); ++i) ASSERT_EQ(sa.p.x[i], sb.p.x[i]) << "particle " << i;
+  expect_same_final_stop(a, b);
   std::ifstream log(b / "output/log.txt");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("ignoring the checkpoint"), std::string::npos);

@@ -15,7 +15,10 @@ HistoryWriter::HistoryWriter(const std::string& path, const std::string& header,
     std::ifstream in(path);
     std::string old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     // A run killed while appending may leave a last line without its newline: it is dropped.
-    if (!old.empty() && old.back() != '\n') old.erase(old.find_last_of('\n') == std::string::npos ? 0 : old.find_last_of('\n') + 1);
+    if (!old.empty() && old.back() != '\n') {
+      const std::size_t nl = old.find_last_of('\n');
+      old.erase(nl == std::string::npos ? 0 : nl + 1);
+    }
     std::istringstream lines(old);
     std::string text = header + "\n", line;
     bool first = true;
