@@ -52,6 +52,7 @@ add_library(sinter_core
   src/solvers/petsc_solver.cpp
   src/solvers/quasi_static_sintering.cpp
   src/solvers/step_control.cpp
+  src/solvers/state_check.cpp
   src/solvers/explicit_sintering.cpp
   src/solvers/green_packing.cpp
   src/models/powder.cpp

@@ -26,8 +26,12 @@ sinter_test(test_layers)
 sinter_test(test_reference_cases)
 sinter_test(test_elastic_bond)
 sinter_test(test_reduction)
+sinter_test(test_faults)
 add_executable(snapshot_equal snapshot_equal.cpp)
 target_link_libraries(snapshot_equal PRIVATE sinter_core)
 add_test(NAME kill_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh $<TARGET_FILE:sinter>
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/kill_resume)
 set_tests_properties(kill_resume PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME fault_injection COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_injection.sh $<TARGET_FILE:sinter>
+         $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/fault_injection)
+set_tests_properties(fault_injection PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

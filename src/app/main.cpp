@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -164,6 +165,8 @@ int main(int argc, char** argv) {
   try {
     if (an->parsed()) return analyze_main(af);
     opt.figures = !no_figures;
+    // Test-only hook (tests/fault_injection.sh): trigger a numerical fault on purpose.
+    if (const char* f = std::getenv("SINTER_INJECT_FAULT")) opt.fault = parse_fault_injection(f, "SINTER_INJECT_FAULT");
     CaseSettings cs = load_case(case_dir);
     if (!backend.empty()) {
       SINTER_VERIFY(backend == "cholmod" || backend == "petsc" || backend == "eigen-cg", InputError,

@@ -143,6 +143,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
                  const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
   const auto t_start = std::chrono::steady_clock::now();
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs);
+  stepper->inject_fault(opt.fault);
   const bool fresh = meta.stage == "green";
   const long resume_step = fresh ? -1 : s.step;
   if (fresh) {
@@ -368,6 +369,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;
   so.cholmod_drop_zero_blocks = true;  // broken bonds and near pairs are zero blocks of the pattern
   Reducer red(s, net, mats, set, make_linear_solver(so));
+  red.inject_fault(opt.fault);
   const double column = 2.0 * s.mean_radius();
   const double bottom0 = column_bottom_height(red.sample(), {}, column);
   // Solid fraction of the reducing material (E8's Φ_NiO): its share of the particle volume.

@@ -7,6 +7,7 @@
 #include "assembly/contact_network.hpp"
 #include "io/case_file.hpp"
 #include "solvers/sintering_stepper.hpp"
+#include "solvers/state_check.hpp"
 
 namespace sinter {
 
@@ -17,6 +18,7 @@ struct RunOptions {
   std::string output_override;  ///< replaces the case's output directory if not empty
   bool analyze = true;          ///< analyse every snapshot written (records, tables, analysis.csv)
   bool figures = false;         ///< also draw figures (the command line turns this on)
+  FaultInjection fault;         ///< test-only: a numerical fault to trigger (SINTER_INJECT_FAULT)
 };
 
 /// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.

@@ -1,5 +1,7 @@
 #include "solvers/cholmod_solver.hpp"
 
+#include <sstream>
+
 #include <cholmod.h>
 #include <omp.h>
 
@@ -216,9 +218,16 @@ struct CholmodSolver::Impl {
     times.factorize += since(t0);
     times.factor_nonzeros = common.lnz;
     times.factor_flops = common.fl;
-    SINTER_VERIFY(common.status == CHOLMOD_OK, NumericalError,
-                  "CHOLMOD factorization failed: matrix not positive definite (status "
-                      << common.status << ", column " << L->minor << ")");
+    if (common.status != CHOLMOD_OK) {
+      // L->minor is the column of the permuted matrix where the factorization stopped (with a
+      // supernodal factor: the first column of the failing supernode).
+      long dof = -1;
+      if (L->minor < L->n) dof = L->Perm ? long(static_cast<const int*>(L->Perm)[L->minor]) : long(L->minor);
+      std::ostringstream os;
+      os << "CHOLMOD factorization failed: the matrix is singular or not positive definite (status " << common.status
+         << ", factor column " << L->minor << " of " << L->n << ")";
+      throw NumericalFault(FaultKind::Singular, -1, {}, -1, os.str(), dof);
+    }
     ++n_factor;
     // Cost of a factorization in factor applications. The factorization's flop rate grows with the
     // size of its dense blocks while an application stays bound by memory bandwidth, so the ratio
@@ -295,8 +304,12 @@ SolveReport CholmodSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   rep.residual = r.residual;
   m.applications += r.iterations + 1;
   ++m.solves_with_factor;
-  SINTER_VERIFY(r.converged, NumericalError,
-                "CHOLMOD solve did not reach rtol " << m.opts.rtol << " (residual " << r.residual << ")");
+  if (!r.converged) {
+    std::ostringstream os;
+    os << "CHOLMOD solve did not reach rtol " << m.opts.rtol << " with a fresh factor in " << r.iterations
+       << " refinement iterations (relative residual " << r.residual << ")";
+    throw NumericalFault(FaultKind::LinearSolve, -1, {}, -1, os.str());
+  }
   return rep;
 }
 

@@ -1,5 +1,7 @@
 #include "solvers/eigen_cg_solver.hpp"
 
+#include <sstream>
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 
@@ -47,8 +49,12 @@ SolveReport EigenCgSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     x = s.solveWithGuess(b, x.size() == b.size() ? x : Eigen::VectorXd::Zero(b.size()).eval());
     rep.iterations = int(s.iterations());
     rep.residual = s.error();
-    SINTER_VERIFY(s.info() == Eigen::Success, NumericalError,
-                  "Eigen CG did not converge in " << s.iterations() << " iterations (residual " << s.error() << ")");
+    if (s.info() != Eigen::Success) {
+      std::ostringstream os;
+      os << "Eigen CG did not reach rtol " << impl_->opts.rtol << " in " << s.iterations() << " iterations (relative residual "
+         << s.error() << ", limit solver.max_iterations = " << impl_->opts.max_iterations << ")";
+      throw NumericalFault(FaultKind::LinearSolve, -1, {}, -1, os.str());
+    }
   };
   if (impl_->use_ic) run(impl_->ic);
   else run(impl_->jac);

@@ -200,8 +200,13 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   KSPGetResidualNorm(m.ksp, &rnorm);
   VecNorm(m.b, NORM_2, &bnorm);
   rep.residual = bnorm > 0 ? rnorm / bnorm : 0.0;
-  SINTER_VERIFY(reason > 0, NumericalError,
-                "PETSc KSP did not converge: reason " << KSPConvergedReasons[reason] << " after " << its << " iterations");
+  if (reason <= 0) {
+    std::ostringstream os;
+    os << "PETSc KSP did not converge: reason " << KSPConvergedReasons[reason] << " after " << its
+       << " iterations (relative residual " << rep.residual << ")";
+    const bool indefinite = reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_INDEFINITE_MAT;
+    throw NumericalFault(indefinite ? FaultKind::Singular : FaultKind::LinearSolve, -1, {}, -1, os.str());
+  }
   return rep;
 }
 

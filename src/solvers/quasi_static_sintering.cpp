@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "core/error.hpp"
 
@@ -12,6 +13,26 @@ namespace sinter {
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Fault injection: node a's rows, columns and right-hand side become zero (nothing holds it).
+void zero_node(CsrMatrix& K, Eigen::VectorXd& F, int a) {
+  for (int r = 0; r < K.n; ++r)
+    for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
+      if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
+  F.segment<3>(3 * a).setZero();
+}
+
+/// A solver's fault with the step, the particle of its unknown and the particles K leaves unheld.
+NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault& f) {
+  std::ostringstream os;
+  os << "step " << s.step + 1 << ": " << f.what();
+  std::vector<std::int64_t> ids = unsupported_particles(s, K);
+  if (f.dof >= 0) {
+    os << " (unknown " << f.dof << ": " << describe_dof(s, f.dof) << ")";
+    if (f.dof / 3 < long(s.p.size())) ids.insert(ids.begin(), s.p.id[std::size_t(f.dof / 3)]);
+  }
+  return NumericalFault(f.kind, s.step + 1, ids, f.contact, os.str(), f.dof);
 }
 }  // namespace
 
@@ -49,6 +70,16 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
   apply_pinning(ns_, K, F_);
+  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, F_, n / 2);
+  // A particle with nothing holding it that the null-space handling did not pin: the system is
+  // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
+  if (std::vector<std::int64_t> loose = unsupported_particles(s, K); !loose.empty()) {
+    std::ostringstream os;
+    os << "step " << s.step + 1 << ": singular system: nothing holds particle";
+    for (auto id : loose) os << " " << id;
+    os << " (zero or negative diagonal of K after the null-space handling)";
+    throw NumericalFault(FaultKind::Singular, s.step + 1, loose, -1, os.str());
+  }
   rec.isolated = ns_.isolated_particles;
   rec.floating = ns_.floating_clusters;
   rec.t_assembly = seconds_since(t0);
@@ -64,8 +95,17 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
         [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
   if (V.size() != K.n) V.setZero(K.n);
   for (int d : ns_.pinned_dofs) V[d] = 0.0;
-  const SolveReport sr = solver_->solve(F_, V);
+  SolveReport sr;
+  try {
+    sr = solver_->solve(F_, V);
+  } catch (const NumericalFault& f) {
+    solver_->set_ordering_hint(nullptr);
+    throw located(s, K, f);
+  }
   solver_->set_ordering_hint(nullptr);  // it refers to s
+  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::NanVelocity)
+    V[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
+  check_finite(s, V, s.step + 1, "velocity");
   rec.iterations = sr.iterations;
   rec.factorizations = sr.factorized ? 1 : 0;
   remove_null_modes(ns_, n, V);
@@ -75,12 +115,20 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   std::swap(K.val, K_unpinned_);
   K.multiply(V, r_);
   std::swap(K.val, K_unpinned_);
-  double rmax = (F_unpinned_ - r_).lpNorm<Eigen::Infinity>();
+  r_ = F_unpinned_ - r_;
+  Eigen::Index worst = 0;
+  const double rmax = r_.cwiseAbs().maxCoeff(&worst);
   rec.residual = fmax > 0 ? rmax / fmax : rmax;
-  SINTER_VERIFY(std::isfinite(rec.residual) && rec.residual <= ctl_.equilibrium_tol, NumericalError,
-                "force equilibrium not reached at step " << s.step << ": max residual " << rec.residual
-                                                         << " of the largest sintering force (tolerance "
-                                                         << ctl_.equilibrium_tol << ")");
+  if (!(std::isfinite(rec.residual) && rec.residual <= ctl_.equilibrium_tol)) {
+    std::ostringstream os;
+    os << "step " << s.step + 1 << ": force equilibrium not reached: max residual " << rec.residual
+       << " of the largest sintering force " << fmax << " N (tolerance " << ctl_.equilibrium_tol << "), at "
+       << describe_dof(s, long(worst)) << "; solver " << solver_->name() << ", " << sr.iterations
+       << " iterations, relative residual " << sr.residual;
+    std::vector<std::int64_t> ids;
+    if (worst / 3 < n) ids.push_back(s.p.id[std::size_t(worst / 3)]);
+    throw NumericalFault(FaultKind::Equilibrium, s.step + 1, ids, -1, os.str(), long(worst));
+  }
   return rec;
 }
 
@@ -116,6 +164,18 @@ double QuasiStaticSinterer::solve_with_retries(const Sample& s, const ContactNet
 }
 
 StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_cap) {
+  // On a fault the sample is as the step found it; drop the contacts the step added too, so the
+  // state left behind is exactly the last good one.
+  const std::size_t contacts_at_start = net.size();
+  try {
+    return advance(s, net, dt_cap);
+  } catch (const NumericalError&) {
+    net.truncate(contacts_at_start);
+    throw;
+  }
+}
+
+StepRecord QuasiStaticSinterer::advance(Sample& s, ContactNetwork& net, double dt_cap) {
   auto t0 = std::chrono::steady_clock::now();
   StepRecord rec;
   rec.new_contacts = update_contacts(s, net);
@@ -174,7 +234,26 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
 
 StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt,
                                             double ratio, StepRecord& rec) {
-  move_geometry(s, net, V, dt, a2_new_, h_new_);
+  const long step = s.step + 1;
+  x_before_ = s.p.x;
+  const double top_before = s.box.top_z;
+  try {
+    move_geometry(s, net, V, dt, a2_new_, h_new_);
+    if (fault_.at(step) && fault_.what == FaultInjection::What::LeaveDomain && !s.p.x.empty())
+      s.p.x[s.p.size() / 2].z() += 10.0 * std::max(s.box.top_z, s.box.lx);
+    if (fault_.at(step) && fault_.what == FaultInjection::What::NegativeBond)
+      for (std::size_t c = 0; c < net.size(); ++c)  // the first pair contact
+        if (net.kind[c] == ContactKind::Pair) {
+          a2_new_[c] = -a2_new_[c];
+          break;
+        }
+    check_in_domain(s, nullptr, 0.0, stage_domain(s), step, &x_before_);
+    check_bond_radii(s, net, a2_new_, step);
+  } catch (const NumericalError&) {
+    s.p.x.swap(x_before_);
+    s.box.top_z = top_before;
+    throw;
+  }
   net.a2.swap(a2_new_);
   net.h.swap(h_new_);
   if (&V != &V_) V_ = V;

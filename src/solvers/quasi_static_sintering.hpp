@@ -11,6 +11,7 @@
 #include "models/sintering_law.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/sintering_stepper.hpp"
+#include "solvers/state_check.hpp"
 
 namespace sinter {
 
@@ -44,6 +45,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
     asm_.invalidate();  // the pattern (with its near pairs) is rebuilt from this state, as after a restart
     V_.resize(0);       // zero initial guess, as after a restart
   }
+  void inject_fault(const FaultInjection& f) override { fault_ = f; }
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
   std::string solver_summary() const override { return solver_->summary(); }
 
@@ -53,7 +55,10 @@ class QuasiStaticSinterer final : public SinteringStepper {
   template <class Solve>
   double solve_with_retries(const Sample& s, const ContactNetwork& net, double dt, const Eigen::VectorXd& V,
                             StepRecord& rec, double& ratio, Solve&& solve);
-  /// Moves s by dt·V, updates bonds, clock and the next step proposal.
+  /// The step proper (step() adds the clean-up after a fault).
+  StepRecord advance(Sample& s, ContactNetwork& net, double dt_cap);
+  /// Moves s by dt·V, updates bonds, clock and the next step proposal; checks the new state and
+  /// leaves s as it was when the check fails.
   StepRecord finish_step(Sample& s, ContactNetwork& net, const Eigen::VectorXd& V, double dt, double ratio,
                          StepRecord& rec);
   SinteringLaws law_;
@@ -66,7 +71,9 @@ class QuasiStaticSinterer final : public SinteringStepper {
   std::vector<double> K_unpinned_;
   Sample half_;
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;
+  std::vector<Vec3> x_before_;  // positions before the move, restored when the new state fails a check
   double dt_next_ = 0.0;
+  FaultInjection fault_;
 };
 
 }  // namespace sinter

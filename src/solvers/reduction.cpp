@@ -1,6 +1,7 @@
 #include "solvers/reduction.hpp"
 
 #include <algorithm>
+#include <sstream>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -51,6 +52,7 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
   s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
   s_.box.periodic_xy = false;
   s_.box.bottom_free = true;
+  domain_ = free_domain(s_);
   const int n = int(s_.p.size());
   r0_ = s_.p.radius;
   id_ = s_.p.id;
@@ -200,13 +202,29 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     const double W = evaluate(s_.p.x, true, &R_);
     apply_pinning(pins, asm_.matrix(), R_);
     rec.t_assembly += seconds_since(t0);
-    const double res = R_.lpNorm<Eigen::Infinity>() / force_scale_;
-    SINTER_VERIFY(std::isfinite(res), NumericalError, "reduction: the residual force is not finite");
+    const double res = R_.cwiseAbs().maxCoeff(&worst_dof_) / force_scale_;
+    if (!std::isfinite(res)) {
+      for (Eigen::Index d = 0; d < R_.size(); ++d)
+        if (!std::isfinite(R_[d])) worst_dof_ = d;
+      std::vector<std::int64_t> ids;
+      if (worst_dof_ / 3 < Eigen::Index(n)) ids.push_back(s_.p.id[std::size_t(worst_dof_ / 3)]);
+      throw NumericalFault(FaultKind::NotFinite, increment_, ids, -1,
+                           "reduction increment " + std::to_string(increment_) + ": the residual force on " +
+                               describe_dof(s_, long(worst_dof_)) + " is not finite",
+                           long(worst_dof_));
+    }
     rec.residual_history.push_back(res);
     rec.residual = res;
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
     const double norm = R_.norm();
+    if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular) {
+      CsrMatrix& K = asm_.matrix();
+      const int a = int(n / 2);
+      for (int r = 0; r < K.n; ++r)
+        for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
+          if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
+    }
     if (set_.adaptive_rtol && it > 0) {
       // Eisenstat–Walker choice 1: where the residual is ruled by the nonlinearity (contacts that open
       // and close, a cut step), a tighter solve would not bring it down faster. Safeguarded against
@@ -229,13 +247,19 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     SolveReport sr;
     try {
       sr = solver_->solve(R_, dx_);
-    } catch (const NumericalError&) {
+    } catch (const NumericalError& e) {
       solver_->set_ordering_hint(nullptr);
       rec.t_solve += seconds_since(t0);
+      last_failure_ = e.what();
+      if (auto* f = dynamic_cast<const NumericalFault*>(&e); f && f->dof >= 0)
+        last_failure_ += " (unknown " + std::to_string(f->dof) + ": " + describe_dof(s_, f->dof) + ")";
       return false;  // e.g. a tangent that is not positive definite: cut the increment back
     }
     solver_->set_ordering_hint(nullptr);
     rec.t_solve += seconds_since(t0);
+    if (fault_.at(increment_) && fault_.what == FaultInjection::What::NanVelocity)
+      dx_[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
+    check_finite(s_, dx_, increment_, "Newton displacement", "reduction increment");
     // An inexact solve with a preconditioner that couples the pinned dofs (AMG) leaves small values
     // there; held particles must not move.
     for (int d : pinned_) dx_[d] = 0.0;
@@ -243,7 +267,10 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     ++rec.newton_iterations;
     // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.
     const double slope = -R_.dot(dx_);  // dW/dα at α = 0
-    if (!(slope < 0)) return false;
+    if (!(slope < 0)) {
+      last_failure_ = "the Newton direction is not a descent direction (dW/dalpha = " + std::to_string(slope) + ")";
+      return false;
+    }
     const double noise = 1e-12 * std::abs(W) + 1e-300;
     double alpha = 1.0;
     bool accepted = false;
@@ -254,7 +281,11 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
         break;
       }
     }
-    if (!accepted) return false;
+    if (!accepted) {
+      last_failure_ = "the line search found no decrease of the energy in " +
+                      std::to_string(set_.newton.max_line_search + 1) + " halvings";
+      return false;
+    }
     s_.p.x.swap(trial_);
     if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
       asm_.matrix().multiply(dx_, lin_);
@@ -263,6 +294,10 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       last_norm = norm;
     }
   }
+  std::ostringstream os;
+  os << "Newton stopped after " << set_.newton.max_iterations << " iterations at residual " << rec.residual
+     << " E_min r^2 (tolerance " << tolerance << "), largest on " << describe_dof(s_, long(worst_dof_));
+  last_failure_ = os.str();
   return false;
 }
 
@@ -310,6 +345,7 @@ IncrementRecord Reducer::advance_to(double dv) {
   const std::size_t contacts_start = contacts_.size();
   double stride = dv - dv_;
   int halvings = 0;  // consecutive failures of the current sub-increment
+  ++increment_;
   if (loose_.empty()) update_pins();
   while (dv_ < dv) {
     const double dv_try = std::min(dv, dv_ + stride);
@@ -333,17 +369,36 @@ IncrementRecord Reducer::advance_to(double dv) {
     // it breaks); the last round is always converged to the full tolerance.
     bool ok = false;
     bool loose_round = set_.newton.tolerance < kRoundTolerance;
-    for (int round = 0; round < set_.max_rounds; ++round) {
-      ++rec.rounds;
-      if (!equilibrate(rec, loose_round ? kRoundTolerance : set_.newton.tolerance)) break;
-      const int changes = break_bonds() + detect_contacts(rec.t_contacts);
-      if (changes > 0) continue;
-      if (loose_round) {  // nothing changed at the loose tolerance: converge fully and check again
-        loose_round = false;
-        continue;
+    last_failure_ = "bonds still breaking after reduction.max_rounds = " + std::to_string(set_.max_rounds) + " rounds";
+    const auto restore = [&] {  // the state of the last equilibrium
+      s_.p.x = st.x;
+      for (std::size_t c = 0; c < bonds_.size(); ++c) bonds_[c].broken = st.broken[c];
+      broken_total_ = broken_before;
+      contacts_.resize(st.contacts);
+      active_.truncate(bonds_.size() + st.contacts);
+      f_ = st.f;
+      for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+      update_pins();
+    };
+    try {
+      for (int round = 0; round < set_.max_rounds; ++round) {
+        ++rec.rounds;
+        if (!equilibrate(rec, loose_round ? kRoundTolerance : set_.newton.tolerance)) break;
+        const int changes = break_bonds() + detect_contacts(rec.t_contacts);
+        if (changes > 0) continue;
+        if (loose_round) {  // nothing changed at the loose tolerance: converge fully and check again
+          loose_round = false;
+          continue;
+        }
+        ok = true;
+        break;
       }
-      ok = true;
-      break;
+      if (ok && fault_.at(increment_) && fault_.what == FaultInjection::What::LeaveDomain && !s_.p.x.empty())
+        s_.p.x[s_.p.size() / 2].z() = domain_.lo.z() - (domain_.hi.z() - domain_.lo.z());
+      if (ok) check_in_domain(s_, nullptr, 0.0, domain_, increment_, &st.x, "reduction increment");
+    } catch (const NumericalError&) {
+      restore();
+      throw;
     }
     if (ok) {
       last_dx_.resize(s_.p.size());
@@ -355,21 +410,20 @@ IncrementRecord Reducer::advance_to(double dv) {
       continue;
     }
     // Cut back: restore the state of the last equilibrium and halve the sub-increment.
-    s_.p.x = st.x;
-    for (std::size_t c = 0; c < bonds_.size(); ++c) bonds_[c].broken = st.broken[c];
-    broken_total_ = broken_before;
-    contacts_.resize(st.contacts);
-    active_.truncate(bonds_.size() + st.contacts);
-    f_ = st.f;
-    for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
-    update_pins();
+    restore();
     ++rec.cutbacks;
     ++halvings;
     stride *= 0.5;
-    SINTER_VERIFY(halvings <= set_.max_cutbacks, NumericalError,
-                  "reduction: no equilibrium found from volume loss " << dv_ << " to " << dv_try << " after "
-                      << halvings - 1 << " cut-backs (last residual " << rec.residual
-                      << " E_min r^2; raise reduction.max_cutbacks or newton_max_iterations)");
+    if (halvings > set_.max_cutbacks) {
+      std::ostringstream os;
+      os << "reduction increment " << increment_ << ": no equilibrium found from volume loss " << dv_ << " to "
+         << dv_try << " after " << halvings - 1 << " cut-backs; last failure: " << last_failure_
+         << " (raise reduction.max_cutbacks or newton_max_iterations)";
+      std::vector<std::int64_t> ids;
+      if (worst_dof_ >= 0 && worst_dof_ / 3 < Eigen::Index(s_.p.size()))
+        ids.push_back(s_.p.id[std::size_t(worst_dof_ / 3)]);
+      throw NumericalFault(FaultKind::Equilibrium, increment_, ids, -1, os.str(), long(worst_dof_));
+    }
   }
   rec.volume_loss = dv_;
   rec.radius_factor = f_;

@@ -14,6 +14,7 @@
 #include "models/elastic_bond.hpp"
 #include "models/materials.hpp"
 #include "solvers/linear_solver.hpp"
+#include "solvers/state_check.hpp"
 
 namespace sinter {
 
@@ -109,6 +110,9 @@ class Reducer {
   /// Max |residual force| (N) at the current positions, over the unpinned dofs.
   double residual_force();
   const LinearSolver& solver() const { return *solver_; }
+  /// Test-only hook: trigger a numerical fault on purpose (FaultInjection::step counts increments,
+  /// i.e. calls of advance_to, from 1).
+  void inject_fault(const FaultInjection& f) { fault_ = f; }
 
  private:
   struct Bond {
@@ -168,6 +172,11 @@ class Reducer {
   std::vector<Vec3> trial_;
   std::vector<Vec3> last_dx_;  // displacement of the last accepted sub-increment (predictor)
   double last_df_ = 0.0;       // its change of the radius factor
+  DomainBounds domain_;        // where the particle centres must stay
+  long increment_ = 0;         // calls of advance_to so far
+  std::string last_failure_;   // why the last failed sub-increment failed (for the report)
+  Eigen::Index worst_dof_ = -1;  // unknown with the largest residual at the last Newton iterate
+  FaultInjection fault_;
 };
 
 }  // namespace sinter

@@ -2,6 +2,8 @@
 /// The interface shared by the implicit (default) and explicit (reference) sintering steppers.
 #include <string>
 
+#include "core/error.hpp"
+#include "solvers/state_check.hpp"
 #include "solvers/step_control.hpp"
 
 namespace sinter {
@@ -19,6 +21,11 @@ class SinteringStepper {
   virtual void set_dt_next(double dt) = 0;
   /// Drops reused solver state so that a resumed run continues exactly like an uninterrupted one.
   virtual void reset_solver_state() {}
+  /// Test-only hook: trigger a numerical fault on purpose (see FaultInjection).
+  virtual void inject_fault(const FaultInjection& f) {
+    SINTER_VERIFY(f.what == FaultInjection::What::None, InputError,
+                  describe() << " has no fault-injection hook");
+  }
   virtual std::string describe() const = 0;
   /// One line on where the linear solver's time went (for the log); empty if nothing to say.
   virtual std::string solver_summary() const { return {}; }

@@ -1,0 +1,144 @@
+#include "solvers/state_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "assembly/block_system.hpp"
+
+namespace sinter {
+
+DomainBounds stage_domain(const Sample& s) {
+  const double m = 0.5 * std::max({s.box.lx, s.box.ly, s.box.top_z});
+  DomainBounds d;
+  d.lo = Vec3(-m, -m, s.box.bottom_free ? -m : 0.0);
+  d.hi = Vec3(s.box.lx + m, s.box.ly + m, s.box.top == TopMode::Plate ? s.box.top_z : s.box.top_z + m);
+  return d;
+}
+
+DomainBounds free_domain(const Sample& s) {
+  DomainBounds d{Vec3::Zero(), Vec3::Zero()};
+  if (s.p.size() == 0) return d;
+  d.lo = d.hi = s.p.x[0];
+  for (const Vec3& x : s.p.x) {
+    d.lo = d.lo.cwiseMin(x);
+    d.hi = d.hi.cwiseMax(x);
+  }
+  const double m = 0.5 * (d.hi - d.lo).maxCoeff() + s.max_radius();
+  d.lo.array() -= m;
+  d.hi.array() += m;
+  return d;
+}
+
+FaultInjection parse_fault_injection(const std::string& spec, const std::string& source) {
+  FaultInjection f;
+  if (spec.empty()) return f;
+  const auto at = spec.find('@');
+  const std::string kind = spec.substr(0, at);
+  if (kind == "nan-velocity") f.what = FaultInjection::What::NanVelocity;
+  else if (kind == "singular") f.what = FaultInjection::What::Singular;
+  else if (kind == "negative-bond") f.what = FaultInjection::What::NegativeBond;
+  else if (kind == "leave-domain") f.what = FaultInjection::What::LeaveDomain;
+  std::size_t used = 0;
+  long step = -1;
+  if (at != std::string::npos) try {
+      step = std::stol(spec.substr(at + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+  SINTER_VERIFY(f.what != FaultInjection::What::None && at != std::string::npos && used > 0 &&
+                    used == spec.size() - at - 1 && step >= 0,
+                InputError,
+                source << " = \"" << spec
+                       << "\": expected KIND@STEP with KIND nan-velocity, singular, negative-bond or leave-domain");
+  f.step = step;
+  return f;
+}
+
+std::string describe_dof(const Sample& s, long dof) {
+  const long n = long(s.p.size());
+  std::ostringstream os;
+  if (dof < 0) return "an unknown unknown";
+  const long node = dof / 3;
+  const char axis = "xyz"[dof % 3];
+  if (node >= n) os << "the top plate (" << axis << ")";
+  else os << "particle " << s.p.id[std::size_t(node)] << " (index " << node << ", " << axis << ")";
+  return os.str();
+}
+
+namespace {
+std::int64_t id_of(const Sample& s, long node) {
+  return node < long(s.p.size()) ? s.p.id[std::size_t(node)] : -1;  // -1: the plate
+}
+std::string position(const Vec3& x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "(" << x.x() << ", " << x.y() << ", " << x.z() << ") m";
+  return os.str();
+}
+}  // namespace
+
+void check_finite(const Sample& s, const Eigen::VectorXd& V, long step, const char* what, const char* stage) {
+  for (Eigen::Index d = 0; d < V.size(); ++d)
+    if (!std::isfinite(V[d])) {
+      std::ostringstream os;
+      os << stage << " " << step << ": the " << what << " of " << describe_dof(s, long(d)) << " is " << V[d];
+      const long node = long(d) / 3;
+      std::vector<std::int64_t> ids;
+      if (node < long(s.p.size())) ids.push_back(id_of(s, node));
+      throw NumericalFault(FaultKind::NotFinite, step, ids, -1, os.str(), long(d));
+    }
+}
+
+void check_in_domain(const Sample& s, const Eigen::VectorXd* V, double dt, const DomainBounds& d, long step,
+                     const std::vector<Vec3>* from, const char* stage) {
+  for (std::size_t a = 0; a < s.p.size(); ++a) {
+    Vec3 x = s.p.x[a];
+    if (V) x += dt * V->segment<3>(3 * Eigen::Index(a));
+    const bool finite = x.allFinite();
+    if (finite && (x.array() >= d.lo.array()).all() && (x.array() <= d.hi.array()).all()) continue;
+    std::ostringstream os;
+    os << stage << " " << step << ": particle " << s.p.id[a] << " (index " << a << ", radius " << s.p.radius[a]
+       << " m) ";
+    if (!finite) {
+      os << "has a centre that is not finite: " << position(x);
+      throw NumericalFault(FaultKind::NotFinite, step, {s.p.id[a]}, -1, os.str());
+    }
+    os << "left the domain: centre " << position(x) << " from " << position(from ? (*from)[a] : s.p.x[a]) << ", domain "
+       << position(d.lo) << " to " << position(d.hi);
+    throw NumericalFault(FaultKind::OutsideDomain, step, {s.p.id[a]}, -1, os.str());
+  }
+}
+
+void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vector<double>& a2, long step) {
+  for (std::size_t c = 0; c < a2.size(); ++c) {
+    if (std::isfinite(a2[c]) && a2[c] >= 0.0) continue;
+    std::ostringstream os;
+    std::vector<std::int64_t> ids{s.p.id[std::size_t(net.i[c])]};
+    os << "step " << step << ": contact " << c << " between particle " << ids[0];
+    if (net.j[c] >= 0) {
+      ids.push_back(s.p.id[std::size_t(net.j[c])]);
+      os << " and particle " << ids[1];
+    } else {
+      os << " and the " << (net.kind[c] == ContactKind::Bottom ? "bottom plane" : "top plate");
+    }
+    os << " has a bond radius squared of " << a2[c] << " m^2 (was " << net.a2[c] << ")";
+    throw NumericalFault(FaultKind::BondRadius, step, ids, long(c), os.str());
+  }
+}
+
+std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, std::size_t limit) {
+  std::vector<std::int64_t> ids;
+  const int nodes = K.n / 3;
+  for (int a = 0; a < nodes && ids.size() < limit; ++a) {
+    bool bad = false;
+    for (int r = 3 * a; r < 3 * a + 3; ++r)
+      for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
+        if (K.col[std::size_t(k)] == r && !(K.val[std::size_t(k)] > 0.0)) bad = true;
+    if (bad) ids.push_back(id_of(s, a));
+  }
+  return ids;
+}
+
+}  // namespace sinter
