@@ -35,3 +35,6 @@ set_tests_properties(kill_resume PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=
 add_test(NAME fault_injection COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_injection.sh $<TARGET_FILE:sinter>
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/fault_injection)
 set_tests_properties(fault_injection PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME bad_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_io.sh $<TARGET_FILE:sinter>
+         $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/bad_io)
+set_tests_properties(bad_io PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

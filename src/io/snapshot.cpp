@@ -2,8 +2,14 @@
 
 #include <hdf5.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,7 +41,7 @@ void write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsi
   SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
   if (rows * cols > 0)
     SINTER_VERIFY(H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, IoError,
-                  "cannot write dataset " << name << " in " << path);
+                  "cannot write dataset " << name << " in " << path << " (disk full?)");
 }
 
 template <class T>
@@ -95,32 +101,101 @@ bool is_snapshot_name(const std::string& n) {
          n.find('.') == n.size() - 3;
 }
 
+namespace {
+/// Forces a written file (or a folder's entries) to the disk; throws IoError if that fails.
+void sync_to_disk(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  SINTER_VERIFY(fd >= 0, IoError, "cannot open " << path << " to sync it: " << std::strerror(errno));
+  const int r = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  SINTER_VERIFY(r == 0 || directory, IoError, "cannot sync " << path << " to the disk (disk full?): " << std::strerror(err));
+}
+
+/// Writes `path` through `tmp`: write(tmp), sync it, rename it over path, sync the folder. On any
+/// failure tmp is removed and path is left as it was (the earlier output survives).
+template <class Write>
+void replace_atomically(const std::string& path, const std::string& tmp, Write&& write) {
+  try {
+    write();
+    sync_to_disk(tmp, false);
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  const fs::path dir = fs::path(path).parent_path();
+  sync_to_disk(dir.empty() ? std::string(".") : dir.string(), true);  // the rename itself (best effort)
+}
+}  // namespace
+
+/// Keeps the core driver's memory image of a file when HDF5 closes it (H5Fget_file_image of HDF5
+/// 1.10.8 returns an image whose superblock checksum is wrong for the 1.10 format: HDF5 issue
+/// #1915, fixed in 2025; the image at close is the real closed file).
+struct ClosedImage {
+  void* mem = nullptr;      ///< the closed file's bytes (owned once HDF5 has closed the file)
+  std::size_t allocated = 0;
+  ClosedImage() = default;
+  ClosedImage(const ClosedImage&) = delete;
+  ClosedImage& operator=(const ClosedImage&) = delete;
+  ~ClosedImage() { std::free(mem); }
+  static void* malloc_cb(std::size_t size, H5FD_file_image_op_t, void* u) {
+    static_cast<ClosedImage*>(u)->allocated = size;
+    return std::malloc(size);
+  }
+  static void* memcpy_cb(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t, void*) {
+    return std::memcpy(dest, src, size);
+  }
+  static void* realloc_cb(void* ptr, std::size_t size, H5FD_file_image_op_t, void* u) {
+    void* p = std::realloc(ptr, size);
+    if (p) static_cast<ClosedImage*>(u)->allocated = size;
+    return p;
+  }
+  static herr_t free_cb(void* ptr, H5FD_file_image_op_t op, void* u) {
+    auto* self = static_cast<ClosedImage*>(u);
+    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr && !self->mem) self->mem = ptr;  // keep it
+    else std::free(ptr);
+    return 0;
+  }
+  static void* copy_cb(void* u) { return u; }
+  static herr_t udata_free_cb(void*) { return 0; }
+  H5FD_file_image_callbacks_t callbacks() {
+    return {malloc_cb, memcpy_cb, realloc_cb, free_cb, copy_cb, udata_free_cb, this};
+  }
+};
+
 void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  {
+  replace_atomically(path, tmp, [&] {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     SINTER_VERIFY(out.good(), IoError, "cannot write " << tmp);
     out << text;
     out.flush();
     SINTER_VERIFY(out.good(), IoError, "write failed (disk full?): " << tmp);
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+  });
 }
 
 void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
                     const MaterialTable& mats, const SnapshotMeta& meta) {
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // The file is built in memory (HDF5's core driver, no backing store) and then written by plain
+  // writes: a disk that fills up fails those writes, which are checked, instead of failing inside
+  // HDF5 (HDF5 1.10.8 then keeps a half-closed file that crashes it at exit).
+  ClosedImage closed;
   {
     // The HDF5 1.10 file format: checksummed metadata, so a corrupted header is refused by HDF5
     // instead of being parsed (readable by HDF5 1.10 and later: h5py, ParaView).
     H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    SINTER_VERIFY(fapl.ok() && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0, IoError,
-                  "cannot set the HDF5 file format for " << tmp);
+    H5FD_file_image_callbacks_t cb = closed.callbacks();
+    SINTER_VERIFY(fapl.ok() && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
+                      H5Pset_fapl_core(fapl, 1 << 20, 0) >= 0 && H5Pset_file_image_callbacks(fapl, &cb) >= 0,
+                  IoError, "cannot set the HDF5 file format for " << tmp);
     H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
-    SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp);
+    SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp << " in memory");
     attr_string(f, "format", "sinter-snapshot");
     attr_long(f, "version", kFormatVersion);
     attr_string(f, "stage", meta.stage);
@@ -182,11 +257,33 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
     std::vector<double> dens;
     for (const auto& mt : mats.items) dens.push_back(mt.density);
     write_dataset(gm, "density", dens.data(), dens.size(), 1, tmp);
-    SINTER_VERIFY(H5Fflush(f, H5F_SCOPE_GLOBAL) >= 0, IoError, "cannot flush " << tmp << " (disk full?)");
+    SINTER_VERIFY(H5Fflush(f, H5F_SCOPE_GLOBAL) >= 0, IoError, "cannot flush " << tmp);
+    gp.close();
+    gc.close();
+    gm.close();
+    SINTER_VERIFY(f.close() >= 0, IoError, "cannot close " << tmp << " in memory");
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+  SINTER_VERIFY(closed.mem && closed.allocated >= 48, IoError, "HDF5 kept no image of " << tmp);
+  const char* image = static_cast<const char*>(closed.mem);
+  // The core driver's buffer grows in whole increments; the file ends at the superblock's
+  // end-of-file address (superblock version 2 or 3 with 8-byte addresses: bytes 28–35).
+  std::uint64_t eof = 0;
+  const bool v23 = std::memcmp(image, "\x89HDF\r\n\x1a\n", 8) == 0 && (image[8] == 2 || image[8] == 3) && image[9] == 8;
+  if (v23)
+    for (int k = 7; k >= 0; --k) eof = (eof << 8) | static_cast<unsigned char>(image[28 + k]);
+  SINTER_VERIFY(v23 && eof >= 48 && eof <= closed.allocated, IoError,
+                "unexpected HDF5 image of " << tmp << " (superblock version " << int(image[8]) << ", end " << eof
+                                            << " of " << closed.allocated << " bytes)");
+  const std::size_t bytes = std::size_t(eof);
+  replace_atomically(path, tmp, [&] {
+    std::FILE* out = std::fopen(tmp.c_str(), "wb");
+    SINTER_VERIFY(out, IoError, "cannot create " << tmp << ": " << std::strerror(errno));
+    const std::size_t written = std::fwrite(image, 1, bytes, out);
+    const int err = errno;
+    const bool ok = std::fclose(out) == 0;
+    SINTER_VERIFY(written == bytes && ok, IoError,
+                  "cannot write " << tmp << " (disk full?): " << std::strerror(written == bytes ? errno : err));
+  });
 }
 
 void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats, SnapshotMeta& meta) {
