@@ -71,6 +71,7 @@ add_library(sinter_core
   src/app/pipeline.cpp
   src/app/progress.cpp
   src/app/analyze.cpp
+  src/app/resources.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(sinter_core PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")

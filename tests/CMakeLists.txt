@@ -27,6 +27,7 @@ sinter_test(test_reference_cases)
 sinter_test(test_elastic_bond)
 sinter_test(test_reduction)
 sinter_test(test_faults)
+sinter_test(test_resources)
 add_executable(snapshot_equal snapshot_equal.cpp)
 target_link_libraries(snapshot_equal PRIVATE sinter_core)
 add_test(NAME kill_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh $<TARGET_FILE:sinter>

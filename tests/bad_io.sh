@@ -33,6 +33,10 @@ expect 2 "case file not found: $tmp/nowhere" "$sinter" run "$tmp/nowhere" "${q[@
 touch "$tmp/a_file"
 expect 4 "cannot create output folder $tmp/a_file/out" "$sinter" run "$tmp/case" --output "$tmp/a_file/out" "${q[@]}"
 
+# A case whose memory estimate exceeds the limit is refused before anything is written.
+expect 5 "needs about 0.0[0-9]+ GB of memory \(500 particles" "$sinter" run "$tmp/case" --output "$tmp/no_memory" --memory-limit 0.01 "${q[@]}"
+[ ! -e "$tmp/no_memory" ] || fail "the refused run created its output folder"
+
 # Truncated, foreign and missing snapshots.
 head -c 20000 "$tmp/ref/snapshots/001_stop.h5" > "$tmp/truncated.h5"
 printf 'not a snapshot\n' > "$tmp/text.h5"

@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer("PETSc options (backend = petsc) go after \"--\", e.g. sinter run cases/nio-ysz --backend petsc -- "
              "-ksp_type cg -pc_type gamg -ksp_monitor; PETSC_OPTIONS is read too.\nExit codes: 0 ok, 2 bad input, "
-             "3 numerical failure, 4 file error.");
+             "3 numerical failure, 4 file error, 5 not enough memory.");
   RunOptions opt;
   std::string case_dir, from, out_file, backend;
   auto common = [&](CLI::App* sc) {
@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
     sc->add_option("--backend", backend, "override solver.backend: cholmod, petsc or eigen-cg");
     sc->add_flag("--quiet,-q", opt.quiet, "no progress output (the log file is still written)");
   };
+  double memory_limit_gb = -1.0;
   CLI::App* run = app.add_subcommand("run", "whole pipeline: pack, sinter to every stop, write snapshots");
   common(run);
   run->add_flag("--resume", opt.resume, "continue from the newest snapshot in the output folder");
@@ -137,6 +138,10 @@ int main(int argc, char** argv) {
   bool no_figures = false;
   for (CLI::App* sc : {run, pack, sint, red})
     sc->add_flag("--no-figures", no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
+  for (CLI::App* sc : {run, sint, red})
+    sc->add_option("--memory-limit", memory_limit_gb,
+                   "refuse to start when the memory estimate exceeds this many GB (default: the machine's memory; 0: no check)")
+        ->check(CLI::NonNegativeNumber);
   AnalyzeFlags af;
   CLI::App* an = app.add_subcommand("analyze", "characterize snapshots: porosity, pore surface, TPB, contacts, "
                                                "percolation; records, tables, figures, voxel images");
@@ -165,6 +170,7 @@ int main(int argc, char** argv) {
   try {
     if (an->parsed()) return analyze_main(af);
     opt.figures = !no_figures;
+    opt.memory_limit = memory_limit_gb < 0 ? -1.0 : memory_limit_gb * 1e9;
     // Test-only hook (tests/fault_injection.sh): trigger a numerical fault on purpose.
     if (const char* f = std::getenv("SINTER_INJECT_FAULT")) opt.fault = parse_fault_injection(f, "SINTER_INJECT_FAULT");
     CaseSettings cs = load_case(case_dir);
@@ -196,6 +202,9 @@ int main(int argc, char** argv) {
   } catch (const IoError& e) {
     std::fprintf(stderr, "file error: %s\n", e.what());
     return 4;
+  } catch (const ResourceError& e) {
+    std::fprintf(stderr, "not enough memory: %s\n", e.what());
+    return 5;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "internal error: %s\n", e.what());
     return 1;

@@ -11,6 +11,7 @@
 #include "analysis/porosity.hpp"
 #include "app/analyze.hpp"
 #include "app/progress.hpp"
+#include "app/resources.hpp"
 #include "core/error.hpp"
 #include "io/history.hpp"
 #include "io/snapshot.hpp"
@@ -562,13 +563,33 @@ std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
   return std::make_unique<QuasiStaticSinterer>(law, cs.control, make_linear_solver(cs.solver));
 }
 
+namespace {
+/// The memory estimate of a run from a snapshot of n particles, checked against the limit.
+MemoryEstimate checked_estimate(const CaseSettings& cs, const RunOptions& opt, const std::string& snapshot) {
+  std::size_t n = 0;
+  double time = 0.0;
+  read_snapshot_header(snapshot, n, time);
+  const MemoryEstimate e = estimate_memory(cs, long(n), long(n));
+  check_memory(cs, e, opt.memory_limit);
+  return e;
+}
+
+std::string describe(const MemoryEstimate& e) {
+  return "memory estimate: " + fmt("%.3g", e.bytes / 1e9) + " GB for " + std::to_string(e.particles_sintered) +
+         " particles (" + e.model + "), " + fmt("%.3g", available_memory_bytes() / 1e9) + " GB available";
+}
+}  // namespace
+
 int run_case(const CaseSettings& cs, const RunOptions& opt) {
+  const MemoryEstimate mem = estimate_run_memory(cs);
+  check_memory(cs, mem, opt.memory_limit);
   OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
   const std::string hash = case_hash(cs.file);
   const auto snaps = out.snapshots();
   const bool resuming = opt.resume && !snaps.empty();
   Reporter say(out.root / "log.txt", resuming, opt.quiet);
   say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
+  say.log.line(describe(mem));
   Sample s;
   ContactNetwork net;
   SnapshotMeta meta;
@@ -637,8 +658,10 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
 }
 
 int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
+  const MemoryEstimate mem = checked_estimate(cs, opt, from);
   OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
   Reporter say(out.root / "log.txt", true, opt.quiet);
+  say.log.line(describe(mem));
   Sample s;
   ContactNetwork net;
   SnapshotMeta meta;
@@ -657,11 +680,13 @@ namespace sinter {
 int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
   SINTER_VERIFY(cs.has_reduction, InputError, cs.file << " has no [reduction] table (it says which material reduces)");
   SINTER_VERIFY(fs::is_regular_file(from), InputError, from << ": no such snapshot");
+  const MemoryEstimate mem = checked_estimate(cs, opt, from);
   const fs::path root = opt.output_override.empty()
                             ? fs::path(cs.output_directory) / ("reduction_" + fs::path(from).stem().string())
                             : fs::path(opt.output_override);
   OutputFolder out(root.string());
   Reporter say(out.root / "log.txt", false, opt.quiet);
+  say.log.line(describe(mem));
   FigureJobs figures;
   reduce_from(cs, opt, from, out.root, say, figures);
   figures.wait_all();

@@ -19,6 +19,7 @@ struct RunOptions {
   bool analyze = true;          ///< analyse every snapshot written (records, tables, analysis.csv)
   bool figures = false;         ///< also draw figures (the command line turns this on)
   FaultInjection fault;         ///< test-only: a numerical fault to trigger (SINTER_INJECT_FAULT)
+  double memory_limit = -1.0;   ///< bytes a run may need: < 0 the machine's memory, 0 no check
 };
 
 /// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.

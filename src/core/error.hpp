@@ -21,6 +21,12 @@ class NumericalError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A run that would not fit the machine's resources (memory), refused before it starts; exit code 5.
+class ResourceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// What a NumericalFault found wrong.
 enum class FaultKind {
   LinearSolve,    ///< the linear solver failed (iterative solve not converged, breakdown)

@@ -265,6 +265,26 @@ Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSe
   return pack_stack({one}, mats, set, rep);
 }
 
+std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, const MaterialTable& mats,
+                                            const PackingSettings& set) {
+  std::vector<std::vector<long>> counts;
+  const double area = set.lx * set.ly;
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const Layer& layer = layers[l];
+    SINTER_VERIFY((layer.particles > 0) != (layer.green_thickness > 0), InputError,
+                  "layer " << l << " needs exactly one of a particle count and a green thickness");
+    // Solid volume the green thickness implies (non-fugitive solid + fugitive share).
+    double fug_frac = 0.0;
+    for (const auto& sp : layer.species)
+      if (is_fugitive(mats, sp.material)) fug_frac += sp.volume_fraction;
+    SINTER_VERIFY(fug_frac < 1.0, InputError, "layer " << l << " has no non-fugitive species");
+    const double vs_target = layer.green_thickness > 0 ? (1 - set.porosity) * area * layer.green_thickness / (1 - fug_frac)
+                                                       : 0.0;
+    counts.push_back(species_counts(layer, layer.particles, vs_target));
+  }
+  return counts;
+}
+
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
                   PackingReport* rep) {
   auto t0 = std::chrono::steady_clock::now();
@@ -282,18 +302,10 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   std::int64_t next_id = 0;
   int species_offset = 0;
   std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
+  const std::vector<std::vector<long>> all_counts = stack_counts(layers, mats, set);
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const Layer& layer = layers[l];
-    SINTER_VERIFY((layer.particles > 0) != (layer.green_thickness > 0), InputError,
-                  "layer " << l << " needs exactly one of a particle count and a green thickness");
-    // Solid volume the green thickness implies (non-fugitive solid + fugitive share).
-    double fug_frac = 0.0;
-    for (const auto& sp : layer.species)
-      if (is_fugitive(mats, sp.material)) fug_frac += sp.volume_fraction;
-    SINTER_VERIFY(fug_frac < 1.0, InputError, "layer " << l << " has no non-fugitive species");
-    const double vs_target = layer.green_thickness > 0 ? (1 - set.porosity) * area * layer.green_thickness / (1 - fug_frac)
-                                                       : 0.0;
-    const std::vector<long> counts = species_counts(layer, layer.particles, vs_target);
+    const std::vector<long>& counts = all_counts[l];
     for (std::size_t k = 0; k < layer.species.size(); ++k)
       for (long q = 0; q < counts[k]; ++q) {
         const double r = 0.5 * layer.species[k].draw_diameter(rng);

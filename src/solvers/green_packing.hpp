@@ -43,6 +43,11 @@ struct PackingReport {
 /// or a solid volume.
 std::vector<long> species_counts(const Layer& layer, long n_total, double solid_volume);
 
+/// Particle counts per layer and species that pack_stack will place (known before packing: a
+/// layer given by its green thickness gets the count its solid volume implies).
+std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, const MaterialTable& mats,
+                                            const PackingSettings& set);
+
 /// Packs a stack of layers (the first at the bottom) into a new sample (periodic x/y, planes at z = 0
 /// and z = top): random placement of each layer in its own band, then one affine compaction of the
 /// whole stack, so every layer reaches set.porosity after pore-former removal. Pore formers are
