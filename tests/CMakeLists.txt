@@ -39,3 +39,7 @@ set_tests_properties(fault_injection PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_R
 add_test(NAME bad_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_io.sh $<TARGET_FILE:sinter>
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/bad_io)
 set_tests_properties(bad_io PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME blas_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blas_threads.sh $<TARGET_FILE:sinter>
+         $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/blas_threads)
+set_tests_properties(blas_threads PROPERTIES SKIP_RETURN_CODE 77
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

@@ -159,6 +159,7 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'reduction.from_stops': stop 3 is not one of the sintering stops 1..2"},
       {"[solver]", "[reduction]\nmaterial = \"NiO\"\nrecords = [0.3, 0.2]\n[solver]", "records",
        "key 'reduction.records': record volume losses must be increasing"},
+      {"[solver]", "[solver]\nblas_threads = -1", "blas_threads", "key 'solver.blas_threads': must be in 0 … 256"},
       {"[solver]", "[reduction]\nmaterial = \"NiO\"\nlinear_rtol_max = 0.001\n[solver]", "linear_rtol_max",
        "key 'reduction.linear_rtol_max': must be in [linear_rtol, 1), got 0.001"},
       {"name = \"YSZ\"", "name = \"YSZ\"\nbond_strength = -1.0", "bond_strength",

@@ -378,6 +378,8 @@ CaseSettings load_case(const std::string& path) {
   cs.solver.cholmod_ordering = so.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
   cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
+  cs.solver.blas_threads = int(so.integer("blas_threads", cs.solver.blas_threads));
+  if (cs.solver.blas_threads < 0 || cs.solver.blas_threads > 256) so.fail("blas_threads", "must be in 0 … 256");
   so.check_unknown();
 
   // Reduction.

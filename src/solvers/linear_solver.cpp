@@ -1,5 +1,7 @@
 #include "solvers/linear_solver.hpp"
 
+#include <dlfcn.h>
+
 #include "core/error.hpp"
 #include "solvers/cholmod_solver.hpp"
 #include "solvers/eigen_cg_solver.hpp"
@@ -7,7 +9,19 @@
 
 namespace sinter {
 
+bool set_blas_threads(int n) {
+  // OpenBLAS's own entry point, looked up in the process: Debian chooses the BLAS at run time
+  // (update-alternatives), so the library linked may be OpenBLAS, BLIS or the reference BLAS.
+  using SetThreads = void (*)(int);
+  if (auto* f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+    f(n);
+    return true;
+  }
+  return false;
+}
+
 std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts) {
+  if (opts.blas_threads > 0) set_blas_threads(opts.blas_threads);
   if (opts.backend == "cholmod") return std::make_unique<CholmodSolver>(opts);
   if (opts.backend == "petsc") return std::make_unique<PetscSolver>(opts);
   if (opts.backend == "eigen-cg") return std::make_unique<EigenCgSolver>(opts);

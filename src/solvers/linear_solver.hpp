@@ -36,7 +36,16 @@ struct SolverOptions {
   bool cholmod_drop_zero_blocks = false;
   std::string petsc_options;        ///< PETSc options database string from the case file
   std::string eigen_preconditioner = "ic";  ///< ic | jacobi
+  /// Threads of the BLAS (OpenBLAS) inside CHOLMOD's supernodal factorization. The threaded BLAS
+  /// sums in an order set by its thread count, so this is a numerical setting: a fixed count makes a
+  /// run bit-identical whatever OPENBLAS_NUM_THREADS or the machine's core count say. 0 = leave the
+  /// BLAS as the environment sets it (results then depend on it at round-off).
+  int blas_threads = 2;
 };
+
+/// Sets the BLAS thread count (OpenBLAS, found at run time; a BLAS without threads is left alone).
+/// Returns false if the loaded BLAS offers no way to set it.
+bool set_blas_threads(int n);
 
 /// A symmetric positive definite solver: set the matrix, then solve any number of right-hand sides.
 class LinearSolver {
