@@ -130,7 +130,6 @@ void replace_atomically(const std::string& path, const std::string& tmp, Write&&
   const fs::path dir = fs::path(path).parent_path();
   sync_to_disk(dir.empty() ? std::string(".") : dir.string(), true);  // the rename itself (best effort)
 }
-}  // namespace
 
 /// Keeps the core driver's memory image of a file when HDF5 closes it (H5Fget_file_image of HDF5
 /// 1.10.8 returns an image whose superblock checksum is wrong for the 1.10 format: HDF5 issue
@@ -166,6 +165,7 @@ struct ClosedImage {
     return {malloc_cb, memcpy_cb, realloc_cb, free_cb, copy_cb, udata_free_cb, this};
   }
 };
+}  // namespace
 
 void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
