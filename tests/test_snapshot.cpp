@@ -133,3 +133,18 @@ TEST(Snapshot, FuzzFindingsAreRefused) {
     EXPECT_NE(e.find(path), std::string::npos) << e;
   }
 }
+
+// A write that cannot fit is refused before it starts, with the sizes (statvfs of the folder).
+TEST(Snapshot, WriteLargerThanTheFreeSpaceIsRefused) {
+  const std::string dir = std::string(SINTER_TEST_TMP);
+  fs::create_directories(dir);
+  EXPECT_NO_THROW(require_free_space(dir, 1.0, "a byte"));
+  try {
+    require_free_space(dir, 1e21, "the test file");  // a zettabyte
+    FAIL() << "not refused";
+  } catch (const IoError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the test file needs 1e+12 GB in " + dir + ", only "), std::string::npos) << m;
+    EXPECT_NE(m.find("GB free (disk full?)"), std::string::npos) << m;
+  }
+}

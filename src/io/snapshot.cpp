@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <fcntl.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -167,6 +168,15 @@ struct ClosedImage {
 };
 }  // namespace
 
+void require_free_space(const std::string& dir, double bytes, const std::string& what) {
+  struct statvfs st {};
+  if (::statvfs(dir.empty() ? "." : dir.c_str(), &st) != 0) return;
+  const double free_bytes = double(st.f_bavail) * double(st.f_frsize);
+  SINTER_VERIFY(free_bytes >= bytes, IoError,
+                what << " needs " << bytes / 1e9 << " GB in " << (dir.empty() ? "." : dir) << ", only "
+                     << free_bytes / 1e9 << " GB free (disk full?)");
+}
+
 void write_text_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   replace_atomically(path, tmp, [&] {
@@ -275,6 +285,7 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
                 "unexpected HDF5 image of " << tmp << " (superblock version " << int(image[8]) << ", end " << eof
                                             << " of " << closed.allocated << " bytes)");
   const std::size_t bytes = std::size_t(eof);
+  require_free_space(fs::path(path).parent_path().string(), double(bytes), "the snapshot " + path);
   replace_atomically(path, tmp, [&] {
     std::FILE* out = std::fopen(tmp.c_str(), "wb");
     SINTER_VERIFY(out, IoError, "cannot create " << tmp << ": " << std::strerror(errno));

@@ -44,6 +44,10 @@ void write_collection_xdmf(const std::string& path, const std::vector<std::strin
 /// voxel images ("NNN_label.labels.h5") or temporary files written beside them.
 bool is_snapshot_name(const std::string& filename);
 
+/// Throws IoError naming `what` when the file system holding `dir` has less than `bytes` free
+/// (statvfs, space available to this user); a failed statvfs is not an error.
+void require_free_space(const std::string& dir, double bytes, const std::string& what);
+
 /// Writes text to path atomically (path.tmp, then rename).
 void write_text_atomic(const std::string& path, const std::string& text);
 

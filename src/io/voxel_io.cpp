@@ -39,6 +39,12 @@ VoxelImageWriter::VoxelImageWriter(const std::string& stem, const VoxelGrid& g, 
                                    VoxelFormats formats, bool level_set)
     : stem_(stem), g_(g), mats_(mats), formats_(formats), level_set_(level_set) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // HDF5 1.10.8 that runs out of disk during a write keeps a half-closed file and crashes at exit;
+  // an image too large for the disk is refused before it starts (its size is known).
+  const double voxels = double(g.nx) * double(g.ny) * double(g.nz);
+  const double bytes = (formats_.hdf5 ? voxels * (1.0 + (level_set_ ? 4.0 : 0.0)) : 0.0) +
+                       (formats_.raw ? voxels : 0.0) + 1e6;
+  require_free_space(fs::path(stem_).parent_path().string(), bytes, "the voxel image " + stem_);
   if (formats_.hdf5) {
     const std::string path = tmp_of(stem_ + ".h5");
     h5_ = std::make_unique<H5State>();
