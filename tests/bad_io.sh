@@ -33,6 +33,21 @@ expect 2 "case file not found: $tmp/nowhere" "$sinter" run "$tmp/nowhere" "${q[@
 touch "$tmp/a_file"
 expect 4 "cannot create output folder $tmp/a_file/out" "$sinter" run "$tmp/case" --output "$tmp/a_file/out" "${q[@]}"
 
+# A folder without write permission (as an unprivileged user: root writes anywhere).
+mkdir -p "$tmp/locked"
+chmod 755 "$tmp/locked"
+if [ "$(id -u)" -ne 0 ]; then
+  chmod 555 "$tmp/locked"
+  expect 4 "cannot create output folder $tmp/locked/out/snapshots: Permission denied" \
+    "$sinter" run "$tmp/case" --output "$tmp/locked/out" "${q[@]}"
+  chmod 755 "$tmp/locked"
+elif command -v runuser > /dev/null && runuser -u nobody -- test -x "$sinter" -a -r "$tmp/case/case.toml" 2> /dev/null; then
+  expect 4 "cannot create output folder $tmp/locked/out/snapshots: Permission denied" \
+    runuser -u nobody -- "$sinter" run "$tmp/case" --output "$tmp/locked/out" "${q[@]}"
+else
+  echo "unwritable folder: skipped (root, and user nobody cannot run $sinter)"
+fi
+
 # A case whose memory estimate exceeds the limit is refused before anything is written.
 expect 5 "needs about 0.0[0-9]+ GB of memory \(500 particles" "$sinter" run "$tmp/case" --output "$tmp/no_memory" --memory-limit 0.01 "${q[@]}"
 [ ! -e "$tmp/no_memory" ] || fail "the refused run created its output folder"
