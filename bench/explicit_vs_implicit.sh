@@ -7,7 +7,7 @@
 #   bench/explicit_vs_implicit.sh BUILD [CASE_DIR (cases/small)] [SCALINGS ("1e19 1e18 1e17")]
 # Environment: OUT (default /tmp/explicit_vs_implicit). Writes OUT/results.csv.
 set -euo pipefail
-build=$1 case_dir=${2:-cases/small} scalings=${3:-"1e19 1e18 1e17"}
+build=$1 case_dir=${2:-cases/small} scalings=${3-"1e19 1e18 1e17"}
 out=${OUT:-/tmp/explicit_vs_implicit}
 mkdir -p "$out"
 # variant NAME SINTERING_KEYS [EXPLICIT_KEYS]: the case with stops 0.45/0.40/0.35, no reduction.
