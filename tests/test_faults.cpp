@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <limits>
-#include <random>
 
 #include "core/error.hpp"
 #include "solvers/cholmod_solver.hpp"
 #include "solvers/reduction.hpp"
 #include "solvers/state_check.hpp"
+#include "reduction_support.hpp"
 #include "test_support.hpp"
 
 using namespace sinter;
@@ -196,34 +196,12 @@ TEST(Faults, InjectionSpecIsParsed) {
 }
 
 namespace {
-const double R = 0.25e-6;
-
-/// A jittered cubic cluster of NiO (2 GPa) and YSZ particles with every overlap bonded (unbreakable).
+/// A jittered 4×4×4 cluster of NiO (2 GPa) and YSZ particles, every overlap bonded (unbreakable),
+/// with ids from 100 (so that ids and indices differ).
 struct Cluster {
-  Sample s;
-  ContactNetwork net;
-  MaterialTable mats;
-  Cluster() {
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    long id = 100;
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b)
-        for (int c = 0; c < 4; ++c)
-          s.p.add(id++, 1.9 * R * Vec3(a, b, c) + 0.04 * R * Vec3(u(rng), u(rng), u(rng)), R * (1 + 0.05 * u(rng)),
-                  (a + b + c) % 3 == 0 ? 1 : 0, 0, 0);
-    for (std::size_t i = 0; i < s.p.size(); ++i)
-      for (std::size_t j = i + 1; j < s.p.size(); ++j) {
-        const double l = (s.p.x[j] - s.p.x[i]).norm(), ri = s.p.radius[i], rj = s.p.radius[j];
-        if (l >= ri + rj) continue;
-        const double ci = (l * l + ri * ri - rj * rj) / (2 * l);
-        net.add(ContactKind::Pair, int(i), int(j), ri * ri - ci * ci, ri + rj - l);
-      }
-    Material nio{"NiO", Phase::Electronic, 6670.0, {}};
-    nio.elastic.youngs_modulus = 2e9;
-    nio.elastic.strength = std::numeric_limits<double>::infinity();
-    mats.items = {nio, Material{"YSZ", Phase::Ionic, 5900.0, {}}};
-  }
+  Sample s = test::jittered_cluster(4, 5, 100);
+  ContactNetwork net = test::bond_overlaps(s);
+  MaterialTable mats = test::nio_ysz_elastic(std::numeric_limits<double>::infinity());
   /// Reduces to ΔV 0.2 in two increments with fault `what` in the second; returns the fault.
   NumericalFault fault(FaultInjection::What what, ReductionSettings set = {}) {
     set.material = 0;

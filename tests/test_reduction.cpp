@@ -4,41 +4,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "core/error.hpp"
 #include "solvers/reduction.hpp"
+#include "reduction_support.hpp"
 
 using namespace sinter;
 
 namespace {
 const double kPi = std::acos(-1.0);
-const double R = 0.25e-6;
+const double R = test::kClusterRadius;
 
-MaterialTable materials(double nio_strength) {
-  MaterialTable m;
-  Material nio{"NiO", Phase::Electronic, 6670.0, {}};
-  nio.elastic.youngs_modulus = 2e9;  // SPEC §6
-  nio.elastic.strength = nio_strength;
-  Material ysz{"YSZ", Phase::Ionic, 5900.0, {}};  // 220 GPa, unbreakable
-  m.items = {nio, ysz};
-  return m;
-}
-
-/// Bonds every overlapping pair, with the geometric bond radius (the lens radius).
-ContactNetwork bond_overlaps(const Sample& s) {
-  ContactNetwork net;
-  for (std::size_t i = 0; i < s.p.size(); ++i)
-    for (std::size_t j = i + 1; j < s.p.size(); ++j) {
-      const double l = (s.p.x[j] - s.p.x[i]).norm(), ri = s.p.radius[i], rj = s.p.radius[j];
-      if (l >= ri + rj) continue;
-      const double ci = (l * l + ri * ri - rj * rj) / (2 * l);
-      net.add(ContactKind::Pair, int(i), int(j), ri * ri - ci * ci, ri + rj - l);
-    }
-  return net;
-}
+MaterialTable materials(double nio_strength) { return test::nio_ysz_elastic(nio_strength); }
+using test::bond_overlaps;
 
 ReductionSettings settings(int increments) {
   ReductionSettings set;
@@ -49,21 +29,7 @@ ReductionSettings settings(int increments) {
 
 std::unique_ptr<LinearSolver> cholmod() { return make_linear_solver(SolverOptions{}); }
 
-/// A jittered cubic cluster of mixed NiO/YSZ particles, every overlap bonded (unbreakable).
-Sample jittered_cluster(int n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Sample s;
-  long id = 0;
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b)
-      for (int c = 0; c < n; ++c) {
-        const Vec3 x = 1.9 * R * Vec3(a, b, c) + 0.04 * R * Vec3(u(rng), u(rng), u(rng));
-        s.p.add(id, x, R * (1.0 + 0.05 * u(rng)), (a + b + c) % 3 == 0 ? 1 : 0, 0, 0);
-        ++id;
-      }
-  return s;
-}
+Sample jittered_cluster(int n, unsigned seed) { return test::jittered_cluster(n, seed); }
 }  // namespace
 
 // A simple cubic lattice of NiO only, with unbreakable bonds, shrinks by exactly the radius factor
