@@ -15,14 +15,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Fault injection: node a's rows, columns and right-hand side become zero (nothing holds it).
-void zero_node(CsrMatrix& K, Eigen::VectorXd& F, int a) {
-  for (int r = 0; r < K.n; ++r)
-    for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
-      if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
-  F.segment<3>(3 * a).setZero();
-}
-
 /// A solver's fault with the step, the particle of its unknown and the particles K leaves unheld.
 NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault& f) {
   std::ostringstream os;
@@ -70,7 +62,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
   apply_pinning(ns_, K, F_);
-  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, F_, n / 2);
+  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, n / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
   if (std::vector<std::int64_t> loose = unsupported_particles(s, K); !loose.empty()) {

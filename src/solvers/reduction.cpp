@@ -204,27 +204,18 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     rec.t_assembly += seconds_since(t0);
     const double res = R_.cwiseAbs().maxCoeff(&worst_dof_) / force_scale_;
     if (!std::isfinite(res)) {
-      for (Eigen::Index d = 0; d < R_.size(); ++d)
-        if (!std::isfinite(R_[d])) worst_dof_ = d;
-      std::vector<std::int64_t> ids;
-      if (worst_dof_ / 3 < Eigen::Index(n)) ids.push_back(s_.p.id[std::size_t(worst_dof_ / 3)]);
-      throw NumericalFault(FaultKind::NotFinite, increment_, ids, -1,
-                           "reduction increment " + std::to_string(increment_) + ": the residual force on " +
-                               describe_dof(s_, long(worst_dof_)) + " is not finite",
-                           long(worst_dof_));
+      check_finite(s_, R_, increment_, "residual force", "reduction increment");  // names the particle
+      throw NumericalFault(FaultKind::NotFinite, increment_, {}, -1,
+                           "reduction increment " + std::to_string(increment_) + ": the force scale " +
+                               std::to_string(force_scale_) + " N is not usable");
     }
     rec.residual_history.push_back(res);
     rec.residual = res;
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
     const double norm = R_.norm();
-    if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular) {
-      CsrMatrix& K = asm_.matrix();
-      const int a = int(n / 2);
-      for (int r = 0; r < K.n; ++r)
-        for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
-          if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
-    }
+    if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular)
+      zero_node(asm_.matrix(), int(n / 2), nullptr);
     if (set_.adaptive_rtol && it > 0) {
       // Eisenstat–Walker choice 1: where the residual is ruled by the nonlinearity (contacts that open
       // and close, a cut step), a tighter solve would not bring it down faster. Safeguarded against

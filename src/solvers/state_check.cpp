@@ -31,6 +31,13 @@ DomainBounds free_domain(const Sample& s) {
   return d;
 }
 
+void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs) {
+  for (int r = 0; r < K.n; ++r)
+    for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
+      if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
+  if (rhs) rhs->segment<3>(3 * a).setZero();
+}
+
 FaultInjection parse_fault_injection(const std::string& spec, const std::string& source) {
   FaultInjection f;
   if (spec.empty()) return f;

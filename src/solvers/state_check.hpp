@@ -37,6 +37,10 @@ struct FaultInjection {
   bool at(long st) const { return what != What::None && st == step; }
 };
 
+/// Fault injection (What::Singular): node a's rows and columns of K become zero, and its entries of
+/// rhs if given, so that nothing holds it.
+void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs);
+
 /// Parses "KIND@STEP" with KIND nan-velocity | singular | negative-bond | leave-domain; empty = none.
 /// Throws InputError naming `source` (e.g. the environment variable) for anything else.
 FaultInjection parse_fault_injection(const std::string& spec, const std::string& source);
