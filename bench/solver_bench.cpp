@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <algorithm>
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
     }
     const double t_copy = (now() - t0) / reps;
     out["matrix_nonzeros"] = K.val.size();
+    out["matrix_explicit_zeros"] = std::count(K.val.begin(), K.val.end(), 0.0);  // pattern kept for near pairs
     out["t_spmv_s"] = t_spmv;
     out["spmv_gb_per_s"] = bytes / t_spmv * 1e-9;
     out["copy_gb_per_s"] = 2.0 * bytes / t_copy * 1e-9;  // read + write

@@ -222,3 +222,47 @@ TEST(Backends, SpatialRenumberingKeepsTheVelocities) {
   }
   EXPECT_LT(err, 1e-8 * va.lpNorm<Eigen::Infinity>());
 }
+
+// A backend that keeps the matrix (PETSc works on the CsrMatrix arrays in place) must follow new
+// values set in the same arrays, and a second matrix with the same pattern version: here a 1-D
+// chain (tridiagonal, SPD) whose exact solution for b = K·1 is 1, scaled or swapped between solves.
+TEST(Backends, EveryBackendFollowsNewValuesAndNewMatrices) {
+  auto chain = [](int n, double k) {
+    CsrMatrix K;
+    K.n = n;
+    K.rowptr.push_back(0);
+    for (int r = 0; r < n; ++r) {
+      for (int c = std::max(0, r - 1); c <= std::min(n - 1, r + 1); ++c) {
+        K.col.push_back(c);
+        K.val.push_back(c == r ? 3.0 * k : -k);
+      }
+      K.rowptr.push_back(int(K.col.size()));
+    }
+    K.pattern_version = 1;
+    return K;
+  };
+  for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
+    SolverOptions so;
+    so.backend = b;
+    so.rtol = 1e-12;
+    so.petsc_options = "-ksp_type cg -pc_type gamg";
+    auto solver = make_linear_solver(so);
+    const int n = 300;
+    CsrMatrix K = chain(n, 1.0);
+    Eigen::VectorXd ones = Eigen::VectorXd::Ones(n), b1(n), x;
+    K.multiply(ones, b1);
+    solver->set_matrix(K);
+    solver->solve(b1, x);
+    EXPECT_LT((x - ones).norm() / std::sqrt(n), 1e-9) << b;
+    for (double& v : K.val) v *= 2.0;  // same arrays, twice the values: x = 1/2
+    solver->set_matrix(K);
+    x.setZero(n);
+    solver->solve(b1, x);
+    EXPECT_LT((x - 0.5 * ones).norm() / std::sqrt(n), 1e-9) << b << " after new values";
+    CsrMatrix K4 = chain(n, 4.0);  // another matrix, same pattern version: x = 1/4
+    solver->set_matrix(K4);
+    x.setZero(n);
+    solver->solve(b1, x);
+    EXPECT_LT((x - 0.25 * ones).norm() / std::sqrt(n), 1e-9) << b << " on another matrix";
+  }
+}

@@ -51,7 +51,8 @@ bool set_blas_threads(int n);
 class LinearSolver {
  public:
   virtual ~LinearSolver() = default;
-  /// Takes the matrix; the solver may keep a reference until the next call (the caller keeps it alive).
+  /// Takes the matrix; the solver may keep a reference, or (PETSc) use its arrays in place, until the
+  /// next call: the caller keeps K alive and changes it only before calling set_matrix again.
   virtual void set_matrix(const CsrMatrix& K) = 0;
   /// Solves K x = b; x holds the initial guess on entry for iterative methods.
   virtual SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;

@@ -78,6 +78,9 @@ struct PetscSolver::Impl {
   Vec b = nullptr, x = nullptr;
   std::uint64_t pattern = 0;
   int n = 0;
+  const double* val = nullptr;  // the CsrMatrix arrays A was made on (A uses them in place)
+  const int* col = nullptr;
+  const int* rowptr = nullptr;
   Eigen::VectorXd coords;
   ~Impl() {
     if (A) MatDestroy(&A);
@@ -144,7 +147,11 @@ void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) { impl_->coords = 
 
 void PetscSolver::set_matrix(const CsrMatrix& K) {
   Impl& m = *impl_;
-  if (!m.A || m.pattern != K.pattern_version || m.n != K.n) {
+  // PETSc works on K's own arrays (no copy: a second copy of K would be a third of a step's
+  // memory). The Mat is rebuilt when the pattern changes or another matrix is passed.
+  const bool same = m.A && m.pattern == K.pattern_version && m.n == K.n && m.val == K.val.data() &&
+                    m.col == K.col.data() && m.rowptr == K.rowptr.data();
+  if (!same) {
     if (m.A) MatDestroy(&m.A);
     if (m.n != K.n) {
       if (m.b) VecDestroy(&m.b);
@@ -153,22 +160,23 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
       check(VecDuplicate(m.b, &m.x), "VecDuplicate");
     }
     m.n = K.n;
-    check(MatCreate(PETSC_COMM_SELF, &m.A), "MatCreate");
-    check(MatSetSizes(m.A, K.n, K.n, K.n, K.n), "MatSetSizes");
-    check(MatSetType(m.A, MATSEQAIJ), "MatSetType");
+    static_assert(sizeof(PetscInt) == sizeof(int), "PETSc must use 32-bit indices, as CsrMatrix does");
+    check(MatCreateSeqAIJWithArrays(PETSC_COMM_SELF, K.n, K.n, const_cast<int*>(K.rowptr.data()),
+                                    const_cast<int*>(K.col.data()), const_cast<double*>(K.val.data()), &m.A),
+          "MatCreateSeqAIJWithArrays");
     check(MatSetBlockSize(m.A, 3), "MatSetBlockSize");
-    check(MatSeqAIJSetPreallocationCSR(m.A, K.rowptr.data(), K.col.data(), K.val.data()),
-          "MatSeqAIJSetPreallocationCSR");
     check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
     check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
     m.pattern = K.pattern_version;
+    m.val = K.val.data();
+    m.col = K.col.data();
+    m.rowptr = K.rowptr.data();
   } else {
+    // Same arrays, new values: tell PETSc the matrix changed so the preconditioner is rebuilt.
+    // (Getting and restoring the array, which is K.val itself, increases the Mat's state.)
     PetscScalar* v;
     check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
-    std::memcpy(v, K.val.data(), sizeof(double) * K.val.size());
     check(MatSeqAIJRestoreArray(m.A, &v), "MatSeqAIJRestoreArray");
-    check(MatAssemblyBegin(m.A, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
-    check(MatAssemblyEnd(m.A, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
   }
   m.attach_near_null_space();
   check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
