@@ -111,7 +111,8 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
   return info;
 }
 
-void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F) {
+void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved) {
+  if (saved) saved->clear();
   std::vector<char> pinned(K.n, 0);
   for (int d : info.pinned_dofs) pinned[d] = 1;
   double diag = 0.0;
@@ -126,10 +127,17 @@ void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F) 
   for (int r = 0; r < K.n; ++r) {
     for (int k = K.rowptr[r]; k < K.rowptr[r + 1]; ++k) {
       const int c = K.col[k];
-      if (pinned[r] || pinned[c]) K.val[k] = (r == c) ? diag : 0.0;
+      if (pinned[r] || pinned[c]) {
+        if (saved) saved->emplace_back(k, K.val[k]);
+        K.val[k] = (r == c) ? diag : 0.0;
+      }
     }
     if (pinned[r]) F[r] = 0.0;
   }
+}
+
+void swap_entries(CsrMatrix& K, SavedEntries& saved) {
+  for (auto& [k, v] : saved) std::swap(K.val[std::size_t(k)], v);
 }
 
 void remove_null_modes(const NullSpaceInfo& info, int n, Eigen::VectorXd& V) {

@@ -13,6 +13,7 @@
 /// Pinning replaces a dof's row and column by the mean diagonal of K and its right-hand side by 0,
 /// which leaves the sparsity pattern unchanged.
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "assembly/block_system.hpp"
@@ -39,8 +40,16 @@ struct NullSpaceInfo {
 NullSpaceInfo analyze_null_space(int n_particles, const ContactNetwork& net, bool plate_present,
                                  bool tangential_planes = false);
 
-/// Replaces pinned rows/columns of K by the mean diagonal and zeros F there.
-void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F);
+/// An entry of CsrMatrix::val that was replaced, and the value it held: (offset, value).
+using SavedEntries = std::vector<std::pair<int, double>>;
+
+/// Replaces pinned rows/columns of K by the mean diagonal and zeros F there. If saved is given, it
+/// receives every replaced entry with its former value (a handful, not a copy of K).
+void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved = nullptr);
+
+/// Swaps the saved values with those in K: after apply_pinning, one call restores the unpinned
+/// matrix (saved then holds the pinned values), a second call pins it again.
+void swap_entries(CsrMatrix& K, SavedEntries& saved);
 
 /// Removes the null-space components from a solution V (mean x/y velocity of each laterally free
 /// cluster, mean z velocity of each floating cluster), so V does not depend on which dof was pinned.

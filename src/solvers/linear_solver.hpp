@@ -65,7 +65,8 @@ class LinearSolver {
   /// fill-reducing ordering computed with them survives new contacts. Called only when needed.
   using NodePairs = std::function<void(std::vector<std::pair<int, int>>&)>;
   virtual void set_ordering_hint(NodePairs /*pairs*/) {}
-  /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes.
+  /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes; used from the next
+  /// set_matrix on (call it before set_matrix).
   virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
   virtual std::string name() const = 0;
   /// One line on where the solver's time went so far (for the log); empty if it keeps no account.

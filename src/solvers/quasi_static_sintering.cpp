@@ -58,10 +58,9 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
       },
       F_);
   CsrMatrix& K = asm_.matrix();
-  K_unpinned_ = K.val;
   F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
-  apply_pinning(ns_, K, F_);
+  apply_pinning(ns_, K, F_, &pinned_entries_);
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, n / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
@@ -77,11 +76,11 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   rec.t_assembly = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  solver_->set_matrix(K);
-  xyz_.resize(3 * (n + 1));  // node coordinates, for backends that build rigid-body modes
+  xyz_.resize(3 * (n + 1));  // node coordinates, for backends that build rigid-body modes (before the matrix)
   for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * a) = s.p.x[a];
   xyz_.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
+  solver_->set_matrix(K);
   if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
     solver_->set_ordering_hint(
         [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
@@ -104,9 +103,9 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   rec.t_solve = seconds_since(t0);
 
   // Force equilibrium of the unpinned system: r = F − K V.
-  std::swap(K.val, K_unpinned_);
+  swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
   K.multiply(V, r_);
-  std::swap(K.val, K_unpinned_);
+  swap_entries(K, pinned_entries_);
   r_ = F_unpinned_ - r_;
   Eigen::Index worst = 0;
   const double rmax = r_.cwiseAbs().maxCoeff(&worst);

@@ -68,7 +68,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   ContactDetector det_;
   NullSpaceInfo ns_;
   Eigen::VectorXd F_, F_unpinned_, V_, V_half_, r_, xyz_;
-  std::vector<double> K_unpinned_;
+  SavedEntries pinned_entries_;  // K's entries replaced by the pinning, with their unpinned values
   Sample half_;
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;
   std::vector<Vec3> x_before_;  // positions before the move, restored when the new state fails a check

@@ -227,11 +227,11 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     t0 = std::chrono::steady_clock::now();
     solver_->set_rtol(eta);
-    solver_->set_matrix(asm_.matrix());
     xyz_.resize(3 * Eigen::Index(n + 1));  // node coordinates (rigid-body modes for AMG), the plate node last
     for (std::size_t k = 0; k < n; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
     xyz_.segment<3>(3 * Eigen::Index(n)).setZero();
-    solver_->set_coordinates(xyz_);
+    solver_->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
+    solver_->set_matrix(asm_.matrix());
     solver_->set_ordering_hint(
         [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
     dx_.setZero(R_.size());
