@@ -38,15 +38,19 @@ double peak_rss_mb() {
 
 int main(int argc, char** argv) {
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
-  std::string case_dir, state, backend = "cholmod", ordering;
-  int repeat = 3;
+  std::string case_dir, state, backend = "cholmod", ordering, near_null;
+  int repeat = 3, steps = 0;
   double dt = 0.0;
   std::vector<std::string> petsc_args;
   app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
   app.add_option("--state", state, "snapshot to take the step from")->required();
   app.add_option("--backend", backend, "cholmod (fresh factorization) | petsc | eigen-cg");
   app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
+  app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
   app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps,
+                 "then run this many sintering steps as a run would (step control, warm starts, the case's "
+                 "reuse of factorizations or preconditioners) and report the time per step");
   app.add_option("--dt", dt, "step length for the step-averaged viscosities, s (default: the snapshot's proposal)");
   app.add_option("petsc", petsc_args, "PETSc options after --");
   app.allow_extras(false);
@@ -55,7 +59,9 @@ int main(int argc, char** argv) {
     CaseSettings cs = load_case(case_dir + "/case.toml");
     cs.solver.backend = backend;
     if (!ordering.empty()) cs.solver.cholmod_ordering = ordering;
+    if (!near_null.empty()) cs.solver.near_null_space = near_null;
     cs.solver.lag_max_iterations = 0;  // every repetition measures a fresh setup
+    cs.solver.petsc_lagged = false;
     std::unique_ptr<PetscEnvironment> petsc;
     if (backend == "petsc") petsc = std::make_unique<PetscEnvironment>(petsc_args);
     Sample s;
@@ -70,6 +76,7 @@ int main(int argc, char** argv) {
     out["state"] = state;
     out["backend"] = backend;
     if (backend == "cholmod") out["ordering"] = cs.solver.cholmod_ordering;
+    if (backend == "petsc") out["near_null_space"] = cs.solver.near_null_space;
     out["particles"] = s.p.size();
     out["contacts"] = net.size();
     out["dt_s"] = dt;
@@ -141,6 +148,39 @@ int main(int argc, char** argv) {
     out["copy_gb_per_s"] = 2.0 * bytes / t_copy * 1e-9;  // read + write
     out["solve_in_spmv"] = t_solve / t_spmv;
     out["peak_rss_mb"] = peak_rss_mb();
+
+    if (steps > 0) {
+      // Steps as in a run: a new stepper with the case's own solver settings (reuse included).
+      CaseSettings run_cs = load_case(case_dir + "/case.toml");
+      run_cs.solver.backend = backend;
+      if (!ordering.empty()) run_cs.solver.cholmod_ordering = ordering;
+      if (!near_null.empty()) run_cs.solver.near_null_space = near_null;
+      QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver));
+      runner.set_dt_next(dt > 0 ? dt : meta.dt_next);
+      std::vector<double> wall;
+      long its = 0, solves = 0, setups = 0;
+      const double top0 = s.box.top_z;
+      for (int k = 0; k < steps; ++k) {
+        const double t0 = now();
+        const StepRecord rec = runner.step(s, net);
+        wall.push_back(now() - t0);
+        its += rec.iterations;
+        solves += rec.solves;
+        setups += rec.factorizations;
+      }
+      double later = 0.0;
+      for (std::size_t k = 1; k < wall.size(); ++k) later += wall[k];
+      out["steps"] = steps;
+      out["steps_wall_s"] = wall;                    // each step: contacts, assembly, solves, move
+      out["t_step_first_s"] = wall[0];                // includes building the pattern and the first setup
+      out["t_step_mean_later_s"] = steps > 1 ? later / (steps - 1) : wall[0];
+      out["steps_iterations"] = its;
+      out["steps_solves"] = solves;
+      out["steps_setups"] = setups;                   // factorizations or preconditioner setups
+      out["steps_strain"] = 1.0 - s.box.top_z / top0;  // of the plate, over the steps
+      out["steps_solver_summary"] = runner.solver_summary();
+      out["steps_peak_rss_mb"] = peak_rss_mb();
+    }
     std::cout << out.dump() << std::endl;
     return 0;
   } catch (const NumericalError& e) {  // a backend that does not converge is a result, not a crash

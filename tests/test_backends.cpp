@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "solvers/cholmod_solver.hpp"
+#include "solvers/petsc_solver.hpp"
 #include "test_support.hpp"
 
 using namespace sinter;
@@ -226,21 +227,25 @@ TEST(Backends, SpatialRenumberingKeepsTheVelocities) {
 // A backend that keeps the matrix (PETSc works on the CsrMatrix arrays in place) must follow new
 // values set in the same arrays, and a second matrix with the same pattern version: here a 1-D
 // chain (tridiagonal, SPD) whose exact solution for b = K·1 is 1, scaled or swapped between solves.
-TEST(Backends, EveryBackendFollowsNewValuesAndNewMatrices) {
-  auto chain = [](int n, double k) {
-    CsrMatrix K;
-    K.n = n;
-    K.rowptr.push_back(0);
-    for (int r = 0; r < n; ++r) {
-      for (int c = std::max(0, r - 1); c <= std::min(n - 1, r + 1); ++c) {
-        K.col.push_back(c);
-        K.val.push_back(c == r ? 3.0 * k : -k);
-      }
-      K.rowptr.push_back(int(K.col.size()));
+namespace {
+// A 1-D chain: tridiagonal, diagonal d·k, off-diagonals −k (SPD for d > 2), pattern version 1.
+CsrMatrix chain(int n, double k, double d = 3.0) {
+  CsrMatrix K;
+  K.n = n;
+  K.rowptr.push_back(0);
+  for (int r = 0; r < n; ++r) {
+    for (int c = std::max(0, r - 1); c <= std::min(n - 1, r + 1); ++c) {
+      K.col.push_back(c);
+      K.val.push_back(c == r ? d * k : -k);
     }
-    K.pattern_version = 1;
-    return K;
-  };
+    K.rowptr.push_back(int(K.col.size()));
+  }
+  K.pattern_version = 1;
+  return K;
+}
+}  // namespace
+
+TEST(Backends, EveryBackendFollowsNewValuesAndNewMatrices) {
   for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
     SolverOptions so;
     so.backend = b;
@@ -265,4 +270,51 @@ TEST(Backends, EveryBackendFollowsNewValuesAndNewMatrices) {
     solver->solve(b1, x);
     EXPECT_LT((x - 0.25 * ones).norm() / std::sqrt(n), 1e-9) << b << " on another matrix";
   }
+}
+
+// PETSc's lagged preconditioner: kept while the matrices change little (here: scaled by a few per
+// cent, which leaves GAMG's iterations unchanged), rebuilt when an old one stops paying (a much
+// stiffer chain, nearly singular), and the solutions are those of fresh setups to the tolerance.
+TEST(Backends, PetscLaggedPreconditionerIsReusedAndRebuilt) {
+  SolverOptions so;
+  so.backend = "petsc";
+  so.rtol = 1e-10;
+  so.petsc_options = "-ksp_type cg -pc_type gamg";
+  PetscSolver lagged(so);
+  so.petsc_lagged = false;
+  PetscSolver fresh(so);
+  const int n = 3000;
+  CsrMatrix K = chain(n, 1.0);
+  Eigen::VectorXd ones = Eigen::VectorXd::Ones(n), b(n), x_lag, x_fresh;
+  K.multiply(ones, b);
+  for (int k = 0; k < 6; ++k) {
+    for (double& v : K.val) v *= 1.02;
+    lagged.set_matrix(K);
+    fresh.set_matrix(K);
+    lagged.solve(b, x_lag);
+    fresh.solve(b, x_fresh);
+    EXPECT_LT((x_lag - x_fresh).norm() / x_fresh.norm(), 1e-8) << "solve " << k;
+  }
+  EXPECT_EQ(fresh.setups(), 6);
+  EXPECT_EQ(lagged.setups(), 1);  // one setup served all six
+  EXPECT_EQ(lagged.reused_solves(), 5);
+  // Nearly singular chain (diagonal 2.00001 k): the old preconditioner needs far more iterations
+  // than a setup costs, so the solve rebuilds it and still converges to the same answer.
+  const long before = lagged.setups();
+  CsrMatrix S = chain(n, 1.0, 2.00001);
+  Eigen::VectorXd bs(n);
+  S.multiply(ones, bs);
+  lagged.set_matrix(S);
+  fresh.set_matrix(S);
+  const SolveReport r = lagged.solve(bs, x_lag);
+  fresh.solve(bs, x_fresh);
+  EXPECT_EQ(lagged.setups(), before + 1);
+  EXPECT_TRUE(r.factorized);
+  EXPECT_LT((x_lag - ones).norm() / std::sqrt(double(n)), 1e-4);
+  EXPECT_LT((x_lag - x_fresh).norm() / x_fresh.norm(), 1e-6);
+  // After invalidate() (stops, checkpoints) the next solve builds a fresh one.
+  lagged.invalidate();
+  lagged.set_matrix(S);
+  lagged.solve(bs, x_lag);
+  EXPECT_EQ(lagged.setups(), before + 2);
 }

@@ -377,6 +377,9 @@ CaseSettings load_case(const std::string& path) {
   cs.control.ordering_skin = nonnegative(so, "ordering_skin", cs.control.ordering_skin);
   cs.solver.cholmod_ordering = so.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
   cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);
+  cs.solver.petsc_lagged = so.choice("petsc_reuse", "lagged", {"fresh", "lagged"}) == "lagged";
+  cs.solver.pc_setup_iterations = positive(so, "pc_setup_iterations", cs.solver.pc_setup_iterations);
+  cs.solver.near_null_space = so.choice("near_null_space", cs.solver.near_null_space, {"rigid", "translations"});
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
   cs.solver.blas_threads = int(so.integer("blas_threads", cs.solver.blas_threads));
   if (cs.solver.blas_threads < 0 || cs.solver.blas_threads > 256) so.fail("blas_threads", "must be in 0 … 256");

@@ -35,6 +35,14 @@ struct SolverOptions {
   /// price of a symbolic analysis whenever the set of nonzero blocks changed. Used by reduction.
   bool cholmod_drop_zero_blocks = false;
   std::string petsc_options;        ///< PETSc options database string from the case file
+  /// PETSc: near-null space handed to the preconditioner (GAMG): "rigid" (3 translations and 3
+  /// rotations per aggregate, from the node coordinates) or "translations" (block size 3 alone).
+  std::string near_null_space = "translations";
+  /// PETSc: keep the preconditioner built for an earlier matrix while that pays ("lagged"), or
+  /// build it for every matrix ("fresh"). The rule counts iterations only (deterministic).
+  bool petsc_lagged = true;
+  /// PETSc lagged: the cost of one preconditioner setup in CG iterations (measured for GAMG).
+  double pc_setup_iterations = 50.0;
   std::string eigen_preconditioner = "ic";  ///< ic | jacobi
   /// Threads of the BLAS (OpenBLAS) inside CHOLMOD's supernodal factorization. The threaded BLAS
   /// sums in an order set by its thread count, so this is a numerical setting: a fixed count makes a

@@ -2,6 +2,7 @@
 
 #include <petscksp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -81,6 +82,12 @@ struct PetscSolver::Impl {
   const double* val = nullptr;  // the CsrMatrix arrays A was made on (A uses them in place)
   const int* col = nullptr;
   const int* rowptr = nullptr;
+  // Lagged preconditioner: whether the current one may serve the next matrix, and the account of
+  // the solves since it was built (in CG iterations, the setup counted as pc_setup_iterations).
+  bool have_pc = false, reuse_next = false;
+  int fresh_iterations = 0, solves_since_setup = 0;
+  double cost_since_setup = 0.0;
+  long setups = 0, reused_solves = 0, iterations = 0;
   Eigen::VectorXd coords;
   ~Impl() {
     if (A) MatDestroy(&A);
@@ -89,7 +96,7 @@ struct PetscSolver::Impl {
     if (x) VecDestroy(&x);
   }
   void attach_near_null_space() {
-    if (coords.size() != n) return;
+    if (coords.size() != n || opts.near_null_space != "rigid") return;
     Vec c;
     check(VecCreateSeq(PETSC_COMM_SELF, n, &c), "VecCreateSeq");
     check(VecSetBlockSize(c, 3), "VecSetBlockSize");
@@ -168,6 +175,7 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
     check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
     m.pattern = K.pattern_version;
+    m.have_pc = false;  // a preconditioner of the old Mat refers to freed arrays
     m.val = K.val.data();
     m.col = K.col.data();
     m.rowptr = K.rowptr.data();
@@ -192,18 +200,55 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   VecGetArray(m.x, &p);
   std::memcpy(p, x.data(), sizeof(double) * std::size_t(m.n));
   VecRestoreArray(m.x, &p);
-  check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
   KSPConvergedReason reason;
-  KSPGetConvergedReason(m.ksp, &reason);
-  PetscInt its;
-  KSPGetIterationNumber(m.ksp, &its);
+  PetscInt its = 0;
+  bool fresh = !(m.opts.petsc_lagged && m.have_pc && m.reuse_next);
+  if (!fresh) {
+    // The old preconditioner on the new matrix, with an iteration cap: past it, a fresh setup
+    // would have been cheaper, so build one and go on from the iterate reached.
+    PetscReal rtol, abstol, dtol;
+    PetscInt maxit;
+    check(KSPGetTolerances(m.ksp, &rtol, &abstol, &dtol, &maxit), "KSPGetTolerances");
+    const PetscInt cap = std::min<PetscInt>(maxit, PetscInt(m.fresh_iterations + m.opts.pc_setup_iterations));
+    check(KSPSetTolerances(m.ksp, rtol, abstol, dtol, cap), "KSPSetTolerances");
+    check(KSPSetReusePreconditioner(m.ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
+    const PetscErrorCode ierr = KSPSolve(m.ksp, m.b, m.x);
+    check(KSPSetTolerances(m.ksp, rtol, abstol, dtol, maxit), "KSPSetTolerances");
+    check(ierr, "KSPSolve");
+    KSPGetConvergedReason(m.ksp, &reason);
+    KSPGetIterationNumber(m.ksp, &its);
+    ++m.reused_solves;
+    if (reason > 0) {
+      // Refresh when this solve cost more than the average solve since the setup, setup included.
+      ++m.solves_since_setup;
+      m.cost_since_setup += double(its);
+      m.reuse_next = double(its) <= m.cost_since_setup / m.solves_since_setup;
+    } else {
+      fresh = true;  // cap reached (or any other failure of the old preconditioner)
+    }
+  }
+  PetscInt lagged_its = fresh ? its : 0;
+  if (fresh) {
+    check(KSPSetReusePreconditioner(m.ksp, PETSC_FALSE), "KSPSetReusePreconditioner");
+    check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
+    KSPGetConvergedReason(m.ksp, &reason);
+    KSPGetIterationNumber(m.ksp, &its);
+    ++m.setups;
+    m.have_pc = true;
+    m.fresh_iterations = int(its);
+    m.solves_since_setup = 1;
+    m.cost_since_setup = m.opts.pc_setup_iterations + double(its);
+    m.reuse_next = true;
+    its += lagged_its;
+  }
+  m.iterations += its;
   const PetscScalar* q;
   VecGetArrayRead(m.x, &q);
   std::memcpy(x.data(), q, sizeof(double) * std::size_t(m.n));
   VecRestoreArrayRead(m.x, &q);
   SolveReport rep;
   rep.iterations = int(its);
-  rep.factorized = true;
+  rep.factorized = fresh;
   PetscReal rnorm = 0, bnorm = 0;
   KSPGetResidualNorm(m.ksp, &rnorm);
   VecNorm(m.b, NORM_2, &bnorm);
@@ -216,6 +261,18 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     throw NumericalFault(indefinite ? FaultKind::Singular : FaultKind::LinearSolve, -1, {}, -1, os.str());
   }
   return rep;
+}
+
+void PetscSolver::invalidate() { impl_->have_pc = false; }
+long PetscSolver::setups() const { return impl_->setups; }
+long PetscSolver::reused_solves() const { return impl_->reused_solves; }
+
+std::string PetscSolver::summary() const {
+  const Impl& m = *impl_;
+  std::ostringstream os;
+  os << "PETSc: " << m.setups << " preconditioner setups, " << m.reused_solves << " solves on an older one, "
+     << m.iterations << " iterations";
+  return os.str();
 }
 
 }  // namespace sinter

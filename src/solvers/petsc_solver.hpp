@@ -1,5 +1,6 @@
 #pragma once
-/// PETSc KSP backend: defaults (CG + GAMG, block size 3, rigid-body near-null space) are set first,
+/// PETSc KSP backend: defaults (CG + GAMG, block size 3, translations or rigid-body modes as the
+/// near-null space, the preconditioner lagged across matrices while that pays) are set first,
 /// then the case file's options, then PETSC_OPTIONS and the command line override them.
 #include <cctype>
 #include <memory>
@@ -42,6 +43,12 @@ class PetscSolver final : public LinearSolver {
   /// Sets the KSP rtol, unless -ksp_rtol is in the options database (the user's flag wins).
   void set_rtol(double rtol) override;
   std::string name() const override;
+  /// The next solve builds a fresh preconditioner.
+  void invalidate() override;
+  std::string summary() const override;
+  /// Preconditioner setups so far, and solves that used an older preconditioner.
+  long setups() const;
+  long reused_solves() const;
 
  private:
   struct Impl;
