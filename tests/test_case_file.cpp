@@ -94,6 +94,9 @@ TEST(CaseFile, ValidCaseLoads) {
   EXPECT_DOUBLE_EQ(cs.packing.lx, 3e-6);
   EXPECT_EQ(cs.stop_porosities.size(), 2u);
   EXPECT_EQ(cs.solver.backend, "cholmod");
+  EXPECT_EQ(cs.solver.near_null_space, "translations");
+  EXPECT_TRUE(cs.solver.petsc_lagged);
+  EXPECT_DOUBLE_EQ(cs.solver.pc_setup_iterations, 50.0);
 }
 
 TEST(CaseFile, ShippedCasesLoad) {
@@ -162,6 +165,12 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
       {"[solver]", "[solver]\nblas_threads = -1", "blas_threads", "key 'solver.blas_threads': must be in 0 … 256"},
       {"[solver]", "[reduction]\nmaterial = \"NiO\"\nlinear_rtol_max = 0.001\n[solver]", "linear_rtol_max",
        "key 'reduction.linear_rtol_max': must be in [linear_rtol, 1), got 0.001"},
+      {"[solver]", "[solver]\nnear_null_space = \"rotations\"", "near_null_space",
+       "key 'solver.near_null_space': \"rotations\" is not one of: rigid, translations"},
+      {"[solver]", "[solver]\npetsc_reuse = \"always\"", "petsc_reuse",
+       "key 'solver.petsc_reuse': \"always\" is not one of: fresh, lagged"},
+      {"[solver]", "[solver]\npc_setup_iterations = 0", "pc_setup_iterations",
+       "key 'solver.pc_setup_iterations': must be > 0, got 0"},
       {"name = \"YSZ\"", "name = \"YSZ\"\nbond_strength = -1.0", "bond_strength",
        "key 'materials[1].bond_strength': must be > 0, got -1"},
   };
