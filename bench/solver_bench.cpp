@@ -7,10 +7,12 @@
 /// The state is prepared as `sinter sinter` would (a green snapshot loses its pore formers and gets
 /// its sintering bonds); dt defaults to the snapshot's step proposal (s).
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -28,6 +30,33 @@ using namespace sinter;
 namespace {
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+// Resident set now (MB), from /proc/self/statm.
+double current_rss_mb() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+// Peak resident set since the last reset_peak_rss() (VmHWM of /proc/self/status), MB.
+double hwm_mb() {
+  double kb = 0;
+  if (FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+    std::fclose(f);
+  }
+  return kb / 1024.0;
+}
+// Resets the peak resident set to the current one (Linux: "5" to /proc/self/clear_refs).
+void reset_peak_rss() {
+  if (FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
 }
 double peak_rss_mb() {
   rusage u{};
@@ -69,7 +98,8 @@ int main(int argc, char** argv) {
     SnapshotMeta meta;
     MaterialTable mats;
     read_snapshot(state, s, net, mats, meta);
-    QuasiStaticSinterer stepper(make_sintering_laws(cs), cs.control, make_linear_solver(cs.solver));
+    auto owned = std::make_unique<QuasiStaticSinterer>(make_sintering_laws(cs), cs.control, make_linear_solver(cs.solver));
+    QuasiStaticSinterer& stepper = *owned;
     if (meta.stage == "green") prepare_sintering(s, net, cs, stepper);
     if (dt <= 0) dt = meta.dt_next;
     nlohmann::json out;
@@ -148,8 +178,13 @@ int main(int argc, char** argv) {
     out["copy_gb_per_s"] = 2.0 * bytes / t_copy * 1e-9;  // read + write
     out["solve_in_spmv"] = t_solve / t_spmv;
     out["peak_rss_mb"] = peak_rss_mb();
+    out["rss_before_steps_mb"] = current_rss_mb();
 
     if (steps > 0) {
+      owned.reset();  // one stepper at a time, as in a run
+      std::vector<char>().swap(src);  // the copy buffers of the bandwidth test
+      std::vector<char>().swap(dst);
+      reset_peak_rss();
       // Steps as in a run: a new stepper with the case's own solver settings (reuse included).
       CaseSettings run_cs = load_case(case_dir + "/case.toml");
       run_cs.solver.backend = backend;
@@ -159,6 +194,7 @@ int main(int argc, char** argv) {
       runner.set_dt_next(dt > 0 ? dt : meta.dt_next);
       std::vector<double> wall;
       long its = 0, solves = 0, setups = 0;
+      double t_contacts = 0, t_assembly = 0, t_solve = 0;
       const double top0 = s.box.top_z;
       for (int k = 0; k < steps; ++k) {
         const double t0 = now();
@@ -167,6 +203,9 @@ int main(int argc, char** argv) {
         its += rec.iterations;
         solves += rec.solves;
         setups += rec.factorizations;
+        t_contacts += rec.t_contacts;
+        t_assembly += rec.t_assembly;
+        t_solve += rec.t_solve;
       }
       double later = 0.0;
       for (std::size_t k = 1; k < wall.size(); ++k) later += wall[k];
@@ -177,9 +216,12 @@ int main(int argc, char** argv) {
       out["steps_iterations"] = its;
       out["steps_solves"] = solves;
       out["steps_setups"] = setups;                   // factorizations or preconditioner setups
+      out["steps_t_contacts_s"] = t_contacts;         // totals over the steps, by stage
+      out["steps_t_assembly_s"] = t_assembly;
+      out["steps_t_solve_s"] = t_solve;
       out["steps_strain"] = 1.0 - s.box.top_z / top0;  // of the plate, over the steps
       out["steps_solver_summary"] = runner.solver_summary();
-      out["steps_peak_rss_mb"] = peak_rss_mb();
+      out["steps_peak_rss_mb"] = hwm_mb();  // the steps' own peak (reset before them)
     }
     std::cout << out.dump() << std::endl;
     return 0;

@@ -373,7 +373,7 @@ CaseSettings load_case(const std::string& path) {
       prev_value = !is_opt;
     }
   }
-  cs.control.pattern_skin = nonnegative(so, "pattern_skin", cs.control.pattern_skin);
+  if (so.has("pattern_skin")) cs.control.pattern_skin = nonnegative(so, "pattern_skin", 0.0);
   cs.control.ordering_skin = nonnegative(so, "ordering_skin", cs.control.ordering_skin);
   cs.solver.cholmod_ordering = so.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
   cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);

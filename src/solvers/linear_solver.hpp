@@ -77,6 +77,9 @@ class LinearSolver {
   /// set_matrix on (call it before set_matrix).
   virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
   virtual std::string name() const = 0;
+  /// The sparsity-pattern skin (× mean radius) this backend wants when the case gives none: a
+  /// backend that reuses work across matrices only while the pattern stays asks for one.
+  virtual double preferred_pattern_skin() const { return 0.0; }
   /// One line on where the solver's time went so far (for the log); empty if it keeps no account.
   virtual std::string summary() const { return {}; }
 };

@@ -122,6 +122,11 @@ PetscSolver::PetscSolver(const SolverOptions& opts) : impl_(std::make_unique<Imp
   PC pc;
   KSPGetPC(impl_->ksp, &pc);
   check(PCSetType(pc, PCGAMG), "PCSetType");
+  // Drop the pattern's explicit zeros (pairs not yet bonded, see pattern_skin) from GAMG's graph:
+  // PETSc 3.18 keeps them by default (threshold -1), and aggregates then join unbonded neighbours
+  // (300,000 particles with pattern_skin 0.1: 63 iterations against 35).
+  PetscReal threshold[1] = {0.0};
+  check(PCGAMGSetThreshold(pc, threshold, 1), "PCGAMGSetThreshold");
   check(KSPSetTolerances(impl_->ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
   check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
   check(KSPSetFromOptions(impl_->ksp), "KSPSetFromOptions");  // last: the options database wins
@@ -264,6 +269,7 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
 }
 
 void PetscSolver::invalidate() { impl_->have_pc = false; }
+double PetscSolver::preferred_pattern_skin() const { return impl_->opts.petsc_lagged ? 0.1 : 0.0; }
 long PetscSolver::setups() const { return impl_->setups; }
 long PetscSolver::reused_solves() const { return impl_->reused_solves; }
 

@@ -46,6 +46,8 @@ class PetscSolver final : public LinearSolver {
   /// The next solve builds a fresh preconditioner.
   void invalidate() override;
   std::string summary() const override;
+  /// 0.1 with the lagged preconditioner (a new pattern forces a new setup), else 0.
+  double preferred_pattern_skin() const override;
   /// Preconditioner setups so far, and solves that used an older preconditioner.
   long setups() const;
   long reused_solves() const;

@@ -31,6 +31,7 @@ NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault
 QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepControl& ctl,
                                          std::unique_ptr<LinearSolver> solver)
     : law_(law), ctl_(ctl), solver_(std::move(solver)) {
+  if (ctl_.pattern_skin < 0) ctl_.pattern_skin = solver_->preferred_pattern_skin();
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
                 InputError, "time-step control: max_dh, max_displacement, h_floor must be > 0 and growth >= 1");
 }

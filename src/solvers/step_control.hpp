@@ -62,8 +62,9 @@ struct StepControl {
   bool midstep_contacts = true;
   InitialBond initial_bond = InitialBond::Coble;
   BondIntegration bond_integration = BondIntegration::LocalExact;
-  double pattern_skin = 0.0;    ///< pairs closer than this gap (× mean radius) enter the sparsity
-                                ///< pattern ahead of bonding, so the pattern survives new contacts
+  double pattern_skin = -1.0;   ///< pairs closer than this gap (× mean radius) enter the sparsity
+                                ///< pattern ahead of bonding, so the pattern survives new contacts;
+                                ///< < 0: the backend's choice (LinearSolver::preferred_pattern_skin)
   double ordering_skin = 0.05;  ///< pairs closer than this gap (× mean radius) join the graph that
                                 ///< the CHOLMOD node ordering is computed on (not the matrix), so the
                                 ///< ordering stays good as they bond
