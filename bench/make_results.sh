@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Regenerates the measured figures of bench/RESULTS.md (issue 8): runs the benchmarks into OUT, then
+# bench/render_results.py rewrites the generated tables of RESULTS.md (the blocks between
+# "<!-- BEGIN generated:NAME -->" and "<!-- END generated:NAME -->"; the prose around them is not
+# touched, so reread it against the new tables).
+#
+# Usage: bench/make_results.sh [BUILD_DIR]   (a Release build; nothing else should run meanwhile)
+# Environment:
+#   STAGES="reference scaling large explicit"  which benchmarks to run (default: all four)
+#   OUT=bench/results                           where the raw results go (JSON lines, CSV, logs)
+#   PACKINGS=DIR                                keep the large packings there and reuse them (packing
+#                                               300,000 particles takes about 9 min, 1,000,000 about 40)
+#   LARGE_SIZES="300000 1000000"                sizes of the "large" stage (CHOLMOD up to 300,000)
+#   SCALINGS="1e19 1e18 1e17"                   explicit mass scalings on cases/small
+# Duration on the 2-core development machine, all stages: about 2.5 hours (reference 2 min, scaling
+# 1,000–100,000 with five backends 15 min, large 80 min with fresh packings, explicit 25 min on
+# 500 particles plus 2 min on 10,000).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:-$here/build}" && pwd)
+out=${OUT:-$here/bench/results}
+stages=${STAGES:-"reference scaling large explicit"}
+mkdir -p "$out"
+cd "$here"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+{
+  echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 2>/dev/null || echo ' (with local changes)')"
+  echo "date $(date -u +%F)"
+  echo "machine $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem:/ {print $2}') GiB"
+} > "$out/machine.txt"
+for stage in $stages; do
+  echo "== $stage ($(date -u +%T))" >&2
+  case $stage in
+    reference) bench/sinter_reference.sh "$build" > "$out/reference.txt" ;;
+    scaling)   SIZES="1000 10000 100000" REPEAT=2 STEPS=3 OUT="$out/scaling" bench/scaling.sh "$build" > "$out/scaling.log" ;;
+    large)     SIZES=${LARGE_SIZES:-"300000 1000000"} BACKENDS="cholmod gamg" REPEAT=1 STEPS=3 OUT="$out/large" \
+                 bench/scaling.sh "$build" > "$out/large.log" ;;
+    explicit)  OUT="$out/explicit_small" bench/explicit_vs_implicit.sh "$build" cases/small "${SCALINGS:-1e19 1e18 1e17}" > "$out/explicit_small.log"
+               OUT="$out/explicit_10k" bench/explicit_vs_implicit.sh "$build" cases/nio-ysz "" > "$out/explicit_10k.log" ;;
+    *) echo "unknown stage $stage" >&2; exit 2 ;;
+  esac
+done
+python3 bench/render_results.py "$out" bench/RESULTS.md
