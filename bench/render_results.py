@@ -7,6 +7,7 @@ A block is the text between "<!-- BEGIN generated:NAME -->" and "<!-- END genera
 Blocks whose results are missing in OUT are left as they are.
 """
 import csv
+import math
 import os
 import re
 import sys
@@ -29,14 +30,11 @@ NAMES = {"cholmod": "CHOLMOD (node-metis)", "gamg": "PETSc CG + GAMG", "hypre": 
 
 
 def scaling_block(out):
-    rows, fits = [], []
+    rows = []
     for sub in ("scaling", "large"):
         p = os.path.join(out, sub, "scaling.csv")
         if os.path.exists(p):
             rows += read_csv(p)
-        log = os.path.join(out, sub + ".log")
-        if os.path.exists(log):
-            fits += [f"- {sub}: {l.strip()}" for l in open(log) if "~ N^" in l]
     if not rows:
         return None
     order = list(NAMES)
@@ -53,7 +51,63 @@ def scaling_block(out):
             num(r["t_assembly_s"], ".3g"), num(r["t_solve_s"], ".3g"), r["iterations"], num(r["peak_rss_mb"], ",.0f"),
             num(r["peak_rss_kb_per_particle"], ".1f"), num(r.get("t_step_in_run_s"), ".3g"), setups,
             (num(r.get("steps_peak_rss_mb"), ",.0f") + " MB") if r.get("steps_peak_rss_mb") else ""))
-    return "\n".join(lines + [""] + fits)
+    return "\n".join(lines + [""] + fitted(rows))
+
+
+def fit(pts):
+    """Least-squares slope of log y against log x."""
+    lx = [math.log(x) for x, _ in pts]
+    ly = [math.log(y) for _, y in pts]
+    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
+    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
+
+
+def fitted(rows):
+    """Exponents of the cost per step against N (log-log least squares), 10,000 to 300,000 (the
+    issue's range) and over every size from 10,000 up."""
+    out = []
+    for b in NAMES:
+        for col, what in (("t_step_in_run_s", "step in a run"), ("t_solve_s", "one fresh solve")):
+            pts = [(int(r["particles"]), float(r[col])) for r in rows
+                   if r["backend"] == b and r.get("note") != "failed" and r.get(col) not in ("", None)
+                   and int(r["particles"]) >= 10000]
+            mid = [p for p in pts if p[0] <= 300000]
+            if len(mid) >= 2:
+                line = f"- {NAMES[b]}, {what}: N^{fit(mid):.2f} from 10,000 to {max(p[0] for p in mid):,}"
+                if len(pts) > len(mid):
+                    line += f"; N^{fit(pts):.2f} from 10,000 to {max(p[0] for p in pts):,}"
+                out.append(line)
+    return out
+
+
+def limit_block(out):
+    """The matrix-vector product against a plain copy of the same bytes, and the solve and the step
+    in a run expressed in matrix-vector products, from the JSON lines of scaling.sh."""
+    import json
+    rows = []
+    for sub in ("scaling", "large"):
+        p = os.path.join(out, sub, "scaling.jsonl")
+        if not os.path.exists(p):
+            continue
+        for line in open(p):
+            try:
+                d = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            r = d.get("result") or {}
+            if d["label"] in ("cholmod", "gamg") and "t_spmv_s" in r:
+                rows.append((d["n"], d["label"], r))
+    if not rows:
+        return None
+    rows.sort(key=lambda x: (x[0], x[1]))
+    lines = ["| N | backend | nonzeros of K | K·x (ms) | K·x (GB/s) | plain copy (GB/s) | one fresh solve, in K·x | a step in a run, in K·x |",
+             "|---|---|---|---|---|---|---|---|"]
+    for n, b, r in rows:
+        step = r.get("t_step_mean_later_s")
+        lines.append("| {:,} | {} | {:,} | {:.3g} | {:.1f} | {:.1f} | {:.0f} | {} |".format(
+            n, NAMES[b], r["matrix_nonzeros"], r["t_spmv_s"] * 1e3, r["spmv_gb_per_s"], r["copy_gb_per_s"],
+            r["solve_in_spmv"], f"{step / r['t_spmv_s']:.0f}" if step else ""))
+    return "\n".join(lines)
 
 
 def explicit_block(out):
@@ -80,7 +134,7 @@ def main():
     out, md = sys.argv[1], sys.argv[2]
     blocks = {"machine": text_block(os.path.join(out, "machine.txt")),
               "reference": text_block(os.path.join(out, "reference.txt")),
-              "scaling": scaling_block(out), "explicit": explicit_block(out)}
+              "scaling": scaling_block(out), "limit": limit_block(out), "explicit": explicit_block(out)}
     text = open(md).read()
     for name, body in blocks.items():
         if body is None:

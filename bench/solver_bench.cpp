@@ -67,7 +67,7 @@ double peak_rss_mb() {
 
 int main(int argc, char** argv) {
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
-  std::string case_dir, state, backend = "cholmod", ordering, near_null;
+  std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
   double dt = 0.0;
   std::vector<std::string> petsc_args;
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
   app.add_option("--backend", backend, "cholmod (fresh factorization) | petsc | eigen-cg");
   app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
   app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
+  app.add_option("--numbering", numbering, "particle numbering of a green state: morton (as sinter) | slabs (experiment)");
   app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps,
                  "then run this many sintering steps as a run would (step control, warm starts, the case's "
@@ -101,10 +102,16 @@ int main(int argc, char** argv) {
     auto owned = std::make_unique<QuasiStaticSinterer>(make_sintering_laws(cs), cs.control, make_linear_solver(cs.solver));
     QuasiStaticSinterer& stepper = *owned;
     if (meta.stage == "green") prepare_sintering(s, net, cs, stepper);
+    if (numbering == "slabs") {  // renumber slab by slab instead of sinter's Morton curve
+      s.p.reorder(spatial_order(s, SpatialOrder::Slabs));
+      net.clear();
+      stepper.update_contacts(s, net);
+    }
     if (dt <= 0) dt = meta.dt_next;
     nlohmann::json out;
     out["state"] = state;
     out["backend"] = backend;
+    out["numbering"] = numbering;
     if (backend == "cholmod") out["ordering"] = cs.solver.cholmod_ordering;
     if (backend == "petsc") out["near_null_space"] = cs.solver.near_null_space;
     out["particles"] = s.p.size();

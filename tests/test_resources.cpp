@@ -29,7 +29,7 @@ TEST(Resources, ParticleCountsBeforePackingMatchThePacking) {
 
 // One step of the model (half the whole-run estimate) reproduces the measured single-step peaks
 // (bench/RESULTS.md, scaling.sh): CHOLMOD 106 MB, 1,273 MB, 5,184 MB at 10k, 100k, 300k particles;
-// PETSc CG + GAMG 558 MB and 1,573 MB at 100k and 300k.
+// PETSc CG + GAMG 440 MB, 1,248 MB and 4,128 MB at 100k, 300k and 1M.
 TEST(Resources, ModelReproducesTheMeasuredPeaks) {
   CaseSettings cs = load_case(test::case_path("nio-ysz"));
   const auto step_mb = [&](long n) { return 0.5 * estimate_memory(cs, n, n).bytes / 1e6; };
@@ -37,8 +37,9 @@ TEST(Resources, ModelReproducesTheMeasuredPeaks) {
   EXPECT_NEAR(step_mb(100000), 1273, 0.1 * 1273);
   EXPECT_NEAR(step_mb(300000), 5184, 0.1 * 5184);
   cs.solver.backend = "petsc";
-  EXPECT_NEAR(step_mb(100000), 558, 0.1 * 558);
-  EXPECT_NEAR(step_mb(300000), 1573, 0.1 * 1573);
+  EXPECT_NEAR(step_mb(100000), 440, 0.1 * 440);
+  EXPECT_NEAR(step_mb(300000), 1248, 0.1 * 1248);
+  EXPECT_NEAR(step_mb(1000000), 4128, 0.1 * 4128);
   // The whole reference run of cases/nio-ysz peaked at 176 MB (README); nio-ysz-pf at 1.84 GB.
   cs.solver.backend = "cholmod";
   EXPECT_NEAR(estimate_memory(cs, 10000, 10000).bytes / 1e6, 176, 0.2 * 176);

@@ -258,8 +258,9 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     StepRecord rec;
     try {
       rec = stepper->step(s, net, cap);
-    } catch (const NumericalError&) {
+    } catch (const NumericalError& e) {
       bar.finish();
+      say(std::string("numerical failure: ") + e.what());  // the log holds the reason, not only stderr
       meta.label = "last good state before a numerical failure";
       meta.dt_next = stepper->dt_next();
       meta.porosity = eps;
@@ -451,8 +452,9 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
     IncrementRecord rec;
     try {
       rec = red.advance_to(targets[k]);
-    } catch (const NumericalError&) {
+    } catch (const NumericalError& e) {
       bar.finish();
+      say(std::string("numerical failure: ") + e.what());
       Sample view;
       current(view);
       SnapshotMeta fm = meta;

@@ -18,7 +18,9 @@ constexpr double kMB = 1e6;
 /// Peak resident memory of one sintering step (packed column, assembly, solve) with N particles,
 /// bytes, fitted to bench/RESULTS.md (scaling.sh, N = 1,000 … 300,000). CHOLMOD: a fixed part plus
 /// a linear part plus the nested-dissection fill ~N^(4/3) (39 MB, 106 MB, 1.27 GB, 5.18 GB at 1k, 10k,
-/// 100k, 300k; the fit gives 37 MB, 101 MB, 1.25 GB, 5.17 GB). Iterative backends grow linearly.
+/// 100k, 300k; the fit gives 37 MB, 101 MB, 1.25 GB, 5.17 GB). Iterative backends grow linearly
+/// (PETSc works on the assembled matrix in place; GAMG 84 MB, 440 MB, 1.25 GB, 4.13 GB at 10k, 100k,
+/// 300k, 1M; the fit gives 76 MB, 445 MB, 1.27 GB, 4.14 GB).
 double step_bytes(const SolverOptions& so, double n, std::string& model) {
   const double base = 35 * kMB;
   if (so.backend == "cholmod") {
@@ -27,14 +29,14 @@ double step_bytes(const SolverOptions& so, double n, std::string& model) {
   }
   if (so.backend == "petsc") {
     if (so.petsc_options.find("hypre") != std::string::npos) {
-      model = "PETSc CG + BoomerAMG: 35 MB + 9.8 kB N";
-      return base + 9.8e3 * n;
+      model = "PETSc CG + BoomerAMG: 35 MB + 8.5 kB N";
+      return base + 8.5e3 * n;
     }
-    model = "PETSc CG + GAMG: 35 MB + 5.1 kB N";
-    return base + 5.1e3 * n;
+    model = "PETSc CG + GAMG: 35 MB + 4.1 kB N";
+    return base + 4.1e3 * n;
   }
-  model = "Eigen CG: 35 MB + 4.4 kB N";
-  return base + 4.4e3 * n;
+  model = "Eigen CG: 35 MB + 4.1 kB N";
+  return base + 4.1e3 * n;
 }
 }  // namespace
 

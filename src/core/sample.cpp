@@ -51,9 +51,19 @@ std::uint64_t spread3(std::uint64_t v) {
   v = (v | v << 2) & 0x1249249249249249ULL;
   return v;
 }
+/// Spreads the low 21 bits of v so that one zero bit separates each (for a 2-D Morton code).
+std::uint64_t spread2(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 16) & 0x0000ffff0000ffffULL;
+  v = (v | v << 8) & 0x00ff00ff00ff00ffULL;
+  v = (v | v << 4) & 0x0f0f0f0f0f0f0f0fULL;
+  v = (v | v << 2) & 0x3333333333333333ULL;
+  v = (v | v << 1) & 0x5555555555555555ULL;
+  return v;
+}
 }  // namespace
 
-std::vector<std::size_t> spatial_order(const Sample& s) {
+std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind) {
   const std::size_t n = s.p.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t(0));
@@ -64,7 +74,9 @@ std::vector<std::size_t> spatial_order(const Sample& s) {
   std::vector<std::uint64_t> key(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Vec3 c = (s.p.x[k] - lo) / cell;
-    key[k] = spread3(std::uint64_t(c.x())) | spread3(std::uint64_t(c.y())) << 1 | spread3(std::uint64_t(c.z())) << 2;
+    const auto cx = std::uint64_t(c.x()), cy = std::uint64_t(c.y()), cz = std::uint64_t(c.z());
+    key[k] = kind == SpatialOrder::Morton ? spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2
+                                          : cz << 42 | spread2(cx) | spread2(cy) << 1;
   }
   std::stable_sort(order.begin(), order.end(), [&key](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   return order;

@@ -57,8 +57,13 @@ struct Sample {
   double solid_volume() const;  ///< sum of particle volumes (overlaps counted twice), m^3
 };
 
-/// Particle indices sorted along a Morton (Z-order) curve through cells of one mean diameter, so
-/// that particles close in space are close in memory (cache-friendly assembly and K·x).
-std::vector<std::size_t> spatial_order(const Sample& s);
+/// How spatial_order numbers the cells of one mean diameter: along a Morton (Z-order) curve through
+/// the whole sample, or slab by slab in z with a 2-D Morton curve within each slab (so the
+/// neighbours of a particle lie within about one slab of it in memory).
+enum class SpatialOrder { Morton, Slabs };
+
+/// Particle indices sorted along that curve, so that particles close in space are close in memory
+/// (cache-friendly assembly and K·x).
+std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind = SpatialOrder::Morton);
 
 }  // namespace sinter

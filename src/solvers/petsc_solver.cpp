@@ -185,7 +185,7 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     m.col = K.col.data();
     m.rowptr = K.rowptr.data();
   } else {
-    // Same arrays, new values: tell PETSc the matrix changed so the preconditioner is rebuilt.
+    // Same arrays, new values: tell PETSc the matrix changed (a fresh setup, or a lagged one, follows).
     // (Getting and restoring the array, which is K.val itself, increases the Mat's state.)
     PetscScalar* v;
     check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
