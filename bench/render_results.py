@@ -119,7 +119,7 @@ def explicit_block(out):
         lines = [f"{title}:", "", "| run | macro steps | solves / substeps | sintering wall time (s) | t/τ at ε = 0.35 | max deviation from the reference |",
                  "|---|---|---|---|---|---|"]
         for r in read_csv(p):
-            lines.append(f"| {r['run']} | {r['steps']} | {int(float(r['substeps_or_iterations'])):,} | {num(r['sinter_wall_s'], '.3g')} | {r['t_over_tau_at_0.35']} | {r['max_porosity_deviation']} |")
+            lines.append(f"| {r['run']} | {r['steps']} | {int(float(r['substeps_or_iterations'])):,} | {num(r['sinter_wall_s'], '.4g')} | {r['t_over_tau_at_0.35']} | {r['max_porosity_deviation']} |")
         parts.append("\n".join(lines))
     return "\n\n".join(parts) if parts else None
 
