@@ -75,26 +75,20 @@ with open(sys.argv[2], "w") as f:
             "peak_rss_mb,steps,t_step_in_run_s,steps_setups,steps_iterations,steps_peak_rss_mb,note\n")
     for r in rows:
         f.write(",".join(str(x) for x in r) + "\n")
-# Fitted exponent of solve time vs N per backend (log-log least squares over the sizes measured).
-by = {}
-for r in rows:
-    if r[-1] == "":
-        by.setdefault(r[0], []).append((math.log(r[1]), math.log(r[4])))
-for b, pts in by.items():
-    if len(pts) >= 2:
-        mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
-        k = sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
-        print(f"{b}: solve time ~ N^{k:.2f} over {len(pts)} sizes")
-# The same for the time per step in a run (steps after the first).
-by = {}
-for r in rows:
-    if r[-1] == "" and r[10] not in ("", None):
-        by.setdefault(r[0], []).append((math.log(r[1]), math.log(r[10])))
-for b, pts in by.items():
-    if len(pts) >= 2:
-        mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
-        k = sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
-        print(f"{b}: time per step in a run ~ N^{k:.2f} over {len(pts)} sizes")
+# Fitted exponents vs N per backend (log-log least squares over the sizes measured): of the fresh
+# solve (column 4) and of the time per step in a run (column 10, the steps after the first).
+def fit(col, what):
+    by = {}
+    for r in rows:
+        if r[-1] == "" and r[col] not in ("", None):
+            by.setdefault(r[0], []).append((math.log(r[1]), math.log(r[col])))
+    for b, pts in by.items():
+        if len(pts) >= 2:
+            mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
+            k = sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
+            print(f"{b}: {what} ~ N^{k:.2f} over {len(pts)} sizes")
+fit(4, "solve time")
+fit(10, "time per step in a run")
 print("wrote", sys.argv[2])
 PY
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')"

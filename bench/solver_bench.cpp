@@ -86,10 +86,15 @@ int main(int argc, char** argv) {
   app.allow_extras(false);
   CLI11_PARSE(app, argc, argv);
   try {
-    CaseSettings cs = load_case(case_dir + "/case.toml");
-    cs.solver.backend = backend;
-    if (!ordering.empty()) cs.solver.cholmod_ordering = ordering;
-    if (!near_null.empty()) cs.solver.near_null_space = near_null;
+    // The case's settings with the command line's overrides (for the one-step measurement and the steps).
+    const auto load_settings = [&] {
+      CaseSettings c = load_case(case_dir + "/case.toml");
+      c.solver.backend = backend;
+      if (!ordering.empty()) c.solver.cholmod_ordering = ordering;
+      if (!near_null.empty()) c.solver.near_null_space = near_null;
+      return c;
+    };
+    CaseSettings cs = load_settings();
     cs.solver.lag_max_iterations = 0;  // every repetition measures a fresh setup
     cs.solver.petsc_lagged = false;
     std::unique_ptr<PetscEnvironment> petsc;
@@ -193,12 +198,9 @@ int main(int argc, char** argv) {
       std::vector<char>().swap(dst);
       reset_peak_rss();
       // Steps as in a run: a new stepper with the case's own solver settings (reuse included).
-      CaseSettings run_cs = load_case(case_dir + "/case.toml");
-      run_cs.solver.backend = backend;
-      if (!ordering.empty()) run_cs.solver.cholmod_ordering = ordering;
-      if (!near_null.empty()) run_cs.solver.near_null_space = near_null;
+      const CaseSettings run_cs = load_settings();
       QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver));
-      runner.set_dt_next(dt > 0 ? dt : meta.dt_next);
+      runner.set_dt_next(dt);  // --dt, or the snapshot's proposal
       std::vector<double> wall;
       long its = 0, solves = 0, setups = 0;
       double t_contacts = 0, t_assembly = 0, t_solve = 0;
