@@ -72,8 +72,11 @@ add_library(sinter_core
   src/app/progress.cpp
   src/app/analyze.cpp
   src/app/resources.cpp
+  src/parallel/process_group.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
+# The C interface of MPI only (Open MPI would otherwise pull in its C++ bindings and libmpi_cxx).
+target_compile_definitions(sinter_core PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 target_compile_definitions(sinter_core PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PkgConfig::PETSC
   PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})

@@ -25,19 +25,18 @@ void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& 
 
 void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
   const int n = int(s.p.size());
-  if (n_particles_ != n) {
-    rebuild(s, net);
-    return;
+  bool rebuild_needed = n_particles_ != n;
+  if (!rebuild_needed && version_ == net.topology_version) return;  // the same on every rank
+  const NodeRange& own = pattern_.owned();
+  for (std::size_t c = 0; c < net.size() && !rebuild_needed; ++c) {
+    const int i = net.i[c], j = node_j(net, c, n);
+    if (j < 0) continue;
+    if ((own.contains(i) && !pattern_.has(i, j)) || (own.contains(j) && !pattern_.has(j, i))) rebuild_needed = true;
   }
-  if (version_ == net.topology_version) return;
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const int j = node_j(net, c, n);
-    if (j >= 0 && !pattern_.has(net.i[c], j)) {
-      rebuild(s, net);
-      return;
-    }
-  }
-  compute_offsets(net);
+  // A new pattern is a new parallel matrix: every rank rebuilds when any rank must.
+  if (!group_.serial()) rebuild_needed = group_.max(rebuild_needed ? 1.0 : 0.0) > 0.0;
+  if (rebuild_needed) rebuild(s, net);
+  else compute_offsets(net);
 }
 
 void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
@@ -49,7 +48,7 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
     if (j >= 0) edges.emplace_back(net.i[c], j);
   }
   if (skin_ > 0) near_pairs(s, skin_, edges);
-  pattern_.build(n + 1, edges, K_);
+  pattern_.build(n + 1, edges, K_, group_.owned_nodes(n + 1));
   n_particles_ = n;
   ++rebuilds_;
   compute_offsets(net);
@@ -57,23 +56,27 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
 
 void ContactAssembler::compute_offsets(const ContactNetwork& net) {
   const int plate = n_particles_;
+  const NodeRange& own = pattern_.owned();
   off_.resize(net.size());
   node_j_.resize(net.size());
+  local_.clear();
   for (std::size_t c = 0; c < net.size(); ++c) {
     const int i = net.i[c], j = node_j(net, c, plate);
     node_j_[c] = j;
     Offsets& o = off_[c];
-    o.ii = pattern_.offset(i, i);
-    o.si = pattern_.row_stride(i);
-    if (j >= 0) {
+    o = Offsets{-1, -1, -1, -1, 0, 0};
+    const bool mine_i = own.contains(i), mine_j = j >= 0 && own.contains(j);
+    if (mine_i) {
+      o.ii = pattern_.offset(i, i);
+      o.si = pattern_.row_stride(i);
+      if (j >= 0) o.ij = pattern_.offset(i, j);
+    }
+    if (mine_j) {
       o.jj = pattern_.offset(j, j);
-      o.ij = pattern_.offset(i, j);
       o.ji = pattern_.offset(j, i);
       o.sj = pattern_.row_stride(j);
-    } else {
-      o.jj = o.ij = o.ji = -1;
-      o.sj = 0;
     }
+    if (!group_.serial() && (mine_i || mine_j)) local_.push_back(int(c));
   }
   version_ = net.topology_version;
 }

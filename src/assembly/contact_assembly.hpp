@@ -26,19 +26,31 @@ void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& 
 /// The pattern holds every bonded pair plus every pair whose surfaces are closer than a skin
 /// (stored as explicit zeros), so a new contact usually falls inside it: the pattern, and with it
 /// the solvers' symbolic analyses, then survive contact formation.
+/// In a distributed run (a process group of several ranks) each rank assembles the block rows of
+/// the nodes it owns (ProcessGroup::owned_nodes), from the contacts that touch them: a contact
+/// between two ranks is evaluated on both, each adding its own rows. prepare() is then collective.
 class ContactAssembler {
  public:
   /// skin: extra gap (m) of the pairs added to the pattern when it is (re)built; 0 = bonds only.
   explicit ContactAssembler(double skin = 0.0) : skin_(skin) {}
   void set_skin(double skin) { skin_ = skin; }
+  /// The processes the rows are split over (default: one process, all rows); forces a rebuild.
+  void set_group(const ProcessGroup& g) {
+    group_ = g;
+    invalidate();
+  }
+  const ProcessGroup& group() const { return group_; }
   /// Makes the pattern cover every contact of net (rebuilding it, with the current near pairs of s,
   /// only if some contact is outside) and recomputes the block offsets when the topology changed.
   void prepare(const Sample& s, const ContactNetwork& net);
+  /// The nodes whose rows this process assembles (all of them in a serial run).
+  const NodeRange& owned() const { return pattern_.owned(); }
   /// Forces a rebuild at the next prepare() (a resumed run then sees the same pattern).
   void invalidate() { n_particles_ = -1; }
   /// Number of pattern rebuilds so far.
   long rebuilds() const { return rebuilds_; }
-  /// Zeros K and F, then adds eval(c) for every contact c.
+  /// Zeros K and F, then adds eval(c) for every contact c that touches an owned node (every contact
+  /// in a serial run); F gets the owned nodes' entries only (the others stay zero).
   template <class Eval>
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
   CsrMatrix& matrix() { return K_; }
@@ -47,12 +59,14 @@ class ContactAssembler {
 
  private:
   struct Offsets {
-    int ii, jj, ij, ji, si, sj;  // value offsets of the four blocks and row strides; jj < 0: ground
+    int ii, jj, ij, ji, si, sj;  // value offsets of the four blocks and row strides; < 0: not held here
   };
   BlockPattern pattern_;
   CsrMatrix K_;
   std::vector<Offsets> off_;
   std::vector<int> node_j_;
+  std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
+  ProcessGroup group_;
   void rebuild(const Sample& s, const ContactNetwork& net);
   void compute_offsets(const ContactNetwork& net);
   std::uint64_t version_ = ~std::uint64_t(0);
@@ -66,21 +80,26 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
   std::fill(K_.val.begin(), K_.val.end(), 0.0);
   F.setZero(K_.n);
   double* v = K_.val.data();
-  for (std::size_t c = 0; c < net.size(); ++c) {
+  const bool all = group_.serial();
+  const std::size_t count = all ? net.size() : local_.size();
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::size_t c = all ? q : std::size_t(local_[q]);
     const ContactBlock b = eval(c);
     const Offsets& o = off_[c];
     const int i = net.i[c], j = node_j_[c];
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) {
-        v[o.ii + r * o.si + s] += b.C(r, s);
+        if (o.ii >= 0) {
+          v[o.ii + r * o.si + s] += b.C(r, s);
+          if (o.ij >= 0) v[o.ij + r * o.si + s] -= b.C(r, s);
+        }
         if (o.jj >= 0) {
           v[o.jj + r * o.sj + s] += b.C(r, s);
-          v[o.ij + r * o.si + s] -= b.C(r, s);
           v[o.ji + r * o.sj + s] -= b.C(r, s);
         }
       }
-    F.segment<3>(3 * i) += b.f;
-    if (j >= 0) F.segment<3>(3 * j) -= b.f;
+    if (o.ii >= 0) F.segment<3>(3 * i) += b.f;
+    if (o.jj >= 0) F.segment<3>(3 * j) -= b.f;
   }
 }
 

@@ -111,28 +111,34 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
   return info;
 }
 
-void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved) {
+void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved,
+                   const ProcessGroup& group) {
   if (saved) saved->clear();
-  std::vector<char> pinned(K.n, 0);
-  for (int d : info.pinned_dofs) pinned[d] = 1;
+  std::vector<char> pinned(std::size_t(K.n), 0);
+  for (int d : info.pinned_dofs) pinned[std::size_t(d)] = 1;
   double diag = 0.0;
-  int count = 0;
-  for (int r = 0; r < K.n; ++r)
-    for (int k = K.rowptr[r]; k < K.rowptr[r + 1]; ++k)
-      if (K.col[k] == r && K.val[k] != 0.0) {
-        diag += K.val[k];
+  long count = 0;
+  for (int k = 0; k < K.rows(); ++k)
+    for (int e = K.rowptr[k]; e < K.rowptr[k + 1]; ++e)
+      if (K.col[e] == K.row0 + k && K.val[e] != 0.0) {
+        diag += K.val[e];
         ++count;
       }
-  diag = count ? diag / count : 1.0;
-  for (int r = 0; r < K.n; ++r) {
-    for (int k = K.rowptr[r]; k < K.rowptr[r + 1]; ++k) {
-      const int c = K.col[k];
-      if (pinned[r] || pinned[c]) {
-        if (saved) saved->emplace_back(k, K.val[k]);
-        K.val[k] = (r == c) ? diag : 0.0;
+  if (!group.serial()) {
+    diag = group.sum(diag);
+    count = group.sum(count);
+  }
+  diag = count ? diag / double(count) : 1.0;
+  for (int k = 0; k < K.rows(); ++k) {
+    const int r = K.row0 + k;
+    for (int e = K.rowptr[k]; e < K.rowptr[k + 1]; ++e) {
+      const int c = K.col[e];
+      if (pinned[std::size_t(r)] || pinned[std::size_t(c)]) {
+        if (saved) saved->emplace_back(e, K.val[e]);
+        K.val[e] = (r == c) ? diag : 0.0;
       }
     }
-    if (pinned[r]) F[r] = 0.0;
+    if (pinned[std::size_t(r)]) F[r] = 0.0;
   }
 }
 

@@ -20,8 +20,14 @@ bool set_blas_threads(int n) {
   return false;
 }
 
-std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts) {
+std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts, const ProcessGroup& group) {
   if (opts.blas_threads > 0) set_blas_threads(opts.blas_threads);
+  if (!group.serial()) {
+    SINTER_VERIFY(opts.backend == "petsc", InputError,
+                  "solver.backend = \"" << opts.backend << "\" is serial: a run on " << group.size()
+                                         << " processes needs backend = \"petsc\" (or --backend petsc)");
+    return std::make_unique<PetscSolver>(opts, group);
+  }
   if (opts.backend == "cholmod") return std::make_unique<CholmodSolver>(opts);
   if (opts.backend == "petsc") return std::make_unique<PetscSolver>(opts);
   if (opts.backend == "eigen-cg") return std::make_unique<EigenCgSolver>(opts);

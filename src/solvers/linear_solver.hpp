@@ -84,7 +84,8 @@ class LinearSolver {
   virtual std::string summary() const { return {}; }
 };
 
-/// Creates the backend named in opts; throws InputError for an unknown name.
-std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts);
+/// Creates the backend named in opts; throws InputError for an unknown name. On a group of several
+/// processes only "petsc" can split the system over them (InputError for the others).
+std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts, const ProcessGroup& group = ProcessGroup());
 
 }  // namespace sinter

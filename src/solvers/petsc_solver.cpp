@@ -14,6 +14,11 @@ namespace {
 void check(PetscErrorCode ierr, const char* what) {
   SINTER_VERIFY(ierr == 0, NumericalError, "PETSc call failed: " << what << " (error " << int(ierr) << ")");
 }
+/// A vector of `rows` entries on this rank out of n: sequential on one process (as fast as before).
+void create_vector(const ProcessGroup& g, int rows, int n, Vec* v) {
+  if (g.serial()) check(VecCreateSeq(PETSC_COMM_SELF, n, v), "VecCreateSeq");
+  else check(VecCreateMPI(g.comm(), rows, n, v), "VecCreateMPI");
+}
 void ensure_initialized() {
   PetscBool init = PETSC_FALSE;
   PetscInitialized(&init);
@@ -74,6 +79,8 @@ std::vector<std::string> unused_petsc_options() {
 
 struct PetscSolver::Impl {
   SolverOptions opts;
+  ProcessGroup group;
+  int row0 = 0, rows = 0;  // the rows this rank holds (all of them in a serial run)
   Mat A = nullptr;
   KSP ksp = nullptr;
   Vec b = nullptr, x = nullptr;
@@ -98,11 +105,11 @@ struct PetscSolver::Impl {
   void attach_near_null_space() {
     if (coords.size() != n || opts.near_null_space != "rigid") return;
     Vec c;
-    check(VecCreateSeq(PETSC_COMM_SELF, n, &c), "VecCreateSeq");
+    create_vector(group, rows, n, &c);
     check(VecSetBlockSize(c, 3), "VecSetBlockSize");
     PetscScalar* pc;
     VecGetArray(c, &pc);
-    std::memcpy(pc, coords.data(), sizeof(double) * std::size_t(n));
+    std::memcpy(pc, coords.data() + row0, sizeof(double) * std::size_t(rows));
     VecRestoreArray(c, &pc);
     MatNullSpace ns;
     // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
@@ -113,11 +120,12 @@ struct PetscSolver::Impl {
   }
 };
 
-PetscSolver::PetscSolver(const SolverOptions& opts) : impl_(std::make_unique<Impl>()) {
+PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) : impl_(std::make_unique<Impl>()) {
   ensure_initialized();
   impl_->opts = opts;
+  impl_->group = group;
   insert_default_petsc_options(opts.petsc_options);
-  check(KSPCreate(PETSC_COMM_SELF, &impl_->ksp), "KSPCreate");
+  check(KSPCreate(group.comm(), &impl_->ksp), "KSPCreate");
   check(KSPSetType(impl_->ksp, KSPCG), "KSPSetType");
   PC pc;
   KSPGetPC(impl_->ksp, &pc);
@@ -159,24 +167,38 @@ void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) { impl_->coords = 
 
 void PetscSolver::set_matrix(const CsrMatrix& K) {
   Impl& m = *impl_;
-  // PETSc works on K's own arrays (no copy: a second copy of K would be a third of a step's
-  // memory). The Mat is rebuilt when the pattern changes or another matrix is passed.
-  const bool same = m.A && m.pattern == K.pattern_version && m.n == K.n && m.val == K.val.data() &&
-                    m.col == K.col.data() && m.rowptr == K.rowptr.data();
+  const bool serial = m.group.serial();
+  SINTER_VERIFY(!serial || K.all_rows(), std::logic_error, "PetscSolver: a serial solver needs all rows of K");
+  // Serial: PETSc works on K's own arrays (no copy: a second copy of K would be a third of a step's
+  // memory). Distributed: the rows are copied into PETSc's parallel matrix, whose values are then
+  // updated in place. Either way the Mat is rebuilt when the pattern changes or another matrix is passed.
+  const bool same = m.A && m.pattern == K.pattern_version && m.n == K.n && m.row0 == K.row0 && m.rows == K.rows() &&
+                    m.val == K.val.data() && m.col == K.col.data() && m.rowptr == K.rowptr.data();
+  static_assert(sizeof(PetscInt) == sizeof(int), "PETSc must use 32-bit indices, as CsrMatrix does");
   if (!same) {
     if (m.A) MatDestroy(&m.A);
-    if (m.n != K.n) {
+    if (m.n != K.n || m.rows != K.rows()) {
       if (m.b) VecDestroy(&m.b);
       if (m.x) VecDestroy(&m.x);
-      check(VecCreateSeq(PETSC_COMM_SELF, K.n, &m.b), "VecCreateSeq");
+      create_vector(m.group, K.rows(), K.n, &m.b);
       check(VecDuplicate(m.b, &m.x), "VecDuplicate");
     }
     m.n = K.n;
-    static_assert(sizeof(PetscInt) == sizeof(int), "PETSc must use 32-bit indices, as CsrMatrix does");
-    check(MatCreateSeqAIJWithArrays(PETSC_COMM_SELF, K.n, K.n, const_cast<int*>(K.rowptr.data()),
-                                    const_cast<int*>(K.col.data()), const_cast<double*>(K.val.data()), &m.A),
-          "MatCreateSeqAIJWithArrays");
-    check(MatSetBlockSize(m.A, 3), "MatSetBlockSize");
+    m.row0 = K.row0;
+    m.rows = K.rows();
+    if (serial) {
+      check(MatCreateSeqAIJWithArrays(PETSC_COMM_SELF, K.n, K.n, const_cast<int*>(K.rowptr.data()),
+                                      const_cast<int*>(K.col.data()), const_cast<double*>(K.val.data()), &m.A),
+            "MatCreateSeqAIJWithArrays");
+      check(MatSetBlockSize(m.A, 3), "MatSetBlockSize");
+    } else {
+      check(MatCreate(m.group.comm(), &m.A), "MatCreate");
+      check(MatSetSizes(m.A, K.rows(), K.rows(), K.n, K.n), "MatSetSizes");
+      check(MatSetBlockSize(m.A, 3), "MatSetBlockSize");
+      check(MatSetType(m.A, MATMPIAIJ), "MatSetType");
+      check(MatMPIAIJSetPreallocationCSR(m.A, K.rowptr.data(), K.col.data(), K.val.data()),
+            "MatMPIAIJSetPreallocationCSR");
+    }
     check(MatSetOption(m.A, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
     check(MatSetOption(m.A, MAT_SPD, PETSC_TRUE), "MatSetOption");
     m.pattern = K.pattern_version;
@@ -184,12 +206,14 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     m.val = K.val.data();
     m.col = K.col.data();
     m.rowptr = K.rowptr.data();
-  } else {
+  } else if (serial) {
     // Same arrays, new values: tell PETSc the matrix changed (a fresh setup, or a lagged one, follows).
     // (Getting and restoring the array, which is K.val itself, increases the Mat's state.)
     PetscScalar* v;
     check(MatSeqAIJGetArray(m.A, &v), "MatSeqAIJGetArray");
     check(MatSeqAIJRestoreArray(m.A, &v), "MatSeqAIJRestoreArray");
+  } else {
+    check(MatUpdateMPIAIJWithArray(m.A, K.val.data()), "MatUpdateMPIAIJWithArray");  // sorted columns
   }
   m.attach_near_null_space();
   check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
@@ -199,11 +223,11 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Impl& m = *impl_;
   PetscScalar* p;
   VecGetArray(m.b, &p);
-  std::memcpy(p, b.data(), sizeof(double) * std::size_t(m.n));
+  std::memcpy(p, b.data() + m.row0, sizeof(double) * std::size_t(m.rows));
   VecRestoreArray(m.b, &p);
   if (x.size() != m.n) x.setZero(m.n);
   VecGetArray(m.x, &p);
-  std::memcpy(p, x.data(), sizeof(double) * std::size_t(m.n));
+  std::memcpy(p, x.data() + m.row0, sizeof(double) * std::size_t(m.rows));
   VecRestoreArray(m.x, &p);
   KSPConvergedReason reason;
   PetscInt its = 0;
@@ -249,8 +273,9 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   m.iterations += its;
   const PetscScalar* q;
   VecGetArrayRead(m.x, &q);
-  std::memcpy(x.data(), q, sizeof(double) * std::size_t(m.n));
+  std::memcpy(x.data() + m.row0, q, sizeof(double) * std::size_t(m.rows));
   VecRestoreArrayRead(m.x, &q);
+  m.group.share_node_segments(x, m.n / 3);  // every rank gets all of x
   SolveReport rep;
   rep.iterations = int(its);
   rep.factorized = fresh;

@@ -32,10 +32,12 @@ void insert_default_petsc_options(const std::string& options);
 /// Lists options in the PETSc database that no object has used (typos, options of another solver).
 std::vector<std::string> unused_petsc_options();
 
-/// PETSc KSP backend.
+/// PETSc KSP backend. On a process group of several ranks (a distributed run) it solves with a
+/// parallel matrix (MPIAIJ, block size 3) made of the rows each rank holds (CsrMatrix::row0,
+/// rows()); b and x stay whole on every rank: each rank hands in its rows of b and gets all of x.
 class PetscSolver final : public LinearSolver {
  public:
-  explicit PetscSolver(const SolverOptions& opts);
+  explicit PetscSolver(const SolverOptions& opts, const ProcessGroup& group = ProcessGroup());
   ~PetscSolver() override;
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;

@@ -15,11 +15,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// A solver's fault with the step, the particle of its unknown and the particles K leaves unheld.
-NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault& f) {
+/// A solver's fault with the step, the particle of its unknown and the particles K leaves unheld
+/// (collective in a distributed run: every rank's solver reports the same fault).
+NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault& f, const ProcessGroup& g) {
   std::ostringstream os;
   os << "step " << s.step + 1 << ": " << f.what();
-  std::vector<std::int64_t> ids = unsupported_particles(s, K);
+  std::vector<std::int64_t> ids = g.all_of(unsupported_particles(s, K));
   if (f.dof >= 0) {
     os << " (unknown " << f.dof << ": " << describe_dof(s, f.dof) << ")";
     if (f.dof / 3 < long(s.p.size())) ids.insert(ids.begin(), s.p.id[std::size_t(f.dof / 3)]);
@@ -29,9 +30,10 @@ NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault
 }  // namespace
 
 QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepControl& ctl,
-                                         std::unique_ptr<LinearSolver> solver)
-    : law_(law), ctl_(ctl), solver_(std::move(solver)) {
+                                         std::unique_ptr<LinearSolver> solver, const ProcessGroup& group)
+    : law_(law), ctl_(ctl), group_(group), solver_(std::move(solver)) {
   if (ctl_.pattern_skin < 0) ctl_.pattern_skin = solver_->preferred_pattern_skin();
+  asm_.set_group(group_);
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
                 InputError, "time-step control: max_dh, max_displacement, h_floor must be > 0 and growth >= 1");
 }
@@ -58,14 +60,15 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
         return ContactBlock{t.block(g.n), t.f_s * g.n};
       },
       F_);
+  fmax = group_.max(fmax);
   CsrMatrix& K = asm_.matrix();
   F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
-  apply_pinning(ns_, K, F_, &pinned_entries_);
+  apply_pinning(ns_, K, F_, &pinned_entries_, group_);
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, n / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
-  if (std::vector<std::int64_t> loose = unsupported_particles(s, K); !loose.empty()) {
+  if (std::vector<std::int64_t> loose = group_.all_of(unsupported_particles(s, K)); !loose.empty()) {
     std::ostringstream os;
     os << "step " << s.step + 1 << ": singular system: nothing holds particle";
     for (auto id : loose) os << " " << id;
@@ -92,7 +95,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     sr = solver_->solve(F_, V);
   } catch (const NumericalFault& f) {
     solver_->set_ordering_hint(nullptr);
-    throw located(s, K, f);
+    throw located(s, K, f, group_);
   }
   solver_->set_ordering_hint(nullptr);  // it refers to s
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::NanVelocity)
@@ -103,13 +106,15 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   remove_null_modes(ns_, n, V);
   rec.t_solve = seconds_since(t0);
 
-  // Force equilibrium of the unpinned system: r = F − K V.
+  // Force equilibrium of the unpinned system: r = F − K V (of the rows held here).
   swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
   K.multiply(V, r_);
   swap_entries(K, pinned_entries_);
-  r_ = F_unpinned_ - r_;
-  Eigen::Index worst = 0;
-  const double rmax = r_.cwiseAbs().maxCoeff(&worst);
+  r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
+  Eigen::Index worst_local = 0;
+  double rmax = r_.size() ? r_.cwiseAbs().maxCoeff(&worst_local) : 0.0;
+  long worst = K.row0 + long(worst_local);
+  group_.max_at(rmax, worst);
   rec.residual = fmax > 0 ? rmax / fmax : rmax;
   if (!(std::isfinite(rec.residual) && rec.residual <= ctl_.equilibrium_tol)) {
     std::ostringstream os;

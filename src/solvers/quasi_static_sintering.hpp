@@ -18,7 +18,12 @@ namespace sinter {
 /// Advances a sample and its contact network in time by equilibrium solves.
 class QuasiStaticSinterer final : public SinteringStepper {
  public:
-  QuasiStaticSinterer(const SinteringLaws& laws, const StepControl& ctl, std::unique_ptr<LinearSolver> solver);
+  /// group: the processes the equilibrium systems are split over (default: this one alone); the
+  /// solver must work on the same group (make_linear_solver). Every rank holds the whole sample and
+  /// network and calls every member alike; each assembles its own rows, and the solve's velocities
+  /// reach every rank, so all ranks advance the same state.
+  QuasiStaticSinterer(const SinteringLaws& laws, const StepControl& ctl, std::unique_ptr<LinearSolver> solver,
+                      const ProcessGroup& group = ProcessGroup());
   /// Adds contacts that touch now (used at start and after every step).
   int update_contacts(const Sample& s, ContactNetwork& net) override;
   /// One step; dt_cap (s, 0 = none) bounds the step (used to land on a stop).
@@ -39,6 +44,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   /// Velocities of the last solve (3 per particle, then 3 for the plate), m/s.
   const Eigen::VectorXd& velocities() const { return V_; }
   LinearSolver& solver() { return *solver_; }
+  const ProcessGroup& group() const { return group_; }
   /// Forget reused factorizations (so a resumed run sees the same solver state as an uninterrupted one).
   void reset_solver_state() override {
     solver_->invalidate();
@@ -63,6 +69,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
                          StepRecord& rec);
   SinteringLaws law_;
   StepControl ctl_;
+  ProcessGroup group_;
   std::unique_ptr<LinearSolver> solver_;
   ContactAssembler asm_;
   ContactDetector det_;

@@ -32,9 +32,9 @@ DomainBounds free_domain(const Sample& s) {
 }
 
 void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs) {
-  for (int r = 0; r < K.n; ++r)
-    for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
-      if (r / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
+  for (int q = 0; q < K.rows(); ++q)
+    for (int k = K.rowptr[std::size_t(q)]; k < K.rowptr[std::size_t(q) + 1]; ++k)
+      if ((K.row0 + q) / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
   if (rhs) rhs->segment<3>(3 * a).setZero();
 }
 
@@ -137,11 +137,11 @@ void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vec
 
 std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, std::size_t limit) {
   std::vector<std::int64_t> ids;
-  const int nodes = K.n / 3;
-  for (int a = 0; a < nodes && ids.size() < limit; ++a) {
+  const int first = K.row0 / 3, nodes = K.rows() / 3;
+  for (int a = first; a < first + nodes && ids.size() < limit; ++a) {
     bool bad = false;
     for (int r = 3 * a; r < 3 * a + 3; ++r)
-      for (int k = K.rowptr[std::size_t(r)]; k < K.rowptr[std::size_t(r) + 1]; ++k)
+      for (int k = K.rowptr[std::size_t(r - K.row0)]; k < K.rowptr[std::size_t(r - K.row0) + 1]; ++k)
         if (K.col[std::size_t(k)] == r && !(K.val[std::size_t(k)] > 0.0)) bad = true;
     if (bad) ids.push_back(id_of(s, a));
   }

@@ -1,0 +1,85 @@
+#include "parallel/process_group.hpp"
+
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace sinter {
+
+ProcessGroup::ProcessGroup(MPI_Comm comm) : comm_(comm) {
+  int init = 0;
+  MPI_Initialized(&init);
+  SINTER_VERIFY(init, std::logic_error, "ProcessGroup: MPI is not initialized");
+  MPI_Comm_rank(comm, &rank_);
+  MPI_Comm_size(comm, &size_);
+}
+
+NodeRange ProcessGroup::owned_nodes(int n_nodes, int rank) const {
+  if (size_ == 1) return {0, n_nodes};
+  // The particles (all nodes but the plate) split as evenly as whole numbers allow.
+  const long particles = n_nodes > 0 ? n_nodes - 1 : 0;
+  auto first = [&](int r) { return int(particles * r / size_); };
+  NodeRange range{first(rank), first(rank + 1)};
+  if (rank == size_ - 1) range.end = n_nodes;  // the plate
+  return range;
+}
+
+double ProcessGroup::max(double v) const {
+  if (size_ == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return out;
+}
+
+double ProcessGroup::sum(double v) const {
+  if (size_ == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm_);
+  return out;
+}
+
+long ProcessGroup::sum(long v) const {
+  if (size_ == 1) return v;
+  long out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_LONG, MPI_SUM, comm_);
+  return out;
+}
+
+void ProcessGroup::max_at(double& v, long& where) const {
+  if (size_ == 1) return;
+  // Ties (and NaN, which compares false) go to the lowest rank: gather all and pick in rank order.
+  std::vector<double> vs(static_cast<std::size_t>(size_));
+  std::vector<long> ws(static_cast<std::size_t>(size_));
+  MPI_Allgather(&v, 1, MPI_DOUBLE, vs.data(), 1, MPI_DOUBLE, comm_);
+  MPI_Allgather(&where, 1, MPI_LONG, ws.data(), 1, MPI_LONG, comm_);
+  std::size_t best = 0;
+  for (std::size_t r = 1; r < vs.size(); ++r)
+    if (vs[r] > vs[best] || (vs[r] != vs[r] && vs[best] == vs[best])) best = r;  // NaN wins: it fails every check
+  v = vs[best];
+  where = ws[best];
+}
+
+std::vector<std::int64_t> ProcessGroup::all_of(const std::vector<std::int64_t>& mine) const {
+  if (size_ == 1) return mine;
+  const int count = int(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_), 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<std::int64_t> all(std::size_t(displs.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), count, MPI_INT64_T, all.data(), counts.data(), displs.data(), MPI_INT64_T, comm_);
+  return all;
+}
+
+void ProcessGroup::share_node_segments(Eigen::VectorXd& x, int n_nodes) const {
+  if (size_ == 1) return;
+  SINTER_VERIFY(x.size() == 3 * Eigen::Index(n_nodes), std::logic_error, "share_node_segments: wrong length");
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
+  for (int r = 0; r < size_; ++r) {
+    const NodeRange g = owned_nodes(n_nodes, r);
+    counts[std::size_t(r)] = 3 * g.size();
+    displs[std::size_t(r)] = 3 * g.begin;
+  }
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, x.data(), counts.data(), displs.data(), MPI_DOUBLE, comm_);
+}
+
+}  // namespace sinter

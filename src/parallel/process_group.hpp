@@ -1,0 +1,58 @@
+#pragma once
+/// The processes a run is spread over (an MPI communicator), and the split of the system's nodes
+/// among them. A serial group makes no MPI call, so a serial run never needs MPI initialized.
+#include <mpi.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace sinter {
+
+/// A contiguous range [begin, end) of node indices (particles 0..N−1, then the plate node N).
+struct NodeRange {
+  int begin = 0;
+  int end = 0;
+  int size() const { return end - begin; }
+  bool contains(int a) const { return a >= begin && a < end; }
+};
+
+/// The processes of a run and this one's rank in them; the reductions the solver layer needs.
+class ProcessGroup {
+ public:
+  /// One process, no MPI.
+  ProcessGroup() = default;
+  /// The processes of comm (MPI must be initialized); a communicator of size 1 behaves as serial.
+  explicit ProcessGroup(MPI_Comm comm);
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool serial() const { return size_ == 1; }
+  /// The communicator (MPI_COMM_SELF for a serial group; valid only once MPI is initialized).
+  MPI_Comm comm() const { return comm_; }
+
+  /// The nodes this process owns of n_nodes (the last is the plate): ranks own consecutive ranges
+  /// of near-equal size in index order (spatial order, see spatial_order); the plate goes with the
+  /// last rank. A rank may own none when there are fewer nodes than ranks.
+  NodeRange owned_nodes(int n_nodes) const { return owned_nodes(n_nodes, rank_); }
+  NodeRange owned_nodes(int n_nodes, int rank) const;
+
+  /// Largest value over the processes.
+  double max(double v) const;
+  /// Sum over the processes.
+  double sum(double v) const;
+  long sum(long v) const;
+  /// Largest value over the processes and the `where` that comes with it (the lowest rank's on a tie).
+  void max_at(double& v, long& where) const;
+  /// The values of every process, in rank order (on every process).
+  std::vector<std::int64_t> all_of(const std::vector<std::int64_t>& mine) const;
+  /// Each process holds the entries [3·range.begin, 3·range.end) of x (its owned nodes, 3 per node);
+  /// afterwards every process holds all of x. x has 3 entries per node on every process.
+  void share_node_segments(Eigen::VectorXd& x, int n_nodes) const;
+
+ private:
+  MPI_Comm comm_ = MPI_COMM_SELF;
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+}  // namespace sinter
