@@ -43,3 +43,17 @@ add_test(NAME blas_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blas_threads.sh $
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/blas_threads)
 set_tests_properties(blas_threads PROPERTIES SKIP_RETURN_CODE 77
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# Distributed runs (issue 6): the same tests under mpirun on 2 and on 3 processes (3 oversubscribes
+# a 2-core machine; the tests are small).
+find_program(MPIRUN NAMES mpirun mpiexec REQUIRED)
+add_executable(test_distributed test_distributed.cpp)
+target_link_libraries(test_distributed PRIVATE sinter_core GTest::gtest)
+target_compile_definitions(test_distributed PRIVATE SINTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set(SINTER_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_mpi_yield_when_idle=1")
+foreach(np 2 3)
+  add_test(NAME distributed_np${np} COMMAND ${MPIRUN} -n ${np} $<TARGET_FILE:test_distributed>)
+  set_tests_properties(distributed_np${np} PROPERTIES ENVIRONMENT "${SINTER_MPI_ENV}" TIMEOUT 300 PROCESSORS 2)
+endforeach()
+add_test(NAME distributed_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_run.sh $<TARGET_FILE:sinter>
+         $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/distributed_run)
+set_tests_properties(distributed_run PROPERTIES ENVIRONMENT "${SINTER_MPI_ENV}" TIMEOUT 600 PROCESSORS 2)

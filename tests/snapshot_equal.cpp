@@ -1,7 +1,13 @@
-// snapshot_equal A.h5 B.h5: exit 0 if the two snapshots hold the same state bit for bit (step, time,
-// plate, every particle's position and radius, every contact's pair, kind and bond radius, the
+// snapshot_equal A.h5 B.h5 [REL]: exit 0 if the two snapshots hold the same state bit for bit (step,
+// time, plate, every particle's position and radius, every contact's pair, kind and bond radius, the
 // stage metadata), 1 with the first difference otherwise. Used by tests/kill_resume.sh.
+// With REL > 0 the real numbers need only agree to REL: times, porosity and bond radii relatively,
+// positions and the plate to REL × the mean radius, indentations to REL × the mean radius; the
+// step, the particles and the set of contacts must still be the same (tests/distributed_run.sh).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "io/snapshot.hpp"
@@ -9,10 +15,11 @@
 using namespace sinter;
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: snapshot_equal A.h5 B.h5\n");
+  if (argc != 3 && argc != 4) {
+    std::fprintf(stderr, "usage: snapshot_equal A.h5 B.h5 [REL]\n");
     return 2;
   }
+  const double rel = argc == 4 ? std::atof(argv[3]) : 0.0;
   Sample a, b;
   ContactNetwork na, nb;
   MaterialTable ma, mb;
@@ -28,14 +35,23 @@ int main(int argc, char** argv) {
     std::printf("differ: %s (index %ld)\n", what, k);
     return 1;
   };
-  auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  double worst = 0.0;  // largest difference seen, in units of its tolerance
+  auto within = [&](double x, double y, double scale) {
+    const double d = std::abs(x - y) / (rel * scale);
+    worst = std::max(worst, d);
+    return d <= 1.0;
+  };
+  auto same = [&](double x, double y) {
+    return rel > 0 ? within(x, y, std::max(std::abs(x), std::abs(y))) || x == y : std::memcmp(&x, &y, sizeof x) == 0;
+  };
+  auto same_length = [&](double x, double y) { return rel > 0 ? within(x, y, a.mean_radius()) : same(x, y); };
   if (a.step != b.step) return differ("step", 0);
   if (!same(a.time, b.time)) return differ("time", 0);
-  if (!same(a.box.top_z, b.box.top_z)) return differ("plate height", 0);
+  if (!same_length(a.box.top_z, b.box.top_z)) return differ("plate height", 0);
   if (a.p.size() != b.p.size()) return differ("particle count", 0);
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     for (int c = 0; c < 3; ++c)
-      if (!same(a.p.x[k][c], b.p.x[k][c])) return differ("position", long(k));
+      if (!same_length(a.p.x[k][c], b.p.x[k][c])) return differ("position", long(k));
     if (!same(a.p.radius[k], b.p.radius[k])) return differ("radius", long(k));
     if (a.p.id[k] != b.p.id[k] || a.p.material[k] != b.p.material[k]) return differ("id or material", long(k));
   }
@@ -43,11 +59,13 @@ int main(int argc, char** argv) {
   for (std::size_t c = 0; c < na.size(); ++c) {
     if (na.i[c] != nb.i[c] || na.j[c] != nb.j[c] || na.kind[c] != nb.kind[c]) return differ("contact pair", long(c));
     if (!same(na.a2[c], nb.a2[c])) return differ("bond radius", long(c));
-    if (!same(na.h[c], nb.h[c])) return differ("indentation", long(c));
+    if (!same_length(na.h[c], nb.h[c])) return differ("indentation", long(c));
   }
   if (xa.stage != xb.stage || xa.stops_done != xb.stops_done || !same(xa.porosity, xb.porosity) ||
       !same(xa.dt_next, xb.dt_next))
     return differ("metadata", 0);
-  std::printf("equal: step %ld, %zu particles, %zu contacts\n", long(a.step), a.p.size(), na.size());
+  std::printf("equal: step %ld, %zu particles, %zu contacts", long(a.step), a.p.size(), na.size());
+  if (rel > 0) std::printf(" (largest difference %.3g of the tolerance %g)", worst, rel);
+  std::printf("\n");
   return 0;
 }

@@ -2,6 +2,8 @@
 // Usage: sinter --help; sinter run CASE_DIR [--resume] [-- PETSC_OPTIONS...]
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +20,29 @@ using namespace sinter;
 namespace fs = std::filesystem;
 
 namespace {
+
+/// True when a launcher (mpirun, mpiexec, srun) started this process as one of several.
+bool started_by_mpi_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+/// Reports an error and ends the run with exit code rc. In a run on several processes every rank
+/// must stop (the others may wait in a collective call): rank 0 prints, a failing other rank waits
+/// a moment for rank 0 to do so and then prints its own message, and MPI_Abort ends them all.
+int fail(const ProcessGroup& g, int rc, const char* what, const char* message) {
+  if (g.serial()) {
+    std::fprintf(stderr, "%s: %s\n", what, message);
+    return rc;
+  }
+  if (g.rank() != 0) sleep(2);
+  if (g.rank() == 0) std::fprintf(stderr, "%s: %s\n", what, message);
+  else std::fprintf(stderr, "[rank %d] %s: %s\n", g.rank(), what, message);
+  std::fflush(stderr);
+  MPI_Abort(g.comm(), rc);
+  return rc;
+}
 
 /// Flags of `sinter analyze` that override the case's [analysis] settings (negative = not given).
 struct AnalyzeFlags {
@@ -167,6 +192,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
+  ProcessGroup group;  // this process alone, until a launcher says otherwise
+  std::unique_ptr<PetscEnvironment> petsc;
   try {
     if (an->parsed()) return analyze_main(af);
     opt.figures = !no_figures;
@@ -179,9 +206,23 @@ int main(int argc, char** argv) {
                     "--backend: unknown backend \"" << backend << "\" (expected cholmod, petsc or eigen-cg)");
       cs.solver.backend = backend;
     }
-    std::unique_ptr<PetscEnvironment> petsc;
-    if (cs.solver.backend == "petsc" || !petsc_args.empty()) petsc = std::make_unique<PetscEnvironment>(petsc_args);
-    if (!petsc_args.empty() && cs.solver.backend != "petsc")
+    // Under mpirun, PETSc (and with it MPI) is initialized whatever the backend, so that the
+    // processes know each other: a serial backend on several processes is then a clear error.
+    if (cs.solver.backend == "petsc" || !petsc_args.empty() || started_by_mpi_launcher())
+      petsc = std::make_unique<PetscEnvironment>(petsc_args);
+    if (petsc) group = ProcessGroup(MPI_COMM_WORLD);  // PETSc's world (PETSC_COMM_WORLD is MPI_COMM_WORLD here)
+    if (!group.serial()) {
+      SINTER_VERIFY(cs.solver.backend == "petsc", InputError,
+                    "solver.backend = \"" << cs.solver.backend << "\" runs on one process; a run on " << group.size()
+                                           << " processes (mpirun) needs --backend petsc or [solver] backend = \"petsc\"");
+      opt.group = group;
+      if (!group.writer()) {  // rank 0 prints, writes and analyses
+        opt.quiet = true;
+        opt.analyze = false;
+        opt.figures = false;
+      }
+    }
+    if (!petsc_args.empty() && cs.solver.backend != "petsc" && group.writer())
       std::fprintf(stderr, "warning: PETSc options given but the backend is %s; they are ignored\n",
                    cs.solver.backend.c_str());
     int rc = 0;
@@ -189,24 +230,19 @@ int main(int argc, char** argv) {
     else if (pack->parsed()) rc = pack_case(cs, opt, out_file);
     else if (red->parsed()) rc = reduce_case(cs, opt, reduce_from);
     else rc = sinter_case(cs, opt, from);
-    if (petsc && cs.solver.backend == "petsc")
+    if (petsc && cs.solver.backend == "petsc" && group.writer())
       for (const auto& o : unused_petsc_options())
         std::fprintf(stderr, "warning: PETSc option %s was never used (misspelt?)\n", o.c_str());
     return rc;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    return fail(group, 2, "error", e.what());
   } catch (const NumericalError& e) {
-    std::fprintf(stderr, "numerical failure: %s\n", e.what());
-    return 3;
+    return fail(group, 3, "numerical failure", e.what());
   } catch (const IoError& e) {
-    std::fprintf(stderr, "file error: %s\n", e.what());
-    return 4;
+    return fail(group, 4, "file error", e.what());
   } catch (const ResourceError& e) {
-    std::fprintf(stderr, "not enough memory: %s\n", e.what());
-    return 5;
+    return fail(group, 5, "not enough memory", e.what());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s\n", e.what());
-    return 1;
+    return fail(group, 1, "internal error", e.what());
   }
 }

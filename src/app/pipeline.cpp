@@ -31,10 +31,17 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-/// Output folder of a run: log, history, snapshots.
+/// Output folder of a run: log, history, snapshots. In a distributed run rank 0 alone writes
+/// (`writer`); the others only read what it wrote before a barrier.
 struct OutputFolder {
   fs::path root;
-  explicit OutputFolder(const std::string& dir) : root(dir) {
+  ProcessGroup group;
+  bool writer = true;
+  OutputFolder(const std::string& dir, const ProcessGroup& g) : root(dir), group(g), writer(g.writer()) {
+    if (writer) create();
+    group.barrier();
+  }
+  void create() const {
     std::error_code ec;
     fs::create_directories(root / "snapshots", ec);
     SINTER_VERIFY(!ec, IoError, "cannot create output folder " << (root / "snapshots").string() << ": " << ec.message());
@@ -80,9 +87,18 @@ void update_collection(const OutputFolder& out) {
 
 void save(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
           const MaterialTable& mats, const SnapshotMeta& meta) {
-  write_snapshot(file.string(), s, net, mats, meta);
-  write_snapshot_xdmf(file.string(), s.p.size(), s.time);
-  update_collection(out);
+  if (out.writer) {
+    write_snapshot(file.string(), s, net, mats, meta);
+    write_snapshot_xdmf(file.string(), s.p.size(), s.time);
+    update_collection(out);
+  }
+  out.group.barrier();  // the snapshot is there for every rank (a reduction reads its stop)
+}
+
+/// Writes a snapshot outside the series (checkpoint, last good state): rank 0 only.
+void save_state(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
+                const MaterialTable& mats, const SnapshotMeta& meta) {
+  if (out.writer) write_snapshot(file.string(), s, net, mats, meta);
 }
 
 /// Analyses a snapshot just written (if the run asks for it) and refreshes the run's analysis.csv.
@@ -115,15 +131,21 @@ struct StopAnalysis {
   }
 };
 
-/// Prints and logs a line.
+/// Prints and logs a line (rank 0 of a distributed run; the others say nothing).
 struct Reporter {
-  LogFile log;
+  std::unique_ptr<LogFile> log;
   bool quiet;
-  Reporter(const fs::path& p, bool append, bool q) : log(p.string(), append), quiet(q) {}
+  Reporter(const OutputFolder& out, bool append, bool q)
+      : log(out.writer ? std::make_unique<LogFile>((out.root / "log.txt").string(), append) : nullptr),
+        quiet(q || !out.writer) {}
   void operator()(const std::string& line) {
     if (!quiet) std::printf("%s\n", line.c_str());
     std::fflush(stdout);
-    log.line(line);
+    note(line);
+  }
+  /// Logs a line without printing it.
+  void note(const std::string& line) {
+    if (log) log->line(line);
   }
 };
 
@@ -143,7 +165,7 @@ std::size_t pair_contacts(const ContactNetwork& net) {
 int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
                  const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
   const auto t_start = std::chrono::steady_clock::now();
-  std::unique_ptr<SinteringStepper> stepper = make_stepper(cs);
+  std::unique_ptr<SinteringStepper> stepper = make_stepper(cs, opt.group);
   stepper->inject_fault(opt.fault);
   const bool fresh = meta.stage == "green";
   const long resume_step = fresh ? -1 : s.step;
@@ -181,7 +203,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     for (const auto& l : cs.layers) header += ",porosity_" + l.name;
     for (int k = 0; k + 1 < n_layers; ++k) header += ",interface_" + std::to_string(k) + "_m";
   }
-  HistoryWriter hist((out.root / "history.csv").string(), header, resume_step);
+  std::unique_ptr<HistoryWriter> hist;
+  if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), header, resume_step);
   auto row = [&](const StepRecord& r) {
     std::ostringstream os;
     os.precision(10);
@@ -194,7 +217,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       for (double e : lp.layer) os << "," << e;
       for (double z : lp.interfaces) os << "," << z;
     }
-    hist.row(os.str());
+    if (hist) hist->row(os.str());
   };
   if (fresh) row(StepRecord{});
   const bool by_porosity = !cs.stop_porosities.empty();
@@ -216,10 +239,10 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     m.porosity = eps;
     m.eps_rate = eps_rate;
     m.label = "checkpoint at step " + std::to_string(s.step) + " (" + what + " " + fmt("%.4f", eps) + ")";
-    write_snapshot(out.checkpoint().string(), s, net, mats, m);
+    save_state(out, out.checkpoint(), s, net, mats, m);
     if (by_steps) stepper->reset_solver_state();
     last_checkpoint = std::chrono::steady_clock::now();
-    say.log.line(m.label + " -> " + out.checkpoint().string());
+    say.note(m.label + " -> " + out.checkpoint().string());
   };
   auto fraction = [&] {
     if (by_porosity) return (eps_start - eps) / std::max(1e-12, eps_start - cs.stop_porosities.back());
@@ -243,7 +266,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
           fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
       const std::string table = StopAnalysis{cs, opt, out, &figures}(file);
-      if (!table.empty()) say.log.line(table);
+      if (!table.empty()) say.note(table);
       continue;
     }
     SINTER_VERIFY(s.step < cs.max_steps, NumericalError,
@@ -265,7 +288,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       meta.dt_next = stepper->dt_next();
       meta.porosity = eps;
       const fs::path file = out.root / "snapshots" / "failed_last_good.h5";
-      write_snapshot(file.string(), s, net, mats, meta);
+      save_state(out, file, s, net, mats, meta);
       say("numerical failure at step " + std::to_string(s.step) + "; last good state saved to " + file.string());
       throw;
     }
@@ -304,7 +327,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   }
   bar.finish();
   std::error_code ec;
-  fs::remove(out.checkpoint(), ec);  // every stop is written: nothing left to resume from it
+  if (out.writer) fs::remove(out.checkpoint(), ec);  // every stop is written: nothing left to resume from it
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   say("sintering done: " + std::to_string(steps_here) + " steps in " + fmt("%.2f", wall) + " s, final " + what + " " +
       fmt("%.4f", eps));
@@ -362,8 +385,9 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   const MaterialTable mats = reduction_materials(cs, snap_mats, reducing, product);
   ReductionSettings set = cs.reduction;
   set.material = reducing;
-  OutputFolder out(out_root.string());
-  for (const auto& p : out.snapshots()) fs::remove(p);
+  OutputFolder out(out_root.string(), opt.group);
+  if (out.writer)
+    for (const auto& p : out.snapshots()) fs::remove(p);
   // Inexact Newton: each linear solve to linear_rtol; with CHOLMOD a factor is reused as the CG
   // preconditioner while it converges fast (measured on nio-ysz: 40 s against 85 s, same result).
   SolverOptions so = cs.solver;
@@ -384,7 +408,8 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   }
   const double phi = v_all > 0 ? v_red / v_all : 0.0;
   MicrostructureReport before;
-  HistoryWriter hist((out.root / "history.csv").string(), kReductionHeader, -1);
+  std::unique_ptr<HistoryWriter> hist;
+  if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), kReductionHeader, -1);
   const std::string source = from.filename().string();
   say("reduction of " + source + ": " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) +
       " bonds, " + cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
@@ -422,7 +447,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
        << c.contacts << "," << c.touching << "," << c.loose << "," << c.detached_clusters << ","
        << r.newton_iterations << "," << r.rounds << "," << r.cutbacks << "," << r.residual << ","
        << r.factorizations << "," << r.t_assembly << "," << r.t_solve << "," << r.t_contacts << "," << t_an;
-    hist.row(os.str());
+    if (hist) hist->row(os.str());
   };
   auto measure = [&](double& seconds) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -461,7 +486,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
       fm.stage = "reduction";
       fm.label = "last equilibrium before a numerical failure (volume loss " + fmt("%.4f", red.volume_loss()) + ")";
       const fs::path file = out.root / "snapshots" / "failed_last_good.h5";
-      write_snapshot(file.string(), view, red.network(), mats, fm);
+      save_state(out, file, view, red.network(), mats, fm);
       say("reduction failed after volume loss " + fmt("%.4f", red.volume_loss()) + "; last equilibrium saved to " +
           file.string());
       throw;
@@ -499,7 +524,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
         a.quiet = true;
         a.jobs = &figures;
         a.green = green;
-        say.log.line(analyze_snapshot(file.string(), a));
+        say.note(analyze_snapshot(file.string(), a));
         collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
       }
     }
@@ -557,12 +582,12 @@ SinteringLaws make_sintering_laws(const CaseSettings& cs) {
   return law;
 }
 
-std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs) {
+std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs, const ProcessGroup& group) {
   const SinteringLaws law = make_sintering_laws(cs);
   if (cs.method == SinteringMethod::Explicit)
     return std::make_unique<ExplicitSinterer>(law, cs.control, cs.materials, cs.explicit_integrator.mass_scaling,
                                               cs.explicit_integrator.safety, cs.explicit_integrator.damping);
-  return std::make_unique<QuasiStaticSinterer>(law, cs.control, make_linear_solver(cs.solver));
+  return std::make_unique<QuasiStaticSinterer>(law, cs.control, make_linear_solver(cs.solver, group), group);
 }
 
 namespace {
@@ -585,13 +610,14 @@ std::string describe(const MemoryEstimate& e) {
 int run_case(const CaseSettings& cs, const RunOptions& opt) {
   const MemoryEstimate mem = estimate_run_memory(cs);
   check_memory(cs, mem, opt.memory_limit);
-  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override, opt.group);
   const std::string hash = case_hash(cs.file);
   const auto snaps = out.snapshots();
+  out.group.barrier();  // every rank has listed the snapshots before rank 0 may remove them
   const bool resuming = opt.resume && !snaps.empty();
-  Reporter say(out.root / "log.txt", resuming, opt.quiet);
+  Reporter say(out, resuming, opt.quiet);
   say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
-  say.log.line(describe(mem));
+  say.note(describe(mem));
   Sample s;
   ContactNetwork net;
   SnapshotMeta meta;
@@ -624,17 +650,19 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
                   "cannot resume from " << last.string() << ": it was written for a different case file (hash "
                                         << meta.case_hash << ", case.toml now " << hash << ")");
     say("resuming from " + last.string() + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
-  } else {
+  } else if (out.writer) {
     for (const auto& p : snaps) fs::remove(p);
     fs::remove(out.root / "snapshots" / "failed_last_good.h5");
     fs::remove(out.checkpoint());
+  }
+  if (!resuming) {
     std::string summary;
     s = pack_stage(cs, &summary);
     say(summary);
     meta = green_meta(s, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
     const std::string table = StopAnalysis{cs, opt, out, &figures}(out.snapshot(0, "green"));
-    if (!table.empty()) say.log.line(table);
+    if (!table.empty()) say.note(table);
   }
   const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
   if (cs.has_reduction)
@@ -645,8 +673,8 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
 }
 
 int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
-  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
-  Reporter say(out.root / "log.txt", false, opt.quiet);
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override, opt.group);
+  Reporter say(out, false, opt.quiet);
   std::string summary;
   Sample s = pack_stage(cs, &summary);
   say(summary);
@@ -655,15 +683,15 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   save(out, file, s, ContactNetwork{}, cs.materials, meta);
   say("green snapshot: " + file.string());
   const std::string table = StopAnalysis{cs, opt, out}(file);
-  if (!table.empty()) say.log.line(table);
+  if (!table.empty()) say.note(table);
   return 0;
 }
 
 int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
   const MemoryEstimate mem = checked_estimate(cs, opt, from);
-  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override);
-  Reporter say(out.root / "log.txt", true, opt.quiet);
-  say.log.line(describe(mem));
+  OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override, opt.group);
+  Reporter say(out, true, opt.quiet);
+  say.note(describe(mem));
   Sample s;
   ContactNetwork net;
   SnapshotMeta meta;
@@ -686,9 +714,9 @@ int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   const fs::path root = opt.output_override.empty()
                             ? fs::path(cs.output_directory) / ("reduction_" + fs::path(from).stem().string())
                             : fs::path(opt.output_override);
-  OutputFolder out(root.string());
-  Reporter say(out.root / "log.txt", false, opt.quiet);
-  say.log.line(describe(mem));
+  OutputFolder out(root.string(), opt.group);
+  Reporter say(out, false, opt.quiet);
+  say.note(describe(mem));
   FigureJobs figures;
   reduce_from(cs, opt, from, out.root, say, figures);
   figures.wait_all();

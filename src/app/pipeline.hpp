@@ -6,6 +6,7 @@
 
 #include "assembly/contact_network.hpp"
 #include "io/case_file.hpp"
+#include "parallel/process_group.hpp"
 #include "solvers/sintering_stepper.hpp"
 #include "solvers/state_check.hpp"
 
@@ -20,6 +21,9 @@ struct RunOptions {
   bool figures = false;         ///< also draw figures (the command line turns this on)
   FaultInjection fault;         ///< test-only: a numerical fault to trigger (SINTER_INJECT_FAULT)
   double memory_limit = -1.0;   ///< bytes a run may need: < 0 the machine's memory, 0 no check
+  /// The processes of a distributed run (mpirun): every rank runs the pipeline on the whole state,
+  /// the sintering systems are split over them, and rank 0 alone writes and analyses.
+  ProcessGroup group;
 };
 
 /// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.
@@ -29,8 +33,9 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary);
 /// across the former boundary), sets the top mode and finds the initial bonds.
 void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper);
 
-/// Creates the stepper the case asks for (implicit with its solver backend, or explicit).
-std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs);
+/// Creates the stepper the case asks for (implicit with its solver backend, or explicit); the
+/// implicit one splits its systems over the group's processes.
+std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs, const ProcessGroup& group = ProcessGroup());
 
 /// The sintering laws of a case: the reference set plus its [[sintering.pairs]].
 SinteringLaws make_sintering_laws(const CaseSettings& cs);

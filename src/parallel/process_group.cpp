@@ -24,6 +24,10 @@ NodeRange ProcessGroup::owned_nodes(int n_nodes, int rank) const {
   return range;
 }
 
+void ProcessGroup::barrier() const {
+  if (size_ > 1) MPI_Barrier(comm_);
+}
+
 double ProcessGroup::max(double v) const {
   if (size_ == 1) return v;
   double out = v;

@@ -36,6 +36,10 @@ class ProcessGroup {
   NodeRange owned_nodes(int n_nodes) const { return owned_nodes(n_nodes, rank_); }
   NodeRange owned_nodes(int n_nodes, int rank) const;
 
+  /// True on the process that writes a run's files (rank 0).
+  bool writer() const { return rank_ == 0; }
+  /// Waits for every process (files one rank wrote are then there for the others to read).
+  void barrier() const;
   /// Largest value over the processes.
   double max(double v) const;
   /// Sum over the processes.

@@ -1,0 +1,59 @@
+#!/bin/bash
+# Distributed runs (issue 6): cases/small with the PETSc backend on 1, 2 and 3 processes gives the
+# same porosity history and the same final state to the solver tolerance; a stop written by the
+# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a serial backend
+# under mpirun is refused with a clear error.
+#   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
+set -euo pipefail
+sinter=$1 equal=$2 src=$3 tmp=$4
+rm -rf "$tmp"
+mkdir -p "$tmp/case"
+# cases/small (500 particles, stops 0.45, 0.40, 0.35) without its reduction, CG to 1e-12 so that
+# the runs differ by little more than round-off.
+sed -e 's/^from_stops = \[3\].*/from_stops = []/' "$src/cases/small/case.toml" > "$tmp/case/case.toml"
+printf '\n[solver]\nbackend = "petsc"\nrtol = 1e-12\n' >> "$tmp/case/case.toml"
+mpi=(mpirun --oversubscribe)
+run() {  # run NP OUT [sinter arguments...]
+  local np=$1 out=$2
+  shift 2
+  if [ "$np" -eq 1 ]; then "$sinter" "$@" --output "$out" --quiet --no-figures
+  else "${mpi[@]}" -n "$np" "$sinter" "$@" --output "$out" --quiet --no-figures; fi
+}
+for np in 1 2 3; do run "$np" "$tmp/np$np" run "$tmp/case"; done
+
+# Porosity (column 5) and normalized time (column 3) at every step, against the serial run.
+python3 - "$tmp" <<'PY'
+import csv, sys
+t = sys.argv[1]
+def rows(np): return list(csv.DictReader(open(f"{t}/np{np}/history.csv")))
+ref = rows(1)
+for np in (2, 3):
+    r = rows(np)
+    assert len(r) == len(ref), f"{np} processes: {len(r)} history rows, serial {len(ref)}"
+    de = max(abs(float(a["porosity"]) - float(b["porosity"])) for a, b in zip(r, ref))
+    dt = max(abs(float(a["normalized_time"]) - float(b["normalized_time"])) / max(float(b["normalized_time"]), 1e-30)
+             for a, b in zip(r, ref))
+    print(f"{np} processes: {len(r)} steps, porosity within {de:.2g}, normalized time within {dt:.2g} (relative)")
+    assert de < 1e-6 and dt < 1e-5, "history differs from the serial run"
+PY
+for np in 2 3; do "$equal" "$tmp/np1/snapshots/003_stop.h5" "$tmp/np$np/snapshots/003_stop.h5" 1e-8; done
+cmp "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5" > /dev/null ||
+  "$equal" "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5"  # packing is the same on every rank
+
+# A stop written by 2 processes restarts on 1 and on 3 and reaches the same last stop.
+for np in 1 3; do
+  run "$np" "$tmp/restart$np" sinter "$tmp/case" --from "$tmp/np2/snapshots/001_stop.h5"
+  "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/restart$np/snapshots/003_stop.h5" 1e-8
+done
+
+# Only rank 0 writes: one log header, one history.
+[ "$(grep -c '^sinter small' "$tmp/np2/log.txt")" -eq 1 ] || { echo "log.txt written by more than one rank"; exit 1; }
+
+# A serial backend on several processes: exit code 2 and a message naming the fix.
+set +e
+msg=$("${mpi[@]}" -n 2 "$sinter" run "$src/cases/small" --backend cholmod --output "$tmp/refused" --quiet 2>&1)
+rc=$?
+set -e
+echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
+[ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
+echo "distributed runs agree"

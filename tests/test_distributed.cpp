@@ -1,0 +1,217 @@
+// Distributed assembly and solve (issue 6), run by ctest under mpirun on 2 and on 3 processes.
+// Every check compares the distributed result with an independent serial one computed on each rank:
+// the serial assembler (all rows) and CHOLMOD (a direct solve).
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <cmath>
+
+#include "assembly/contact_assembly.hpp"
+#include "assembly/null_space.hpp"
+#include "solvers/petsc_solver.hpp"
+#include "solvers/quasi_static_sintering.hpp"
+#include "test_support.hpp"
+
+using namespace sinter;
+using namespace sinter::test;
+
+namespace {
+
+ProcessGroup world() { return ProcessGroup(MPI_COMM_WORLD); }
+
+/// K and F of the sintering system of (s, net), assembled on the group's rows, pinned.
+struct System {
+  ContactAssembler a;
+  Eigen::VectorXd F;
+  explicit System(const ProcessGroup& g) { a.set_group(g); }
+  void assemble(const Sample& s, const ContactNetwork& net, const SinteringLaw& law) {
+    a.prepare(s, net);
+    a.assemble(
+        net,
+        [&](std::size_t c) {
+          const ContactGeometry geo = contact_geometry(s, net, c);
+          const SinteringContactTerms t =
+              law.evaluate_over_step(net.a2[c], geo.r_star, net.kind[c] != ContactKind::Pair, 0.0);
+          return ContactBlock{t.block(geo.n), t.f_s * geo.n};
+        },
+        F);
+    const NullSpaceInfo ns = analyze_null_space(int(s.p.size()), net, true, false);
+    apply_pinning(ns, a.matrix(), F, nullptr, a.group());
+  }
+};
+
+/// Largest |x_rank − x_0| over the ranks: the vectors every rank should hold alike.
+double spread_over_ranks(const ProcessGroup& g, Eigen::VectorXd x) {
+  Eigen::VectorXd x0 = x;
+  MPI_Bcast(x0.data(), int(x0.size()), MPI_DOUBLE, 0, g.comm());
+  return g.max((x - x0).cwiseAbs().maxCoeff());
+}
+
+/// A packed, bonded sample after a few sintering steps (the same on every rank: packing is deterministic).
+struct Start {
+  Sample s;
+  ContactNetwork net;
+  SinteringLaw law{SinteringParams{}};
+  explicit Start(long n, double lateral) : s(packed(n, lateral)) {
+    QuasiStaticSinterer q{law, StepControl{}, make_linear_solver(SolverOptions{})};
+    to_sintering(s, net, q);
+    s.p.reorder(spatial_order(s));
+    net.clear();
+    q.update_contacts(s, net);
+    for (int k = 0; k < 3; ++k) q.step(s, net, 0.0);
+  }
+};
+
+}  // namespace
+
+TEST(Distributed, NodeRangesCoverEveryNodeOnce) {
+  const ProcessGroup g = world();
+  for (int n : {1, 2, 3, 7, 1001}) {
+    int next = 0;
+    for (int r = 0; r < g.size(); ++r) {
+      const NodeRange o = g.owned_nodes(n, r);
+      EXPECT_EQ(o.begin, next) << n << " nodes, rank " << r;
+      EXPECT_GE(o.size(), 0);
+      EXPECT_LE(o.size(), (n - 1) / g.size() + 2);  // near-equal shares (+1 for the plate)
+      next = o.end;
+    }
+    EXPECT_EQ(next, n);
+    EXPECT_TRUE(g.owned_nodes(n, g.size() - 1).contains(n - 1)) << "the plate goes with the last rank";
+  }
+}
+
+// Each rank's rows of the distributed K and its entries of F are those of the serial assembly, bit
+// for bit (the same contacts are added in the same order), whatever the split; only the diagonal
+// entries of pinned unknowns (the mean diagonal, summed in another order) may differ at round-off.
+TEST(Distributed, OwnedRowsEqualTheSerialAssembly) {
+  const ProcessGroup g = world();
+  ASSERT_GT(g.size(), 1) << "run under mpirun -n 2 or more";
+  Start st(400, 3.0e-6);
+  System serial{ProcessGroup()}, dist{g};
+  serial.assemble(st.s, st.net, st.law);
+  dist.assemble(st.s, st.net, st.law);
+  const CsrMatrix &K = serial.a.matrix(), &Kd = dist.a.matrix();
+  const NodeRange own = g.owned_nodes(int(st.s.p.size()) + 1);
+  ASSERT_EQ(Kd.row0, 3 * own.begin);
+  ASSERT_EQ(Kd.rows(), 3 * own.size());
+  ASSERT_EQ(Kd.n, K.n);
+  long mismatches = 0;
+  for (int k = 0; k < Kd.rows(); ++k) {
+    const int r = Kd.row0 + k;
+    ASSERT_EQ(Kd.rowptr[k + 1] - Kd.rowptr[k], K.rowptr[r + 1] - K.rowptr[r]) << "row " << r;
+    for (int e = 0; e < Kd.rowptr[k + 1] - Kd.rowptr[k]; ++e) {
+      mismatches += Kd.col[Kd.rowptr[k] + e] != K.col[K.rowptr[r] + e];
+      const double vd = Kd.val[Kd.rowptr[k] + e], v = K.val[K.rowptr[r] + e];
+      const bool pinned_diagonal = K.col[K.rowptr[r] + e] == r && serial.F[r] == 0.0;
+      mismatches += pinned_diagonal ? std::abs(vd - v) > 1e-13 * std::abs(v) : vd != v;
+    }
+    mismatches += dist.F[r] != serial.F[r];
+  }
+  EXPECT_EQ(mismatches, 0);
+  // Contacts across ranks exist (else the split would test nothing).
+  long across = 0;
+  for (std::size_t c = 0; c < st.net.size(); ++c)
+    if (st.net.j[c] >= 0 && own.contains(st.net.i[c]) != own.contains(st.net.j[c])) ++across;
+  EXPECT_GT(g.sum(across), 0);
+}
+
+// The distributed PETSc solve (MPIAIJ, CG + GAMG) agrees with CHOLMOD on the whole system, and
+// every rank ends with the same whole solution.
+TEST(Distributed, SolveAgreesWithCholmodOnEveryRank) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  System serial{ProcessGroup()}, dist{g};
+  serial.assemble(st.s, st.net, st.law);
+  dist.assemble(st.s, st.net, st.law);
+  SolverOptions so;
+  auto direct = make_linear_solver(so);
+  direct->set_matrix(serial.a.matrix());
+  Eigen::VectorXd x_ref;
+  direct->solve(serial.F, x_ref);
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  auto solver = make_linear_solver(so, g);
+  solver->set_matrix(dist.a.matrix());
+  Eigen::VectorXd x;
+  const SolveReport rep = solver->solve(dist.F, x);
+  EXPECT_GT(rep.iterations, 0);
+  ASSERT_EQ(x.size(), x_ref.size());
+  EXPECT_LT((x - x_ref).norm() / x_ref.norm(), 1e-8);
+  EXPECT_EQ(spread_over_ranks(g, x), 0.0);
+  // New values in the same pattern (the values are copied into PETSc's matrix and must follow).
+  for (double& v : dist.a.matrix().val) v *= 2.0;
+  solver->set_matrix(dist.a.matrix());
+  solver->solve(dist.F, x);
+  EXPECT_LT((2.0 * x - x_ref).norm() / x_ref.norm(), 1e-8);
+}
+
+// Fewer particles than ranks: with 3 ranks and 2 particles rank 0 owns nothing and the solve
+// still agrees with CHOLMOD (two particles bonded to each other and to the bottom plane).
+TEST(Distributed, ARankWithNoParticleTakesPart) {
+  const ProcessGroup g = world();
+  Sample s;
+  s.box.lx = s.box.ly = 2e-6;
+  s.box.top_z = 3e-6;
+  s.box.periodic_xy = false;
+  s.p.add(0, Vec3(1.0e-6, 1.0e-6, 0.24e-6), 0.25e-6, 0, 0, 0);
+  s.p.add(1, Vec3(1.1e-6, 1.0e-6, 0.70e-6), 0.25e-6, 0, 0, 0);
+  ContactNetwork net;
+  net.add(ContactKind::Bottom, 0, -1, 1e-16, 0.0);
+  net.add(ContactKind::Pair, 0, 1, 1e-16, 0.0);
+  net.add(ContactKind::Bottom, 1, -1, 1e-16, 0.0);  // keeps the pair from rotating freely
+  SinteringLaw law{SinteringParams{}};
+  System serial{ProcessGroup()}, dist{g};
+  serial.assemble(s, net, law);
+  dist.assemble(s, net, law);
+  if (g.size() >= 3) EXPECT_EQ(g.sum(long(dist.a.matrix().rows() == 0 ? 1 : 0)), 1L) << "one rank holds no row";
+  SolverOptions so;
+  auto direct = make_linear_solver(so);
+  direct->set_matrix(serial.a.matrix());
+  Eigen::VectorXd x_ref, x;
+  direct->solve(serial.F, x_ref);
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  auto solver = make_linear_solver(so, g);
+  solver->set_matrix(dist.a.matrix());
+  solver->solve(dist.F, x);
+  EXPECT_LT((x - x_ref).norm(), 1e-8 * x_ref.norm());
+  EXPECT_EQ(spread_over_ranks(g, x), 0.0);
+}
+
+// Sintering steps on the group follow serial steps (CHOLMOD) to the solver tolerance, and all
+// ranks advance the very same state.
+TEST(Distributed, SinteringStepsFollowTheSerialSteps) {
+  const ProcessGroup g = world();
+  Start a(400, 3.0e-6), b(400, 3.0e-6);
+  StepControl ctl;
+  QuasiStaticSinterer serial{a.law, ctl, make_linear_solver(SolverOptions{})};
+  SolverOptions so;
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(so, g), g};
+  for (int k = 0; k < 5; ++k) {
+    serial.step(a.s, a.net, 0.0);
+    dist.step(b.s, b.net, 0.0);
+  }
+  ASSERT_EQ(a.net.size(), b.net.size());
+  double dx = 0.0;
+  Eigen::VectorXd flat(3 * Eigen::Index(b.s.p.size()));
+  for (std::size_t k = 0; k < a.s.p.size(); ++k) {
+    dx = std::max(dx, (a.s.p.x[k] - b.s.p.x[k]).norm());
+    flat.segment<3>(3 * Eigen::Index(k)) = b.s.p.x[k];
+  }
+  EXPECT_LT(dx, 1e-6 * a.s.mean_radius());
+  EXPECT_NEAR(b.s.time, a.s.time, 1e-6 * a.s.time);
+  EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  PetscInitialize(&argc, &argv, nullptr, nullptr);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank != 0) ::testing::GTEST_FLAG(output) = "";
+  const int rc = RUN_ALL_TESTS();
+  PetscFinalize();
+  return rc;
+}
