@@ -99,12 +99,15 @@ int main(int argc, char** argv) {
     cs.solver.petsc_lagged = false;
     std::unique_ptr<PetscEnvironment> petsc;
     if (backend == "petsc") petsc = std::make_unique<PetscEnvironment>(petsc_args);
+    // Under mpirun (PETSc backend): the systems are split over the processes, as in a distributed run.
+    const ProcessGroup group = petsc ? ProcessGroup(MPI_COMM_WORLD) : ProcessGroup();
     Sample s;
     ContactNetwork net;
     SnapshotMeta meta;
     MaterialTable mats;
     read_snapshot(state, s, net, mats, meta);
-    auto owned = std::make_unique<QuasiStaticSinterer>(make_sintering_laws(cs), cs.control, make_linear_solver(cs.solver));
+    auto owned = std::make_unique<QuasiStaticSinterer>(make_sintering_laws(cs), cs.control,
+                                                       make_linear_solver(cs.solver, group), group);
     QuasiStaticSinterer& stepper = *owned;
     if (meta.stage == "green") prepare_sintering(s, net, cs, stepper);
     if (numbering == "slabs") {  // renumber slab by slab instead of sinter's Morton curve
@@ -120,6 +123,7 @@ int main(int argc, char** argv) {
     if (backend == "cholmod") out["ordering"] = cs.solver.cholmod_ordering;
     if (backend == "petsc") out["near_null_space"] = cs.solver.near_null_space;
     out["particles"] = s.p.size();
+    out["processes"] = group.size();  // the K·x and copy figures below are rank 0's rows alone
     out["contacts"] = net.size();
     out["dt_s"] = dt;
 
@@ -199,7 +203,8 @@ int main(int argc, char** argv) {
       reset_peak_rss();
       // Steps as in a run: a new stepper with the case's own solver settings (reuse included).
       const CaseSettings run_cs = load_settings();
-      QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver));
+      QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver, group),
+                                 group);
       runner.set_dt_next(dt);  // --dt, or the snapshot's proposal
       std::vector<double> wall;
       long its = 0, solves = 0, setups = 0;
@@ -230,9 +235,10 @@ int main(int argc, char** argv) {
       out["steps_t_solve_s"] = t_solve;
       out["steps_strain"] = 1.0 - s.box.top_z / top0;  // of the plate, over the steps
       out["steps_solver_summary"] = runner.solver_summary();
-      out["steps_peak_rss_mb"] = hwm_mb();  // the steps' own peak (reset before them)
+      out["steps_peak_rss_mb"] = hwm_mb();  // the steps' own peak (reset before them), rank 0
+      out["steps_peak_rss_mb_all_ranks"] = group.sum(hwm_mb());
     }
-    std::cout << out.dump() << std::endl;
+    if (group.writer()) std::cout << out.dump() << std::endl;
     return 0;
   } catch (const NumericalError& e) {  // a backend that does not converge is a result, not a crash
     nlohmann::json out;

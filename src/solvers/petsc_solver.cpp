@@ -125,16 +125,17 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
   impl_->opts = opts;
   impl_->group = group;
   insert_default_petsc_options(opts.petsc_options);
-  // GAMG's level smoother: symmetric SOR, not PETSc's Chebyshev. Chebyshev relies on an estimate of
-  // the largest eigenvalue; on these near-mechanical networks the estimate can fall short, and the
-  // V-cycle is then indefinite (CG stops with DIVERGED_INDEFINITE_PC: cases/nio-ysz-small at step
-  // 20, cases/small on 2 processes at step 13). SOR needs no estimate. Set only when GAMG is the
-  // preconditioner, so that another -pc_type leaves no unused option behind.
+  // GAMG's Chebyshev smoothers estimate their largest eigenvalue themselves, not from the one that
+  // smoothed aggregation computed (-pc_gamg_use_sa_esteig 0). With the latter the estimate can fall
+  // short on these near-mechanical networks, and the V-cycle is then indefinite: CG stopped with
+  // DIVERGED_INDEFINITE_PC on cases/nio-ysz-small at step 20 and on cases/small on 2 processes at
+  // step 13. (Symmetric SOR smoothing also cures it, but made a 300,000-particle step 2.1× slower.)
+  // Set only when GAMG is the preconditioner, so that another -pc_type leaves no unused option.
   {
     char pc_type[64] = "";
     PetscBool set = PETSC_FALSE;
     PetscOptionsGetString(nullptr, nullptr, "-pc_type", pc_type, sizeof pc_type, &set);
-    if (!set || std::strcmp(pc_type, PCGAMG) == 0) insert_default_petsc_options("-mg_levels_pc_type sor");
+    if (!set || std::strcmp(pc_type, PCGAMG) == 0) insert_default_petsc_options("-pc_gamg_use_sa_esteig 0");
   }
   check(KSPCreate(group.comm(), &impl_->ksp), "KSPCreate");
   check(KSPSetType(impl_->ksp, KSPCG), "KSPSetType");
