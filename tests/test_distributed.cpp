@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "assembly/contact_assembly.hpp"
+#include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
@@ -203,6 +204,27 @@ TEST(Distributed, SinteringStepsFollowTheSerialSteps) {
   EXPECT_LT(dx, 1e-6 * a.s.mean_radius());
   EXPECT_NEAR(b.s.time, a.s.time, 1e-6 * a.s.time);
   EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+}
+
+// The porosity of a step, measured with each rank marking a slab of the voxel layers, is the
+// serial one exactly (the same integer counts), for the whole sample and for layer sub-regions.
+TEST(Distributed, PorosityOfASlabPerRankIsTheSerialOne) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  PorosityMeter serial, dist;
+  dist.set_group(g);
+  const double voxel = 2.0 * st.s.mean_radius() / 10.0;
+  const Region whole = measuring_region(st.s, 0.0, 0.0);
+  Region lower = whole;
+  lower.hi.z() = 0.37 * whole.hi.z();
+  for (const Region& r : {whole, lower}) {
+    const double e = serial.porosity(st.s, r, voxel), ed = dist.porosity(st.s, r, voxel);
+    EXPECT_GT(e, 0.2);
+    EXPECT_LT(e, 0.8);
+    EXPECT_EQ(ed, e);
+  }
+  const auto& layers = dist.solid_per_layer(st.s, whole, 30, 30, 7);  // 7 layers: uneven slabs
+  EXPECT_EQ(layers, serial.solid_per_layer(st.s, whole, 30, 30, 7));
 }
 
 int main(int argc, char** argv) {

@@ -41,10 +41,12 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   const Vec3 ext = reg.hi - reg.lo;
   const double dx = ext.x() / nx, dy = ext.y() / ny, dz = ext.z() / nz;
   const int words = (nx + 63) / 64;
-  bits_.assign(std::size_t(words) * ny * nz, 0);
+  // This rank's z layers [l0, l1) (all of them on one process); bits_ holds those layers only.
+  const int l0 = int(long(nz) * group_.rank() / group_.size()), l1 = int(long(nz) * (group_.rank() + 1) / group_.size());
+  bits_.assign(std::size_t(words) * ny * std::size_t(l1 - l0), 0);
   auto mark = [&](const Vec3& c, double r) {
-    const int z0 = std::max(0, int(std::ceil((c.z() - r - reg.lo.z()) / dz - 0.5)));
-    const int z1 = std::min(nz - 1, int(std::floor((c.z() + r - reg.lo.z()) / dz - 0.5)));
+    const int z0 = std::max(l0, int(std::ceil((c.z() - r - reg.lo.z()) / dz - 0.5)));
+    const int z1 = std::min(l1 - 1, int(std::floor((c.z() + r - reg.lo.z()) / dz - 0.5)));
     const int y0 = std::max(0, int(std::ceil((c.y() - r - reg.lo.y()) / dy - 0.5)));
     const int y1 = std::min(ny - 1, int(std::floor((c.y() + r - reg.lo.y()) / dy - 0.5)));
     for (int iz = z0; iz <= z1; ++iz) {
@@ -59,7 +61,7 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
         const int x0 = std::max(0, int(std::ceil((c.x() - hw - reg.lo.x()) / dx - 0.5)));
         const int x1 = std::min(nx - 1, int(std::floor((c.x() + hw - reg.lo.x()) / dx - 0.5)));
         if (x1 < x0) continue;
-        std::uint64_t* row = &bits_[(std::size_t(iz) * ny + iy) * words];
+        std::uint64_t* row = &bits_[(std::size_t(iz - l0) * ny + iy) * words];
         const int w0 = x0 >> 6, w1 = x1 >> 6;
         const std::uint64_t m0 = ~std::uint64_t(0) << (x0 & 63);
         const std::uint64_t m1 = ~std::uint64_t(0) >> (63 - (x1 & 63));
@@ -90,12 +92,13 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   }
   layer_counts_.assign(std::size_t(nz), 0);
   const std::size_t per_layer = std::size_t(words) * ny;
-  for (int iz = 0; iz < nz; ++iz) {
+  for (int iz = l0; iz < l1; ++iz) {
     std::size_t filled = 0;
-    const std::uint64_t* w = &bits_[std::size_t(iz) * per_layer];
+    const std::uint64_t* w = &bits_[std::size_t(iz - l0) * per_layer];
     for (std::size_t k = 0; k < per_layer; ++k) filled += std::size_t(__builtin_popcountll(w[k]));
     layer_counts_[std::size_t(iz)] = filled;
   }
+  group_.sum_in_place(layer_counts_);
   return layer_counts_;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/sample.hpp"
+#include "parallel/process_group.hpp"
 
 namespace sinter {
 
@@ -41,9 +42,12 @@ inline Region surface_bounds(const Sample& s) {
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
 Region measuring_region(const Sample& s, double lateral_margin, double top_margin);
 
-/// Reusable porosity evaluator (keeps its bit grid between calls).
+/// Reusable porosity evaluator (keeps its bit grid between calls). On a process group of several
+/// ranks (set_group) each rank marks a slab of the z layers and the layer counts are summed: the
+/// same integers, hence the same porosity, as one process; every call is then collective.
 class PorosityMeter {
  public:
+  void set_group(const ProcessGroup& g) { group_ = g; }
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
   /// Particles with skip[i] true count as pore (skip may be empty).
   double porosity(const Sample& s, const Region& r, double voxel, const std::vector<bool>& skip = {});
@@ -57,6 +61,7 @@ class PorosityMeter {
  private:
   std::vector<std::uint64_t> bits_;
   std::vector<std::size_t> layer_counts_;
+  ProcessGroup group_;
 };
 
 /// Mean coordination number: 2 × particle–particle contacts / particles.

@@ -180,6 +180,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   const double tau = cs.sintering.tau(s.mean_radius());
   meta.tau = tau;
   PorosityMeter meter;
+  meter.set_group(opt.group);  // the porosity of every step: each rank marks a slab of the voxel layers
   const double margin = cs.analysis.lateral_margin * 2.0 * s.max_radius();
   const double voxel = 2.0 * s.mean_radius() / cs.analysis.voxels_per_diameter;
   const int n_layers = int(cs.layers.size());

@@ -63,6 +63,12 @@ void ProcessGroup::max_at(double& v, long& where) const {
   where = ws[best];
 }
 
+void ProcessGroup::sum_in_place(std::vector<std::size_t>& v) const {
+  if (size_ == 1) return;
+  static_assert(sizeof(std::size_t) == sizeof(unsigned long), "size_t is unsigned long here");
+  MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_UNSIGNED_LONG, MPI_SUM, comm_);
+}
+
 std::vector<std::int64_t> ProcessGroup::all_of(const std::vector<std::int64_t>& mine) const {
   if (size_ == 1) return mine;
   const int count = int(mine.size());

@@ -47,6 +47,8 @@ class ProcessGroup {
   long sum(long v) const;
   /// Largest value over the processes and the `where` that comes with it (the lowest rank's on a tie).
   void max_at(double& v, long& where) const;
+  /// Sums v element by element over the processes (exact: integers), in place.
+  void sum_in_place(std::vector<std::size_t>& v) const;
   /// The values of every process, in rank order (on every process).
   std::vector<std::int64_t> all_of(const std::vector<std::int64_t>& mine) const;
   /// Each process holds the entries [3·range.begin, 3·range.end) of x (its owned nodes, 3 per node);
