@@ -1,8 +1,9 @@
 #!/bin/bash
 # Distributed runs (issue 6): cases/small with the PETSc backend on 1, 2 and 3 processes gives the
 # same porosity history and the same final state to the solver tolerance; a stop written by the
-# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a serial backend
-# under mpirun is refused with a clear error.
+# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; the reduction on
+# 2 processes follows the serial one; a serial backend
+# and `sinter analyze` under mpirun are refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
 set -euo pipefail
 sinter=$1 equal=$2 src=$3 tmp=$4
@@ -46,6 +47,20 @@ for np in 1 3; do
   "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/restart$np/snapshots/003_stop.h5" 1e-8
 done
 
+# The reduction of the last stop (cases/small's [reduction]) on 1 and on 2 processes: the same
+# porosity at every increment, the same reduced state to the Newton tolerance.
+for np in 1 2; do run "$np" "$tmp/reduce$np" reduce "$tmp/case" "$tmp/np1/snapshots/003_stop.h5"; done
+python3 - "$tmp" <<'PY'
+import csv, sys
+t = sys.argv[1]
+a, b = (list(csv.DictReader(open(f"{t}/reduce{np}/history.csv"))) for np in (1, 2))
+assert len(a) == len(b) > 2, f"reduction increments: {len(a)} and {len(b)}"
+de = max(abs(float(x["porosity"]) - float(y["porosity"])) for x, y in zip(a, b))
+print(f"reduction on 2 processes: {len(b) - 1} increments, porosity within {de:.2g}")
+assert de < 1e-6, "reduction differs from the serial one"
+PY
+"$equal" "$tmp/reduce1/snapshots/002_dv0.410.h5" "$tmp/reduce2/snapshots/002_dv0.410.h5" 1e-6
+
 # Only rank 0 writes: one log header, one history.
 [ "$(grep -c '^sinter small' "$tmp/np2/log.txt")" -eq 1 ] || { echo "log.txt written by more than one rank"; exit 1; }
 
@@ -56,4 +71,10 @@ rc=$?
 set -e
 echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
 [ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
+# sinter analyze writes files from every process it runs on: refused under mpirun.
+set +e
+msg=$("${mpi[@]}" -n 2 "$sinter" analyze "$tmp/np1" --quiet 2>&1)
+rc=$?
+set -e
+echo "$msg" | grep -q 'run it without mpirun' && [ "$rc" -eq 2 ] || { echo "analyze under mpirun: rc $rc: $msg"; exit 1; }
 echo "distributed runs agree"

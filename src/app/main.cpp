@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -21,19 +22,29 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// True when a launcher (mpirun, mpiexec, srun) started this process as one of several.
+/// True when a launcher (mpirun, mpiexec, srun) started this process.
 bool started_by_mpi_launcher() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
     if (std::getenv(v)) return true;
   return false;
 }
 
+/// What the launcher's environment says of this process before MPI is initialized: its rank and the
+/// number of processes (0 and 1 when unknown or when no launcher started it).
+int launcher_value(std::initializer_list<const char*> names, int fallback) {
+  for (const char* v : names)
+    if (const char* s = std::getenv(v)) return std::atoi(s);
+  return fallback;
+}
+int launcher_rank() { return launcher_value({"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}, 0); }
+int launcher_size() { return launcher_value({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}, 1); }
+
 /// Reports an error and ends the run with exit code rc. In a run on several processes every rank
 /// must stop (the others may wait in a collective call): rank 0 prints, a failing other rank waits
 /// a moment for rank 0 to do so and then prints its own message, and MPI_Abort ends them all.
 int fail(const ProcessGroup& g, int rc, const char* what, const char* message) {
-  if (g.serial()) {
-    std::fprintf(stderr, "%s: %s\n", what, message);
+  if (g.serial()) {  // also before MPI is up (a bad case file under mpirun): rank 0 alone says it
+    if (launcher_rank() == 0) std::fprintf(stderr, "%s: %s\n", what, message);
     return rc;
   }
   if (g.rank() != 0) sleep(2);
@@ -195,7 +206,11 @@ int main(int argc, char** argv) {
   ProcessGroup group;  // this process alone, until a launcher says otherwise
   std::unique_ptr<PetscEnvironment> petsc;
   try {
-    if (an->parsed()) return analyze_main(af);
+    if (an->parsed()) {
+      SINTER_VERIFY(launcher_size() == 1, InputError,
+                    "sinter analyze runs on one process; run it without mpirun (its ranks would write the same files)");
+      return analyze_main(af);
+    }
     opt.figures = !no_figures;
     opt.memory_limit = memory_limit_gb < 0 ? -1.0 : memory_limit_gb * 1e9;
     // Test-only hook (tests/fault_injection.sh): trigger a numerical fault on purpose.

@@ -395,7 +395,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   so.rtol = set.linear_rtol;
   if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;
   so.cholmod_drop_zero_blocks = true;  // broken bonds and near pairs are zero blocks of the pattern
-  Reducer red(s, net, mats, set, make_linear_solver(so));
+  Reducer red(s, net, mats, set, make_linear_solver(so, opt.group), opt.group);  // split over the ranks like the sintering
   red.inject_fault(opt.fault);
   const double column = 2.0 * s.mean_radius();
   const double bottom0 = column_bottom_height(red.sample(), {}, column);

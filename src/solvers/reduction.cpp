@@ -45,8 +45,9 @@ ElasticParams bond_params(const Material& a, const Material& b) {
 double Reducer::radius_factor(double dv) { return std::cbrt(1.0 - dv); }
 
 Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
-                 std::unique_ptr<LinearSolver> solver)
-    : s_(s), set_(set), solver_(std::move(solver)) {
+                 std::unique_ptr<LinearSolver> solver, const ProcessGroup& group)
+    : s_(s), set_(set), solver_(std::move(solver)), group_(group) {
+  asm_.set_group(group_);
   SINTER_VERIFY(set_.material >= 0 && std::size_t(set_.material) < mats.size(), InputError,
                 "reduction: the reducing material is not in the material table");
   s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
@@ -135,20 +136,25 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
     const Contact& k = contacts_[c - nb];
     return hertz(k.i, k.j, r[std::size_t(k.i)] + r[std::size_t(k.j)], k.e_star, blk);
   };
+  // On several processes each contact's energy is counted by the rank that owns its particle i
+  // (the assembly evaluates a contact between two ranks on both), and the parts are summed.
+  const NodeRange own = group_.owned_nodes(int(s_.p.size()) + 1);
   if (!assemble) {
-    for (std::size_t c = 0; c < active_.size(); ++c) W += entry(c, nullptr);
-    return W;
+    for (std::size_t c = 0; c < active_.size(); ++c)
+      if (own.contains(active_.i[c])) W += entry(c, nullptr);
+    return group_.sum(W);
   }
   asm_.prepare(s_, active_);
   asm_.assemble(
       active_,
       [&](std::size_t c) {
         ContactBlock blk;
-        W += entry(c, &blk);
+        const double w = entry(c, &blk);
+        if (own.contains(active_.i[c])) W += w;
         return blk;
       },
       *R);
-  return W;
+  return group_.sum(W);
 }
 
 void Reducer::update_pins() {
@@ -200,9 +206,14 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
   for (int it = 0; it <= set_.newton.max_iterations; ++it) {
     auto t0 = std::chrono::steady_clock::now();
     const double W = evaluate(s_.p.x, true, &R_);
-    apply_pinning(pins, asm_.matrix(), R_);
+    apply_pinning(pins, asm_.matrix(), R_, nullptr, group_);
     rec.t_assembly += seconds_since(t0);
-    const double res = R_.cwiseAbs().maxCoeff(&worst_dof_) / force_scale_;
+    // R_ holds this rank's rows (the others are zero): the largest entry over the ranks.
+    double rmax = R_.size() ? R_.cwiseAbs().maxCoeff(&worst_dof_) : 0.0;
+    long worst = long(worst_dof_);
+    group_.max_at(rmax, worst);
+    worst_dof_ = Eigen::Index(worst);
+    const double res = rmax / force_scale_;
     if (!std::isfinite(res)) {
       check_finite(s_, R_, increment_, "residual force", "reduction increment");  // names the particle
       throw NumericalFault(FaultKind::NotFinite, increment_, {}, -1,
@@ -213,7 +224,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     rec.residual = res;
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
-    const double norm = R_.norm();
+    const double norm = std::sqrt(group_.sum(R_.squaredNorm()));
     if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular)
       zero_node(asm_.matrix(), int(n / 2), nullptr);
     if (set_.adaptive_rtol && it > 0) {
@@ -257,7 +268,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     if (sr.factorized) ++rec.factorizations;
     ++rec.newton_iterations;
     // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.
-    const double slope = -R_.dot(dx_);  // dW/dα at α = 0
+    const double slope = -group_.sum(R_.dot(dx_));  // dW/dα at α = 0
     if (!(slope < 0)) {
       last_failure_ = "the Newton direction is not a descent direction (dW/dalpha = " + std::to_string(slope) + ")";
       return false;
@@ -279,9 +290,10 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     s_.p.x.swap(trial_);
     if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
-      asm_.matrix().multiply(dx_, lin_);
-      lin_ = R_ - lin_;
-      predicted = ((1.0 - alpha) * R_ + alpha * lin_).norm();
+      const CsrMatrix& K = asm_.matrix();  // this rank's rows
+      K.multiply(dx_, lin_);
+      lin_ = R_.segment(K.row0, K.rows()) - lin_;
+      predicted = std::sqrt(group_.sum(((1.0 - alpha) * R_.segment(K.row0, K.rows()) + alpha * lin_).squaredNorm()));
       last_norm = norm;
     }
   }
@@ -428,7 +440,7 @@ double Reducer::residual_force() {
   update_pins();
   evaluate(s_.p.x, true, &R_);
   for (int d : pinned_) R_[d] = 0.0;
-  return R_.lpNorm<Eigen::Infinity>();
+  return group_.max(R_.lpNorm<Eigen::Infinity>());
 }
 
 ContactNetwork Reducer::network() const {

@@ -85,8 +85,10 @@ class Reducer {
  public:
   /// s and net: a sintered state (its bonds become elastic bonds, stress-free at the current
   /// geometry); mats: elastic properties per material; the sample is free on all sides.
+  /// group: the processes the Newton systems are split over (as QuasiStaticSinterer's; every rank
+  /// holds the whole state and calls every member alike); the solver must work on the same group.
   Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
-          std::unique_ptr<LinearSolver> solver);
+          std::unique_ptr<LinearSolver> solver, const ProcessGroup& group = ProcessGroup());
   /// Shrinks the reducing particles to volume loss dv (> the current one) and finds the
   /// equilibrium, cutting the increment back when Newton fails. Throws NumericalError (state kept
   /// at the last equilibrium) when max_cutbacks is spent.
@@ -162,6 +164,7 @@ class Reducer {
   ReductionSettings set_;
   std::unique_ptr<LinearSolver> solver_;
   ContactAssembler asm_;
+  ProcessGroup group_;
   ContactNetwork active_;      // every bond (broken ones contribute nothing) then every contact, as pairs
   std::vector<int> pinned_;    // pinned scalar dofs (sorted)
   std::vector<char> loose_;
