@@ -14,6 +14,10 @@ namespace {
 void check(PetscErrorCode ierr, const char* what) {
   SINTER_VERIFY(ierr == 0, NumericalError, "PETSc call failed: " << what << " (error " << int(ierr) << ")");
 }
+/// Copies count doubles; nothing for count 0 (a rank without rows gets null arrays from PETSc).
+void copy_doubles(double* dst, const double* src, int count) {
+  if (count > 0) std::memcpy(dst, src, sizeof(double) * std::size_t(count));
+}
 /// A vector of `rows` entries on this rank out of n: sequential on one process (as fast as before).
 void create_vector(const ProcessGroup& g, int rows, int n, Vec* v) {
   if (g.serial()) check(VecCreateSeq(PETSC_COMM_SELF, n, v), "VecCreateSeq");
@@ -109,7 +113,7 @@ struct PetscSolver::Impl {
     check(VecSetBlockSize(c, 3), "VecSetBlockSize");
     PetscScalar* pc;
     VecGetArray(c, &pc);
-    std::memcpy(pc, coords.data() + row0, sizeof(double) * std::size_t(rows));
+    copy_doubles(pc, coords.data() + row0, rows);
     VecRestoreArray(c, &pc);
     MatNullSpace ns;
     // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
@@ -235,11 +239,11 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Impl& m = *impl_;
   PetscScalar* p;
   VecGetArray(m.b, &p);
-  std::memcpy(p, b.data() + m.row0, sizeof(double) * std::size_t(m.rows));
+  copy_doubles(p, b.data() + m.row0, m.rows);
   VecRestoreArray(m.b, &p);
   if (x.size() != m.n) x.setZero(m.n);
   VecGetArray(m.x, &p);
-  std::memcpy(p, x.data() + m.row0, sizeof(double) * std::size_t(m.rows));
+  copy_doubles(p, x.data() + m.row0, m.rows);
   VecRestoreArray(m.x, &p);
   KSPConvergedReason reason;
   PetscInt its = 0;
@@ -285,7 +289,7 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   m.iterations += its;
   const PetscScalar* q;
   VecGetArrayRead(m.x, &q);
-  std::memcpy(x.data() + m.row0, q, sizeof(double) * std::size_t(m.rows));
+  copy_doubles(x.data() + m.row0, q, m.rows);
   VecRestoreArrayRead(m.x, &q);
   m.group.share_node_segments(x, m.n / 3);  // every rank gets all of x
   SolveReport rep;
