@@ -8,7 +8,8 @@
 # bench/results/strong_scaling.{jsonl,csv}).
 #
 # Usage: bench/strong_scaling.sh [BUILD_DIR]     environment: SIZES="100000 300000", NPROCS="2",
-#        STEPS=4, OUT=DIR, PACKINGS=DIR (reuse DIR/nN/output/snapshots/000_green.h5; keep new ones)
+#        STEPS=4, OUT=DIR, PACKINGS=DIR (reuse DIR/nN/output/snapshots/000_green.h5; keep new ones),
+#        PETSC_ARGS="..." (PETSc options for every run, e.g. "-matptap_via allatonce")
 set -euo pipefail
 build=${1:-build}
 sizes=${SIZES:-"100000 300000"}
@@ -33,7 +34,7 @@ for n in $sizes; do
     launch=()
     [ "$p" -gt 1 ] && launch=(mpirun -n "$p")
     line=$("${launch[@]}" "$build/sinter_bench" --case "$dir" --state "$dir/output/snapshots/000_green.h5" \
-             --repeat 1 --steps "$steps" --backend petsc 2>&1 | tail -1) || true
+             --repeat 1 --steps "$steps" --backend petsc -- ${PETSC_ARGS:-} 2>&1 | tail -1) || true
     [[ $line == \{* ]] || line=$(python3 -c 'import json,sys; print(json.dumps({"error": sys.argv[1]}))' "$line")
     echo "{\"n\": $n, \"processes\": $p, \"result\": $line}" | tee -a "$jsonl"
   done
