@@ -5,12 +5,15 @@
 #include <petscsys.h>
 
 #include <cmath>
+#include <limits>
 
 #include "assembly/contact_assembly.hpp"
 #include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
+#include "solvers/reduction.hpp"
+#include "reduction_support.hpp"
 #include "test_support.hpp"
 
 using namespace sinter;
@@ -225,6 +228,50 @@ TEST(Distributed, PorosityOfASlabPerRankIsTheSerialOne) {
   }
   const auto& layers = dist.solid_per_layer(st.s, whole, 30, 30, 7);  // 7 layers: uneven slabs
   EXPECT_EQ(layers, serial.solid_per_layer(st.s, whole, 30, 30, 7));
+}
+
+// The reduction on the group (Newton systems split by rows, energies and residual norms reduced
+// over the ranks) reaches the equilibrium of the serial reduction with CHOLMOD: the Newton
+// tolerance, not the split, sets the answer (as Reduction.BackendsReachTheSameEquilibrium).
+TEST(Distributed, ReductionReachesTheSerialEquilibrium) {
+  const ProcessGroup g = world();
+  const Sample s = test::jittered_cluster(5, 3);
+  const ContactNetwork net = test::bond_overlaps(s);
+  const MaterialTable mats = test::nio_ysz_elastic(std::numeric_limits<double>::infinity());
+  ReductionSettings set;
+  set.material = 0;
+  set.increments = 4;
+  std::vector<std::vector<Vec3>> x;
+  std::vector<double> energy, assembled;
+  for (bool distributed : {false, true}) {
+    SolverOptions so;
+    so.rtol = 1e-2;  // as the pipeline runs reduction (linear_rtol)
+    if (distributed) so.backend = "petsc";
+    const ProcessGroup group = distributed ? g : ProcessGroup();
+    Reducer red(s, net, mats, set, make_linear_solver(so, group), group);
+    IncrementRecord rec;
+    for (int k = 1; k <= 4; ++k) rec = red.advance_to(0.41 * k / 4);
+    EXPECT_LE(rec.residual, 1e-8) << (distributed ? "distributed" : "serial");
+    EXPECT_EQ(rec.cutbacks, 0);
+    x.push_back(red.sample().p.x);
+    energy.push_back(red.energy());
+    assembled.push_back(red.assembled_energy());
+  }
+  // Each contact's energy counted once, whichever rank evaluates it (an equilibrium: the states'
+  // 1e-7 R difference changes the energy at second order only).
+  EXPECT_GT(energy[0], 0.0);
+  EXPECT_NEAR(energy[1], energy[0], 1e-9 * energy[0]);
+  EXPECT_NEAR(assembled[1], energy[0], 1e-9 * energy[0]);
+  EXPECT_NEAR(assembled[0], energy[0], 1e-12 * energy[0]);
+  double diff = 0.0;
+  Eigen::VectorXd flat(3 * Eigen::Index(s.p.size()));
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    diff = std::max(diff, (x[1][k] - x[0][k]).norm());
+    flat.segment<3>(3 * Eigen::Index(k)) = x[1][k];
+  }
+  EXPECT_LT(diff, 1e-7 * test::kClusterRadius);
+  EXPECT_GT(diff, 0.0) << "the two runs should differ by the solver tolerance, not be the same run";
+  EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
 }
 
 int main(int argc, char** argv) {

@@ -109,6 +109,13 @@ class Reducer {
   static double radius_factor(double dv);
   /// Force scale E_min r̄² (N) of the convergence test.
   double force_scale() const { return force_scale_; }
+  /// Elastic energy of the current state (bonds and Hertz contacts), J; collective on a process group.
+  double energy() { return evaluate(s_.p.x, false, nullptr); }
+  /// The same energy as the Newton iterations take it, summed during an assembly (collective).
+  double assembled_energy() {
+    update_pins();
+    return evaluate(s_.p.x, true, &R_);
+  }
   /// Max |residual force| (N) at the current positions, over the unpinned dofs.
   double residual_force();
   const LinearSolver& solver() const { return *solver_; }
