@@ -1,7 +1,8 @@
 #!/bin/bash
 # Distributed runs (issue 6): cases/small with the PETSc backend on 1, 2 and 3 processes gives the
 # same porosity history and the same final state to the solver tolerance; a stop written by the
-# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; the reduction on
+# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
+# processes recomputes its lost last stop bit for bit; the reduction on
 # 2 processes follows the serial one; a serial backend
 # and `sinter analyze` under mpirun are refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
@@ -46,6 +47,14 @@ for np in 1 3; do
   run "$np" "$tmp/restart$np" sinter "$tmp/case" --from "$tmp/np2/snapshots/001_stop.h5"
   "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/restart$np/snapshots/003_stop.h5" 1e-8
 done
+
+# `run --resume` on 2 processes, after the last stop is lost: the recomputed stop is bit for bit the
+# first one. (Measured so on 2 processes; two runs on 3 differ by about 4e-11 R: PETSc adds
+# contributions from several other ranks in the order they arrive.)
+cp -r "$tmp/np2" "$tmp/resumed"
+rm "$tmp/resumed/snapshots/003_stop."*
+run 2 "$tmp/resumed" run "$tmp/case" --resume
+"$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/resumed/snapshots/003_stop.h5"
 
 # The reduction of the last stop (cases/small's [reduction]) on 1 and on 2 processes: the same
 # porosity at every increment, the same reduced state to the Newton tolerance.
