@@ -49,7 +49,7 @@ for np in 1 3; do
 done
 
 # `run --resume` on 2 processes, after the last stop is lost: the recomputed stop is bit for bit the
-# first one. (Measured so on 2 processes; two runs on 3 differ by about 4e-11 R: PETSc adds
+# first one. (Measured so on 2 processes; two runs on 3 differ by about 4e-11 R, likely because PETSc adds
 # contributions from several other ranks in the order they arrive.)
 cp -r "$tmp/np2" "$tmp/resumed"
 rm "$tmp/resumed/snapshots/003_stop."*
