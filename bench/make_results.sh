@@ -6,7 +6,12 @@
 #
 # Usage: bench/make_results.sh [BUILD_DIR]   (a Release build; nothing else should run meanwhile)
 # Environment:
-#   STAGES="reference scaling large explicit"  which benchmarks to run (default: all four)
+#   STAGES="reference scaling large explicit"  which benchmarks to run (default: these four); the
+#                                               distributed ones, "strong" (1 → 2 processes at
+#                                               100,000 and 300,000) and "weak" (12,500 per process
+#                                               on 1–8), run only when named: their tables in
+#                                               RESULTS.md are written by hand from OUT/strong and
+#                                               OUT/weak (about 8 and 6 min with the packings kept)
 #   OUT=bench/results                           where the raw results go (JSON lines, CSV, logs)
 #   PACKINGS=DIR                                keep the large packings there and reuse them (packing
 #                                               300,000 particles takes about 9 min, 1,000,000 about 40)
@@ -37,6 +42,8 @@ for stage in $stages; do
                  bench/scaling.sh "$build" > "$out/large.log" ;;
     explicit)  OUT="$out/explicit_small" bench/explicit_vs_implicit.sh "$build" cases/small "${SCALINGS:-1e19 1e18 1e17}" > "$out/explicit_small.log"
                OUT="$out/explicit_10k" bench/explicit_vs_implicit.sh "$build" cases/nio-ysz "" > "$out/explicit_10k.log" ;;
+    strong)    OUT="$out/strong" bench/strong_scaling.sh "$build" > "$out/strong.log" ;;
+    weak)      OUT="$out/weak" bench/weak_scaling.sh "$build" > "$out/weak.log" ;;
     *) echo "unknown stage $stage" >&2; exit 2 ;;
   esac
 done
