@@ -1,6 +1,7 @@
-// Distributed assembly and solve (issue 6), run by ctest under mpirun on 2 and on 3 processes.
-// Every check compares the distributed result with an independent serial one computed on each rank:
-// the serial assembler (all rows) and CHOLMOD (a direct solve).
+// Distributed runs (issue 6), run by ctest under mpirun on 2 and on 3 processes: the split of the
+// nodes, assembly, solve, sintering steps, per-step porosity and reduction. Every check compares
+// the distributed result with an independent serial one computed on each rank: the serial
+// assembler (all rows), CHOLMOD (a direct solve), the serial porosity meter and reduction.
 #include <gtest/gtest.h>
 #include <petscsys.h>
 
