@@ -31,7 +31,9 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
   for (std::size_t c = 0; c < net.size() && !rebuild_needed; ++c) {
     const int i = net.i[c], j = node_j(net, c, n);
     if (j < 0) continue;
-    if ((own.contains(i) && !pattern_.has(i, j)) || (own.contains(j) && !pattern_.has(j, i))) rebuild_needed = true;
+    // The pattern holds an edge in the row of each owned end: one look, in a row held here.
+    const bool held = own.contains(i) ? pattern_.has(i, j) : !own.contains(j) || pattern_.has(j, i);
+    if (!held) rebuild_needed = true;
   }
   // A new pattern is a new parallel matrix: every rank rebuilds when any rank must.
   if (!group_.serial()) rebuild_needed = group_.max(rebuild_needed ? 1.0 : 0.0) > 0.0;

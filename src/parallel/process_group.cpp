@@ -63,6 +63,14 @@ void ProcessGroup::max_at(double& v, long& where) const {
   where = ws[best];
 }
 
+double ProcessGroup::max_abs(const Eigen::VectorXd& v, long offset, long& where) const {
+  Eigen::Index k = 0;
+  double m = v.size() ? v.cwiseAbs().maxCoeff(&k) : 0.0;
+  where = offset + long(k);
+  max_at(m, where);
+  return m;
+}
+
 void ProcessGroup::sum_in_place(std::vector<std::size_t>& v) const {
   if (size_ == 1) return;
   static_assert(sizeof(std::size_t) == sizeof(unsigned long), "size_t is unsigned long here");

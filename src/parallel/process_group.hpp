@@ -4,6 +4,7 @@
 #include <mpi.h>
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,14 @@ class ProcessGroup {
   long sum(long v) const;
   /// Largest value over the processes and the `where` that comes with it (the lowest rank's on a tie).
   void max_at(double& v, long& where) const;
+  /// Largest |v_k| over the processes (0 for empty parts), and in `where` its k + offset on the
+  /// process that holds it (offset: the global index of this process's v_0).
+  double max_abs(const Eigen::VectorXd& v, long offset, long& where) const;
+  /// 2-norm of a vector split over the processes (each holds a part; entries held twice count twice).
+  template <class Derived>
+  double norm(const Eigen::MatrixBase<Derived>& v) const {
+    return std::sqrt(sum(double(v.squaredNorm())));
+  }
   /// Sums v element by element over the processes (exact: integers), in place.
   void sum_in_place(std::vector<std::size_t>& v) const;
   /// The values of every process, in rank order (on every process).

@@ -111,10 +111,8 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   K.multiply(V, r_);
   swap_entries(K, pinned_entries_);
   r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
-  Eigen::Index worst_local = 0;
-  double rmax = r_.size() ? r_.cwiseAbs().maxCoeff(&worst_local) : 0.0;
-  long worst = K.row0 + long(worst_local);
-  group_.max_at(rmax, worst);
+  long worst = 0;
+  const double rmax = group_.max_abs(r_, K.row0, worst);
   rec.residual = fmax > 0 ? rmax / fmax : rmax;
   if (!(std::isfinite(rec.residual) && rec.residual <= ctl_.equilibrium_tol)) {
     std::ostringstream os;

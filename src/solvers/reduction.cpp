@@ -209,11 +209,9 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     apply_pinning(pins, asm_.matrix(), R_, nullptr, group_);
     rec.t_assembly += seconds_since(t0);
     // R_ holds this rank's rows (the others are zero): the largest entry over the ranks.
-    double rmax = R_.size() ? R_.cwiseAbs().maxCoeff(&worst_dof_) : 0.0;
-    long worst = long(worst_dof_);
-    group_.max_at(rmax, worst);
+    long worst = 0;
+    const double res = group_.max_abs(R_, 0, worst) / force_scale_;
     worst_dof_ = Eigen::Index(worst);
-    const double res = rmax / force_scale_;
     if (!std::isfinite(res)) {
       check_finite(s_, R_, increment_, "residual force", "reduction increment");  // names the particle
       throw NumericalFault(FaultKind::NotFinite, increment_, {}, -1,
@@ -224,7 +222,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     rec.residual = res;
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
-    const double norm = std::sqrt(group_.sum(R_.squaredNorm()));
+    const double norm = group_.norm(R_);
     if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular)
       zero_node(asm_.matrix(), int(n / 2), nullptr);
     if (set_.adaptive_rtol && it > 0) {
@@ -293,7 +291,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       const CsrMatrix& K = asm_.matrix();  // this rank's rows
       K.multiply(dx_, lin_);
       lin_ = R_.segment(K.row0, K.rows()) - lin_;
-      predicted = std::sqrt(group_.sum(((1.0 - alpha) * R_.segment(K.row0, K.rows()) + alpha * lin_).squaredNorm()));
+      predicted = group_.norm((1.0 - alpha) * R_.segment(K.row0, K.rows()) + alpha * lin_);
       last_norm = norm;
     }
   }
