@@ -13,6 +13,7 @@
 #        PACKINGS=DIR (reuse DIR/nN/output/snapshots/000_green.h5 where it exists, and keep new ones there),
 #        DIRECT_MAX=300000 (CHOLMOD is skipped above this N: 1,000,000 would need about 20 GB)
 set -euo pipefail
+source "$(dirname "$0")/column_packing.sh"
 build=${1:-build}
 sizes=${SIZES:-"1000 10000 100000"}
 backends=${BACKENDS:-"cholmod gamg hypre icc eigen-cg"}
@@ -26,16 +27,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 jsonl="$out/scaling.jsonl"
 : > "$jsonl"
 for n in $sizes; do
-  dir="$work/n$n"
-  mkdir -p "$dir"
-  lateral=$(python3 -c "print(6.25e-6 * ($n / 1e4) ** (1.0 / 3.0))")
-  sed -e "s/^particles = .*/particles = $n/" -e "s/^lateral_size = .*/lateral_size = $lateral/" \
-      -e "s/^stops = .*/stops = [0.45]/" cases/nio-ysz/case.toml > "$dir/case.toml"
-  if [ ! -f "$dir/output/snapshots/000_green.h5" ]; then
-    t0=$(date +%s.%N)
-    "$build/sinter" pack "$dir" --output "$dir/output" --quiet --no-figures
-    echo "packed $n particles in $(python3 -c "print(round($(date +%s.%N) - $t0, 1))") s" >&2
-  fi
+  dir=$(column_packing "$build" "$work" "$n")
   for b in $backends; do
     if [ "$b" = cholmod ] && [ "$n" -gt "$direct_max" ]; then continue; fi
     case $b in

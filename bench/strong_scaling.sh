@@ -11,6 +11,7 @@
 #        STEPS=4, OUT=DIR, PACKINGS=DIR (reuse DIR/nN/output/snapshots/000_green.h5; keep new ones),
 #        PETSC_ARGS="..." (PETSc options for every run, e.g. "-matptap_via allatonce")
 set -euo pipefail
+source "$(dirname "$0")/column_packing.sh"
 build=${1:-build}
 sizes=${SIZES:-"100000 300000"}
 nprocs=${NPROCS:-2}
@@ -22,14 +23,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_va
 jsonl="$out/strong_scaling.jsonl"
 : > "$jsonl"
 for n in $sizes; do
-  dir="$work/n$n"
-  mkdir -p "$dir"
-  lateral=$(python3 -c "print(6.25e-6 * ($n / 1e4) ** (1.0 / 3.0))")
-  sed -e "s/^particles = .*/particles = $n/" -e "s/^lateral_size = .*/lateral_size = $lateral/" \
-      -e "s/^stops = .*/stops = [0.45]/" cases/nio-ysz/case.toml > "$dir/case.toml"
-  if [ ! -f "$dir/output/snapshots/000_green.h5" ]; then
-    "$build/sinter" pack "$dir" --output "$dir/output" --quiet --no-figures
-  fi
+  dir=$(column_packing "$build" "$work" "$n")
   for p in 1 $nprocs; do
     launch=()
     [ "$p" -gt 1 ] && launch=(mpirun -n "$p")

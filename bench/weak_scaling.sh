@@ -13,6 +13,7 @@
 # Usage: bench/weak_scaling.sh [BUILD_DIR]   environment: PER_PROCESS=12500, NPROCS="1 2 4 8", STEPS=3,
 #        OUT=DIR, PACKINGS=DIR (reuse DIR/nN/output/snapshots/000_green.h5; keep new ones there)
 set -euo pipefail
+source "$(dirname "$0")/column_packing.sh"
 build=${1:-build}
 per=${PER_PROCESS:-12500}
 nprocs=${NPROCS:-"1 2 4 8"}
@@ -26,14 +27,7 @@ jsonl="$out/weak_scaling.jsonl"
 : > "$jsonl"
 for p in $nprocs; do
   n=$((p * per))
-  dir="$work/n$n"
-  mkdir -p "$dir"
-  lateral=$(python3 -c "print(6.25e-6 * ($n / 1e4) ** (1.0 / 3.0))")
-  sed -e "s/^particles = .*/particles = $n/" -e "s/^lateral_size = .*/lateral_size = $lateral/" \
-      -e "s/^stops = .*/stops = [0.45]/" cases/nio-ysz/case.toml > "$dir/case.toml"
-  if [ ! -f "$dir/output/snapshots/000_green.h5" ]; then
-    "$build/sinter" pack "$dir" --output "$dir/output" --quiet --no-figures
-  fi
+  dir=$(column_packing "$build" "$work" "$n")
   log="$out/weak_scaling_p$p.log_view.txt"
   launch=()
   [ "$p" -gt 1 ] && launch=(mpirun -n "$p")
