@@ -3,8 +3,8 @@
 # same porosity history and the same final state to the solver tolerance; a stop written by the
 # 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
 # processes recomputes its lost last stop bit for bit; the reduction on
-# 2 processes follows the serial one; a serial backend
-# and `sinter analyze` under mpirun are refused with a clear error.
+# 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
+# a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
 set -euo pipefail
 sinter=$1 equal=$2 src=$3 tmp=$4
@@ -80,10 +80,32 @@ rc=$?
 set -e
 echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
 [ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
-# sinter analyze writes files from every process it runs on: refused under mpirun.
-set +e
-msg=$("${mpi[@]}" -n 2 "$sinter" analyze "$tmp/np1" --quiet 2>&1)
-rc=$?
-set -e
-echo "$msg" | grep -q 'run it without mpirun' && [ "$rc" -eq 2 ] || { echo "analyze under mpirun: rc $rc: $msg"; exit 1; }
+# `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes equal the serial run's
+# records (written as the run went) on the same snapshots, to the 9 digits written; rank 0 alone writes.
+cp "$tmp/np1/analysis.csv" "$tmp/analysis_serial.csv"
+for np in 2 3; do
+  "${mpi[@]}" -n "$np" "$sinter" analyze "$tmp/np1" --case "$tmp/case" --quiet --no-figures
+  python3 - "$tmp/analysis_serial.csv" "$tmp/np1/analysis.csv" "$np" <<'PY'
+import csv, math, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+assert len(a) == len(b) == 4, f"{len(a)} and {len(b)} records"
+worst = 0.0
+for x, y in zip(a, b):
+    assert x.keys() == y.keys()
+    for k in x:
+        if k.startswith("t_") or "time_s" in k or k == "analysis_s":
+            continue  # wall times
+        try:
+            u, v = float(x[k]), float(y[k])
+        except ValueError:
+            assert x[k] == y[k], f"{k}: {x[k]} vs {y[k]}"
+            continue
+        if math.isnan(u) and math.isnan(v):
+            continue
+        d = abs(u - v) / max(abs(u), 1e-300)
+        worst = max(worst, d)
+        assert d < 2e-8, f"{k}: serial {u}, {sys.argv[3]} processes {v}"
+print(f"analyze on {sys.argv[3]} processes: {len(b)} records, every metric within {worst:.2g} (relative) of serial")
+PY
+done
 echo "distributed runs agree"

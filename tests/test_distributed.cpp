@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "assembly/contact_assembly.hpp"
+#include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
 #include "solvers/petsc_solver.hpp"
@@ -229,6 +230,67 @@ TEST(Distributed, PorosityOfASlabPerRankIsTheSerialOne) {
   }
   const auto& layers = dist.solid_per_layer(st.s, whole, 30, 30, 7);  // 7 layers: uneven slabs
   EXPECT_EQ(layers, serial.solid_per_layer(st.s, whole, 30, 30, 7));
+}
+
+// The analysis split over the ranks (voxel layers by slabs, particle and bond sums by owner) gives
+// every rank the serial report: the same counts and porosities exactly, the summed metrics to
+// rounding; on a sintered two-layer sample with a pore former, both with and without its network
+// (a green state's bonds are the geometric overlaps).
+TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  Sample& s = st.s;
+  const MaterialTable mats = test::materials_with_pore_former();
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
+    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
+  }
+  AnalysisSettings set;
+  set.lateral_margin = 0.5;
+  const GreenReference green = green_reference(s, mats, set), green_d = green_reference(s, mats, set, g);
+  EXPECT_EQ(green_d.porosity, green.porosity);
+  for (const ContactNetwork* net : {static_cast<const ContactNetwork*>(&st.net), static_cast<const ContactNetwork*>(nullptr)}) {
+    const ContactNetwork none;
+    const ContactNetwork& n = net ? *net : none;
+    const MicrostructureReport a = analyze_microstructure(s, n, mats, set, &green);
+    const MicrostructureReport b = analyze_microstructure(s, n, mats, set, &green, g);
+    ASSERT_GT(a.pair_contacts, 100);
+    EXPECT_EQ(b.particles, a.particles);
+    EXPECT_EQ(b.particles_in_region, a.particles_in_region);
+    EXPECT_EQ(b.porosity, a.porosity);
+    EXPECT_EQ(b.porosity_error, a.porosity_error);
+    ASSERT_EQ(b.profile.size(), a.profile.size());
+    for (std::size_t k = 0; k < a.profile.size(); ++k) EXPECT_EQ(b.profile[k].porosity, a.profile[k].porosity);
+    ASSERT_EQ(b.layers.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(b.layers[k].porosity, a.layers[k].porosity);
+    EXPECT_EQ(b.pair_contacts, a.pair_contacts);
+    EXPECT_EQ(b.plane_contacts, a.plane_contacts);
+    EXPECT_EQ(b.coordination_histogram, a.coordination_histogram);
+    EXPECT_EQ(b.mean_coordination, a.mean_coordination);
+    EXPECT_EQ(b.mean_coordination_all, a.mean_coordination_all);
+    auto near = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::abs(y); };
+    EXPECT_GT(a.tpb_total, 0.0);
+    EXPECT_GT(a.tpb_active, 0.0);
+    EXPECT_PRED2(near, b.pore_surface, a.pore_surface);
+    EXPECT_PRED2(near, b.tpb_total, a.tpb_total);
+    EXPECT_PRED2(near, b.tpb_active, a.tpb_active);
+    EXPECT_PRED2(near, b.electronic_fraction, a.electronic_fraction);
+    EXPECT_PRED2(near, b.e11_coordination, a.e11_coordination);
+    EXPECT_PRED2(near, b.mean_bond_radius, a.mean_bond_radius);
+    EXPECT_PRED2(near, b.std_bond_radius, a.std_bond_radius);
+    EXPECT_PRED2(near, b.mean_a_over_r, a.mean_a_over_r);
+    ASSERT_EQ(b.pairs.size(), a.pairs.size());
+    for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+      EXPECT_EQ(b.pairs[k].contacts, a.pairs[k].contacts);
+      EXPECT_PRED2(near, b.pairs[k].mean_bond_radius, a.pairs[k].mean_bond_radius);
+      if (a.pairs[k].electronic_ionic) EXPECT_PRED2(near, b.pairs[k].tpb_density, a.pairs[k].tpb_density);
+    }
+    ASSERT_EQ(b.percolation.size(), a.percolation.size());
+    for (std::size_t k = 0; k < a.percolation.size(); ++k) {
+      EXPECT_EQ(b.percolation[k].clusters, a.percolation[k].clusters);
+      EXPECT_EQ(b.percolation[k].spanning_fraction, a.percolation[k].spanning_fraction);
+    }
+  }
 }
 
 // The reduction on the group (Newton systems split by rows, energies and residual norms reduced

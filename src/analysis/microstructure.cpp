@@ -193,7 +193,8 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
   return out;
 }
 
-GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set) {
+GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set,
+                               const ProcessGroup& group) {
   const std::vector<bool> skip = fugitive_mask(green, mats);
   const Size sz = sample_size(green, skip);
   const Diameters dia = diameters(green, skip);
@@ -205,14 +206,19 @@ GreenReference green_reference(const Sample& green, const MaterialTable& mats, c
   const double margin = set.lateral_margin * 2.0 * green.max_radius();
   const Region reg = measuring_region(green, margin, margin);
   PorosityMeter meter;
+  meter.set_group(group);
   g.porosity = meter.porosity(green, reg, dia.mean / set.voxels_per_diameter, skip);
   return g;
 }
 
 MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
-                                            const AnalysisSettings& set, const GreenReference* green) {
+                                            const AnalysisSettings& set, const GreenReference* green,
+                                            const ProcessGroup& group) {
   MicrostructureReport rep;
   const std::size_t n = s.p.size();
+  // Split over the ranks: the voxel layers by slabs (exact counts), the particle and bond sums by the
+  // owner of the particle (of a bond's first particle). The clusters are found on every rank.
+  const NodeRange own = group.owned_particles(int(n));
   const std::vector<bool> skip = fugitive_mask(s, mats);
   const Diameters dia = diameters(s, skip);
   rep.mean_diameter = dia.mean;
@@ -248,6 +254,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   const int nz = nslabs * per_slab;
   const double dz = ext.z() / nz;
   PorosityMeter meter;
+  meter.set_group(group);
   const std::vector<std::size_t> layer_solid = meter.solid_per_layer(s, reg, nx, ny, nz, skip);
   const double per_layer_voxels = double(nx) * ny;
   std::size_t filled = 0;
@@ -326,7 +333,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
 
   // Surface (E9), TPB, contact statistics.
   double area = 0.0, volume = 0.0, elec_v = 0.0, ion_v = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = std::size_t(own.begin); k < std::size_t(own.end); ++k) {
     if (!in_region[k]) continue;
     const double r = s.p.radius[k];
     area += 4.0 * M_PI * r * r;
@@ -342,6 +349,11 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   for (const Bond& b : bonds) {
     const std::size_t i = std::size_t(b.i);
     const double ri = s.p.radius[i];
+    if (b.kind == ContactKind::Pair) {  // every rank counts every particle's contacts
+      ++coord[i];
+      ++coord[std::size_t(b.j)];
+    }
+    if (!own.contains(b.i)) continue;
     if (b.kind != ContactKind::Pair) {
       const double dist = b.kind == ContactKind::Bottom ? s.p.x[i].z() : s.box.top_z - s.p.x[i].z();
       if (!in_region[i]) continue;
@@ -352,8 +364,6 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     }
     const std::size_t j = std::size_t(b.j);
     const double rj = s.p.radius[j];
-    ++coord[i];
-    ++coord[j];
     if (in_region[i]) area -= cap_area(ri, b.a);
     if (in_region[j]) area -= cap_area(rj, b.a);
     const Vec3 d = separation(s, b.i, b.j);
@@ -380,6 +390,47 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
         tpb_active += 2.0 * M_PI * b.a;
     }
   }
+  {
+    std::vector<double> sums{area, volume, elec_v, ion_v, tpb, tpb_active, bond_a.n, bond_a.sum, bond_a.sum2,
+                             bond_ar.n, bond_ar.sum, bond_ar.sum2};
+    std::vector<long> counts{rep.pair_contacts, rep.plane_contacts};
+    // Per material pair, on the dense grid of pairs so that every rank sums the same entries.
+    const int nm = int(mats.size());
+    for (int ma = 0; ma < nm; ++ma)
+      for (int mb = ma; mb < nm; ++mb) {
+        const auto it = per_pair.find({ma, mb});
+        const Stats none;
+        const Stats& x = it == per_pair.end() ? none : it->second.first;
+        const Stats& y = it == per_pair.end() ? none : it->second.second;
+        const auto tt = per_pair_tpb.find({ma, mb});
+        for (double v : {x.n, x.sum, x.sum2, y.n, y.sum, y.sum2, tt == per_pair_tpb.end() ? 0.0 : tt->second})
+          sums.push_back(v);
+      }
+    group.sum_in_place(sums);
+    group.sum_in_place(counts);
+    std::size_t q = 0;
+    for (double* v : {&area, &volume, &elec_v, &ion_v, &tpb, &tpb_active, &bond_a.n, &bond_a.sum, &bond_a.sum2,
+                      &bond_ar.n, &bond_ar.sum, &bond_ar.sum2})
+      *v = sums[q++];
+    rep.pair_contacts = counts[0];
+    rep.plane_contacts = counts[1];
+    if (!group.serial()) {  // rebuilt from the sums (a serial run keeps its own maps: same entries)
+      per_pair.clear();
+      per_pair_tpb.clear();
+      for (int ma = 0; ma < nm; ++ma)
+        for (int mb = ma; mb < nm; ++mb, q += 7) {
+          if (sums[q] == 0) continue;
+          auto& st = per_pair[{ma, mb}];
+          st.first.n = sums[q];
+          st.first.sum = sums[q + 1];
+          st.first.sum2 = sums[q + 2];
+          st.second.n = sums[q + 3];
+          st.second.sum = sums[q + 4];
+          st.second.sum2 = sums[q + 5];
+          if (sums[q + 6] != 0) per_pair_tpb[{ma, mb}] = sums[q + 6];
+        }
+    }
+  }
   SINTER_VERIFY(volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
   const double norm = (1.0 - rep.porosity) / volume;  // E9 normalization
   rep.pore_surface = norm * area;
@@ -388,16 +439,20 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   rep.tpb_active = norm * tpb_active;
   rep.electronic_fraction = elec_v + ion_v > 0 ? elec_v / (elec_v + ion_v) : 0.0;
 
-  long coord_sum = 0, coord_all = 0;
-  for (std::size_t k = 0; k < n; ++k) {
+  long coord_sum = 0, coord_all = 0, coord_max = -1;
+  for (std::size_t k = 0; k < n; ++k)
+    if (in_region[k]) coord_max = std::max(coord_max, coord[k]);  // the same histogram length on every rank
+  rep.coordination_histogram.assign(std::size_t(coord_max + 1), 0);
+  for (std::size_t k = std::size_t(own.begin); k < std::size_t(own.end); ++k) {
     if (skip[k]) continue;
     coord_all += coord[k];
     if (!in_region[k]) continue;
     coord_sum += coord[k];
-    if (std::size_t(coord[k]) >= rep.coordination_histogram.size())
-      rep.coordination_histogram.resize(std::size_t(coord[k]) + 1, 0);
     ++rep.coordination_histogram[std::size_t(coord[k])];
   }
+  coord_all = group.sum(coord_all);
+  coord_sum = group.sum(coord_sum);
+  group.sum_in_place(rep.coordination_histogram);
   rep.mean_coordination = rep.particles_in_region ? double(coord_sum) / double(rep.particles_in_region) : 0.0;
   rep.mean_coordination_all = rep.particles ? double(coord_all) / double(rep.particles) : 0.0;
   rep.mean_bond_radius = bond_a.mean();

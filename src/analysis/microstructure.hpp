@@ -94,12 +94,16 @@ struct MicrostructureReport {
   std::vector<PhasePercolation> percolation;
 };
 
-/// Analyses a state. Pore formers (fugitive materials) count as pore. green may be null.
+/// Analyses a state. Pore formers (fugitive materials) count as pore. green may be null. On a group of
+/// several processes (each holding the whole state) the work is split over them and every rank gets
+/// the report: counts equal the serial ones exactly, sums to rounding (collective).
 MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
-                                            const AnalysisSettings& set, const GreenReference* green = nullptr);
+                                            const AnalysisSettings& set, const GreenReference* green = nullptr,
+                                            const ProcessGroup& group = ProcessGroup());
 
-/// Measures the green reference (size and porosity) of a green state.
-GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set);
+/// Measures the green reference (size and porosity) of a green state (collective on a group).
+GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set,
+                               const ProcessGroup& group = ProcessGroup());
 
 /// E8: porosity after reduction if the sample did not shrink: ε_i + ΔV (1 − ε_i) Φ_NiO.
 double e8_porosity(double eps_i, double delta_v, double phi_nio);

@@ -126,7 +126,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   GreenReference green;
   bool have_green = false;
   if (meta.stage == "green" && opt.green.empty()) {
-    green = green_reference(s, mats, opt.settings);
+    green = green_reference(s, mats, opt.settings, opt.group);
     have_green = true;
     src.green = src.snapshot;
   } else {
@@ -137,14 +137,16 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
       MaterialTable gm;
       SnapshotMeta gmeta;
       read_snapshot(gpath, g, gn, gm, gmeta);
-      green = green_reference(g, gm, opt.settings);
+      green = green_reference(g, gm, opt.settings, opt.group);
       have_green = true;
       src.green = fs::path(gpath).filename().string();
     }
   }
-  const MicrostructureReport rep = analyze_microstructure(s, net, mats, opt.settings, have_green ? &green : nullptr);
+  const MicrostructureReport rep =
+      analyze_microstructure(s, net, mats, opt.settings, have_green ? &green : nullptr, opt.group);
   const std::string stem = stem_of(snapshot);
   std::vector<std::string> files;
+  if (!opt.group.writer()) return summary_table(rep, mats);  // rank 0 writes the files
 
   // Section through the sample.
   const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;

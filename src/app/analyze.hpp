@@ -38,6 +38,7 @@ struct AnalyzeOptions {
   bool figures = true;  ///< allow figures (exports.figures must be true as well)
   bool quiet = false;
   FigureJobs* jobs = nullptr;  ///< draw figures in the background through these; nullptr = wait for them
+  ProcessGroup group;          ///< processes that share the measuring (each reads the snapshot; rank 0 writes)
 };
 
 /// The green snapshot beside `snapshot` (the first *_green.h5 in its folder), or "".
@@ -45,6 +46,8 @@ std::string find_green(const std::string& snapshot);
 
 /// Analyses one snapshot file; writes STEM.analysis.json, the CSV tables, STEM.section.csv, optionally
 /// the voxel image and figures (STEM = the snapshot path without .h5). Returns the printed summary.
+/// Collective on opt.group: the metrics are measured by all its processes, the files written by
+/// rank 0 alone (the section and the voxel image are rank 0's work).
 std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt);
 
 /// Collects the records of a snapshots folder into RUN/analysis.csv and draws the series figure.

@@ -71,8 +71,9 @@ std::vector<std::string> snapshots_in(const fs::path& dir) {
   return v;
 }
 
-int analyze_main(const AnalyzeFlags& f) {
+int analyze_main(const AnalyzeFlags& f, const ProcessGroup& group) {
   AnalyzeOptions a;
+  a.group = group;  // under mpirun the ranks share the measuring; rank 0 prints and writes
   fs::path target(f.path), snapshots_dir;
   std::vector<std::string> files;
   std::string case_dir = f.case_dir;
@@ -117,16 +118,17 @@ int analyze_main(const AnalyzeFlags& f) {
                   "--section: the position is a fraction of the sample extent, in [0, 1]");
   }
   a.green = f.green;
-  a.figures = !f.no_figures;
-  a.quiet = f.quiet;
+  a.figures = !f.no_figures && group.writer();
+  const bool quiet = f.quiet || !group.writer();
+  a.quiet = quiet;
   for (const auto& file : files) {
     const std::string table = analyze_snapshot(file, a);
-    if (!f.quiet) std::printf("%s\n", table.c_str());
+    if (!quiet) std::printf("%s\n", table.c_str());
   }
-  if (!snapshots_dir.empty()) {
+  if (!snapshots_dir.empty() && group.writer()) {
     const fs::path csv = (snapshots_dir.filename() == "snapshots" ? snapshots_dir.parent_path() : snapshots_dir) / "analysis.csv";
     collect_run(snapshots_dir.string(), csv.string(), a);
-    if (!f.quiet) std::printf("series of %zu snapshots: %s\n", files.size(), csv.string().c_str());
+    if (!quiet) std::printf("series of %zu snapshots: %s\n", files.size(), csv.string().c_str());
   }
   return 0;
 }
@@ -207,9 +209,11 @@ int main(int argc, char** argv) {
   std::unique_ptr<PetscEnvironment> petsc;
   try {
     if (an->parsed()) {
-      SINTER_VERIFY(launcher_size() == 1, InputError,
-                    "sinter analyze runs on one process; run it without mpirun (its ranks would write the same files)");
-      return analyze_main(af);
+      if (started_by_mpi_launcher()) {  // the metrics measured by all processes
+        petsc = std::make_unique<PetscEnvironment>(petsc_args);
+        group = ProcessGroup(MPI_COMM_WORLD);
+      }
+      return analyze_main(af, group);
     }
     opt.figures = !no_figures;
     opt.memory_limit = memory_limit_gb < 0 ? -1.0 : memory_limit_gb * 1e9;
@@ -231,9 +235,8 @@ int main(int argc, char** argv) {
                     "solver.backend = \"" << cs.solver.backend << "\" runs on one process; a run on " << group.size()
                                            << " processes (mpirun) needs --backend petsc or [solver] backend = \"petsc\"");
       opt.group = group;
-      if (!group.writer()) {  // rank 0 prints, writes and analyses
+      if (!group.writer()) {  // rank 0 prints and writes; all ranks share the analysis
         opt.quiet = true;
-        opt.analyze = false;
         opt.figures = false;
       }
     }

@@ -116,9 +116,10 @@ struct StopAnalysis {
     a.figures = opt.figures;
     a.quiet = true;
     a.jobs = jobs;
+    a.group = opt.group;  // every rank measures, rank 0 writes
     const std::string table = analyze_snapshot(snapshot.string(), a);
     // The series table is kept current at every stop; its figure is drawn once, when the run ends.
-    collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
+    if (out.writer) collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
     return table;
   }
   /// Draws OUTPUT/series.png from analysis.csv (waits for it).
@@ -454,7 +455,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
     const auto t0 = std::chrono::steady_clock::now();
     Sample view;
     current(view);
-    MicrostructureReport rep = analyze_microstructure(view, red.network(), mats, cs.analysis);
+    MicrostructureReport rep = analyze_microstructure(view, red.network(), mats, cs.analysis, nullptr, opt.group);
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;
   };
@@ -525,8 +526,9 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
         a.quiet = true;
         a.jobs = &figures;
         a.green = green;
+        a.group = opt.group;
         say.note(analyze_snapshot(file.string(), a));
-        collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
+        if (out.writer) collect_series((out.root / "snapshots").string(), (out.root / "analysis.csv").string());
       }
     }
   }

@@ -77,6 +77,16 @@ void ProcessGroup::sum_in_place(std::vector<std::size_t>& v) const {
   MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_UNSIGNED_LONG, MPI_SUM, comm_);
 }
 
+void ProcessGroup::sum_in_place(std::vector<long>& v) const {
+  if (size_ == 1) return;
+  MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_LONG, MPI_SUM, comm_);
+}
+
+void ProcessGroup::sum_in_place(std::vector<double>& v) const {
+  if (size_ == 1) return;
+  MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
+}
+
 std::vector<std::int64_t> ProcessGroup::all_of(const std::vector<std::int64_t>& mine) const {
   if (size_ == 1) return mine;
   const int count = int(mine.size());

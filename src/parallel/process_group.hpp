@@ -4,6 +4,7 @@
 #include <mpi.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -58,6 +59,15 @@ class ProcessGroup {
   }
   /// Sums v element by element over the processes (exact: integers), in place.
   void sum_in_place(std::vector<std::size_t>& v) const;
+  void sum_in_place(std::vector<long>& v) const;
+  /// Sums v element by element over the processes, in place (a rounding error apart from one sum).
+  void sum_in_place(std::vector<double>& v) const;
+  /// The particles [begin, end) of n this process owns: owned_nodes(n + 1) without the plate node.
+  NodeRange owned_particles(int n) const {
+    NodeRange r = owned_nodes(n + 1);
+    r.end = std::min(r.end, n);
+    return r;
+  }
   /// The values of every process, in rank order (on every process).
   std::vector<std::int64_t> all_of(const std::vector<std::int64_t>& mine) const;
   /// Each process holds the entries [3·range.begin, 3·range.end) of x (its owned nodes, 3 per node);
