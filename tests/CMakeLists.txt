@@ -48,7 +48,8 @@ set_tests_properties(blas_threads PROPERTIES SKIP_RETURN_CODE 77
 find_program(MPIRUN NAMES mpirun mpiexec REQUIRED)
 add_executable(test_distributed test_distributed.cpp)
 target_link_libraries(test_distributed PRIVATE sinter_core GTest::gtest)
-target_compile_definitions(test_distributed PRIVATE SINTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_distributed PRIVATE SINTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           SINTER_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 set(SINTER_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_mpi_yield_when_idle=1")
 foreach(np 2 3)
   add_test(NAME distributed_np${np} COMMAND ${MPIRUN} -n ${np} $<TARGET_FILE:test_distributed>)

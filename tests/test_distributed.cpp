@@ -6,12 +6,14 @@
 #include <petscsys.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "assembly/contact_assembly.hpp"
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
+#include "io/snapshot.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
 #include "solvers/reduction.hpp"
@@ -291,6 +293,76 @@ TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
       EXPECT_EQ(b.percolation[k].spanning_fraction, a.percolation[k].spanning_fraction);
     }
   }
+}
+
+namespace {
+/// Reads a snapshot and expects exactly (s, net, mats, meta) in it.
+void expect_snapshot_holds(const std::string& file, const Sample& s, const ContactNetwork& net,
+                           const MaterialTable& mats, const SnapshotMeta& meta) {
+  Sample r;
+  ContactNetwork rn;
+  MaterialTable rm;
+  SnapshotMeta rmeta;
+  read_snapshot(file, r, rn, rm, rmeta);
+  EXPECT_EQ(rmeta.label, meta.label);
+  EXPECT_EQ(rmeta.porosity, meta.porosity);
+  EXPECT_EQ(r.step, s.step);
+  EXPECT_EQ(r.time, s.time);
+  EXPECT_EQ(r.box.top_z, s.box.top_z);
+  EXPECT_EQ(r.p.id, s.p.id);
+  EXPECT_EQ(r.p.x, s.p.x);
+  EXPECT_EQ(r.p.radius, s.p.radius);
+  EXPECT_EQ(r.p.material, s.p.material);
+  EXPECT_EQ(r.p.species, s.p.species);
+  EXPECT_EQ(r.p.layer, s.p.layer);
+  ASSERT_EQ(rn.size(), net.size());
+  EXPECT_EQ(rn.i, net.i);
+  EXPECT_EQ(rn.j, net.j);
+  EXPECT_EQ(rn.kind, net.kind);
+  EXPECT_EQ(rn.a2, net.a2);
+  EXPECT_EQ(rn.h, net.h);
+  ASSERT_EQ(rm.size(), mats.size());
+  for (std::size_t k = 0; k < mats.size(); ++k) EXPECT_EQ(rm.items[k].density, mats.items[k].density);
+}
+}  // namespace
+
+// A snapshot written collectively (parallel HDF5: each rank its own particles and a share of the
+// contacts) holds the whole state, read back serially on every rank; also a state with fewer
+// particles than ranks (ranks that write nothing) and one without contacts. A write that fails
+// (no such folder) throws on every rank and leaves no file.
+TEST(Distributed, CollectiveSnapshotHoldsTheWholeState) {
+  const ProcessGroup g = world();
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(SINTER_TEST_TMP) / ("collective_np" + std::to_string(g.size()));
+  if (g.writer()) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  g.barrier();
+  Start st(400, 3.0e-6);
+  const MaterialTable mats = test::two_materials();
+  SnapshotMeta meta;
+  meta.stage = "sintering";
+  meta.label = "collective";
+  meta.porosity = 0.4321;
+  Sample one;  // one particle: every rank but the last writes no particle
+  one.box = st.s.box;
+  one.p.add(7, Vec3(1e-6, 1e-6, 0.2e-6), 0.25e-6, 1, 1, 0);
+  ContactNetwork one_net;
+  one_net.add(ContactKind::Bottom, 0, -1, 1e-16, 1e-9);
+  const std::string a = (dir / "a.h5").string(), b = (dir / "b.h5").string(), c = (dir / "c.h5").string();
+  write_snapshot(a, st.s, st.net, mats, meta, g);
+  write_snapshot(b, one, one_net, mats, meta, g);
+  write_snapshot(c, st.s, ContactNetwork{}, mats, meta, g);
+  g.barrier();
+  expect_snapshot_holds(a, st.s, st.net, mats, meta);
+  expect_snapshot_holds(b, one, one_net, mats, meta);
+  expect_snapshot_holds(c, st.s, ContactNetwork{}, mats, meta);
+  const std::string bad = (dir / "missing" / "d.h5").string();
+  EXPECT_THROW(write_snapshot(bad, st.s, st.net, mats, meta, g), IoError);
+  g.barrier();
+  EXPECT_FALSE(fs::exists(bad));
+  EXPECT_FALSE(fs::exists(bad + ".tmp"));
 }
 
 // The reduction on the group (Newton systems split by rows, energies and residual norms reduced

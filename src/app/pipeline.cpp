@@ -85,17 +85,26 @@ void update_collection(const OutputFolder& out) {
   write_collection_xdmf((out.root / "snapshots.xdmf").string(), names, n, times);
 }
 
+/// Writes a snapshot of the series: collectively on several processes (parallel HDF5), then its
+/// XDMF and the collection (rank 0).
 void save(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
           const MaterialTable& mats, const SnapshotMeta& meta) {
+  write_snapshot(file.string(), s, net, mats, meta, out.group);
   if (out.writer) {
-    write_snapshot(file.string(), s, net, mats, meta);
     write_snapshot_xdmf(file.string(), s.p.size(), s.time);
     update_collection(out);
   }
   out.group.barrier();  // the snapshot is there for every rank (a reduction reads its stop)
 }
 
-/// Writes a snapshot outside the series (checkpoint, last good state): rank 0 only.
+/// Writes the checkpoint (outside the series), collectively like save.
+void save_checkpoint(const OutputFolder& out, const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                     const SnapshotMeta& meta) {
+  write_snapshot(out.checkpoint().string(), s, net, mats, meta, out.group);
+}
+
+/// Writes the last good state after a failure: rank 0 alone, serially (the other ranks need not be
+/// at the same point of the run when one of them fails).
 void save_state(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
                 const MaterialTable& mats, const SnapshotMeta& meta) {
   if (out.writer) write_snapshot(file.string(), s, net, mats, meta);
@@ -241,7 +250,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     m.porosity = eps;
     m.eps_rate = eps_rate;
     m.label = "checkpoint at step " + std::to_string(s.step) + " (" + what + " " + fmt("%.4f", eps) + ")";
-    save_state(out, out.checkpoint(), s, net, mats, m);
+    save_checkpoint(out, s, net, mats, m);
     if (by_steps) stepper->reset_solver_state();
     last_checkpoint = std::chrono::steady_clock::now();
     say.note(m.label + " -> " + out.checkpoint().string());
@@ -318,9 +327,11 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     ++steps_here;
     row(rec);
     const bool by_steps = cs.checkpoint_steps > 0 && s.step % cs.checkpoint_steps == 0;
+    // A checkpoint is written by all ranks together: one whose clock says it is due makes it due for all.
     const bool by_time = cs.checkpoint_minutes > 0 &&
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >=
-                             60.0 * cs.checkpoint_minutes;
+                         !opt.group.all_true(std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                                           last_checkpoint).count() <
+                                             60.0 * cs.checkpoint_minutes);
     if (by_steps || by_time) checkpoint(by_steps);
     bar.update(fraction(), s.step,
                "eps " + fmt("%.4f", eps) + " t/tau " + fmt("%.4g", s.time / tau) + " it " +

@@ -34,15 +34,42 @@ template <> hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
 template <> hid_t h5type<int>() { return H5T_NATIVE_INT; }
 template <> hid_t h5type<std::int64_t>() { return H5T_NATIVE_INT64; }
 
+/// The rows [first, first + count) of a dataset that this process writes, and how (a collective
+/// write: every process of the file calls, each with its own rows, possibly none).
+struct Rows {
+  hsize_t first = 0, count = 0;
+  hid_t transfer = H5P_DEFAULT;  ///< dataset transfer property list (collective MPI-IO, or default)
+  bool all = true;               ///< one process writes every row
+};
+
+/// Creates dataset `name` of rows × cols and writes data (all rows, or rows.count rows at rows.first
+/// when !rows.all). Returns false if the write failed (a collective write must not stop half-way:
+/// the caller decides after the file is closed); throws if the dataset cannot be created.
 template <class T>
-void write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsize_t cols, const std::string& path) {
+bool write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsize_t cols, const std::string& path,
+                   const Rows& part = Rows()) {
   hsize_t dims[2] = {rows, cols};
-  H5Id space(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), H5Sclose);
+  const int rank = cols > 1 ? 2 : 1;
+  H5Id space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
   H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
   SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
-  if (rows * cols > 0)
-    SINTER_VERIFY(H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, IoError,
-                  "cannot write dataset " << name << " in " << path << " (disk full?)");
+  if (part.all) {
+    if (rows * cols > 0)
+      SINTER_VERIFY(H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, IoError,
+                    "cannot write dataset " << name << " in " << path << " (disk full?)");
+    return true;
+  }
+  if (rows * cols == 0) return true;  // nothing is stored (the same on every process)
+  hsize_t start[2] = {part.first, 0}, count[2] = {part.count, cols}, mem_dims[2] = {std::max<hsize_t>(part.count, 1), cols};
+  H5Id mem(H5Screate_simple(rank, mem_dims, nullptr), H5Sclose);
+  if (part.count > 0) {
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  } else {  // this process writes nothing but takes part in the collective write
+    H5Sselect_none(space);
+    H5Sselect_none(mem);
+  }
+  const T dummy{};
+  return H5Dwrite(ds, h5type<T>(), mem, space, part.transfer, part.count > 0 ? data : &dummy) >= 0;
 }
 
 template <class T>
@@ -188,8 +215,154 @@ void write_text_atomic(const std::string& path, const std::string& text) {
   });
 }
 
+namespace {
+/// Writes the snapshot's attributes and datasets into the open file f. On a group of several
+/// processes the file is open on all of them (MPI-IO): each writes the particles it owns and its
+/// share of the contacts, rank 0 the materials; every process holds the whole state. Returns false
+/// if a dataset write failed on this process.
+bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                   const SnapshotMeta& meta, const std::string& tmp, const ProcessGroup& group) {
+  H5Id transfer(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  if (!group.serial()) H5Pset_dxpl_mpio(transfer, H5FD_MPIO_COLLECTIVE);
+  const std::size_t n = s.p.size(), m = net.size();
+  const NodeRange own = group.owned_particles(int(n));
+  const std::size_t c0 = m * std::size_t(group.rank()) / std::size_t(group.size()),
+                    c1 = m * std::size_t(group.rank() + 1) / std::size_t(group.size());
+  auto rows = [&](std::size_t first, std::size_t end) {
+    Rows r;
+    r.all = group.serial();
+    r.first = first;
+    r.count = end - first;
+    r.transfer = transfer;
+    return r;
+  };
+  const Rows prow = rows(std::size_t(own.begin), std::size_t(own.end)), crow = rows(c0, c1);
+  bool ok = true;
+  attr_string(f, "format", "sinter-snapshot");
+  attr_long(f, "version", kFormatVersion);
+  attr_string(f, "stage", meta.stage);
+  attr_string(f, "label", meta.label);
+  attr_string(f, "case_hash", meta.case_hash);
+  attr_long(f, "stops_done", meta.stops_done);
+  attr_long(f, "step", s.step);
+  attr_double(f, "time", s.time);
+  attr_double(f, "tau", meta.tau);
+  attr_double(f, "normalized_time", meta.tau > 0 ? s.time / meta.tau : 0.0);
+  attr_double(f, "dt_next", meta.dt_next);
+  attr_double(f, "porosity", meta.porosity);
+  attr_double(f, "eps_rate", meta.eps_rate);
+  attr_double(f, "lx", s.box.lx);
+  attr_double(f, "ly", s.box.ly);
+  attr_double(f, "top_z", s.box.top_z);
+  attr_long(f, "periodic_xy", s.box.periodic_xy ? 1 : 0);
+  attr_string(f, "top", s.box.top == TopMode::Plate ? "plate" : "free");
+  attr_long(f, "bottom_free", s.box.bottom_free ? 1 : 0);
+
+  const std::size_t b = std::size_t(own.begin), nl = std::size_t(own.size());
+  H5Id gp(H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  ok &= write_dataset(gp, "id", s.p.id.data() + b, n, 1, tmp, prow);
+  std::vector<double> pos(3 * nl);
+  for (std::size_t a = 0; a < nl; ++a)
+    for (int d = 0; d < 3; ++d) pos[3 * a + d] = s.p.x[b + a][d];
+  ok &= write_dataset(gp, "position", pos.data(), n, 3, tmp, prow);
+  ok &= write_dataset(gp, "radius", s.p.radius.data() + b, n, 1, tmp, prow);
+  ok &= write_dataset(gp, "material", s.p.material.data() + b, n, 1, tmp, prow);
+  ok &= write_dataset(gp, "species", s.p.species.data() + b, n, 1, tmp, prow);
+  ok &= write_dataset(gp, "layer", s.p.layer.data() + b, n, 1, tmp, prow);
+
+  const std::size_t ml = c1 - c0;
+  H5Id gc(H5Gcreate2(f, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  std::vector<std::int64_t> pair(2 * ml);
+  std::vector<int> kind(ml);
+  std::vector<double> a(ml);
+  for (std::size_t q = 0; q < ml; ++q) {
+    const std::size_t c = c0 + q;
+    pair[2 * q] = s.p.id[std::size_t(net.i[c])];
+    pair[2 * q + 1] = net.kind[c] == ContactKind::Pair ? s.p.id[std::size_t(net.j[c])]
+                      : net.kind[c] == ContactKind::Bottom ? -1 : -2;
+    kind[q] = int(net.kind[c]);
+    a[q] = std::sqrt(net.a2[c]);
+  }
+  ok &= write_dataset(gc, "pair", pair.data(), m, 2, tmp, crow);
+  ok &= write_dataset(gc, "kind", kind.data(), m, 1, tmp, crow);
+  ok &= write_dataset(gc, "bond_radius", a.data(), m, 1, tmp, crow);
+  ok &= write_dataset(gc, "bond_radius_squared", net.a2.data() + c0, m, 1, tmp, crow);
+  ok &= write_dataset(gc, "indentation", net.h.data() + c0, m, 1, tmp, crow);
+
+  H5Id gm(H5Gcreate2(f, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  std::string names, phases;
+  for (const auto& mt : mats.items) {
+    names += (names.empty() ? "" : ",") + mt.name;
+    phases += (phases.empty() ? "" : ",") + std::string(phase_name(mt.phase));
+  }
+  attr_string(gm, "names", names);
+  attr_string(gm, "phases", phases);
+  std::vector<double> dens;
+  for (const auto& mt : mats.items) dens.push_back(mt.density);
+  ok &= write_dataset(gm, "density", dens.data(), dens.size(), 1, tmp, rows(0, group.writer() ? dens.size() : 0));
+  return ok;
+}
+}  // namespace
+
+namespace {
+/// write_snapshot on several processes: one file written collectively through MPI-IO (HDF5's mpio
+/// driver) into path.tmp, then renamed by rank 0. HDF5 writes it directly, not through a memory
+/// image, so a free-space check of its size comes first. Any failure on any process makes every
+/// process throw, with path left as it was.
+void write_snapshot_collective(const std::string& path, const Sample& s, const ContactNetwork& net,
+                               const MaterialTable& mats, const SnapshotMeta& meta, const ProcessGroup& group) {
+  const std::string tmp = path + ".tmp";
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // The datasets' bytes (particles: id, position, radius, material, species, layer; contacts: pair,
+  // kind, three doubles), plus room for the metadata.
+  const double bytes = double(s.p.size()) * 52.0 + double(net.size()) * 44.0 + 1e6;
+  std::string why;
+  if (group.writer()) try {
+      require_free_space(fs::path(path).parent_path().string(), 1.05 * bytes, "the snapshot " + path);
+    } catch (const IoError& e) {
+      why = e.what();
+    }
+  auto fail_all = [&](bool ok_here, const std::string& what) {  // collective: throws on every process
+    if (group.all_true(ok_here)) return;
+    if (group.writer()) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+    }
+    group.barrier();
+    throw IoError(ok_here ? "writing " + path + " failed on another process" : what);
+  };
+  fail_all(why.empty(), why);
+  bool ok = true;
+  std::string what = "cannot write " + tmp + " (disk full?)";
+  {
+    H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    ok = fapl.ok() && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
+         H5Pset_fapl_mpio(fapl, group.comm(), MPI_INFO_NULL) >= 0;
+    fail_all(ok, "cannot set up parallel HDF5 for " + tmp);
+    H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+    fail_all(f.ok(), "cannot create " + tmp);
+    ok = fill_snapshot(f, s, net, mats, meta, tmp, group);
+    ok &= f.close() >= 0;
+  }
+  fail_all(ok, what);
+  if (group.writer()) try {
+      sync_to_disk(tmp, false);
+      std::error_code ec;
+      fs::rename(tmp, path, ec);
+      SINTER_VERIFY(!ec, IoError, "cannot rename " << tmp << " to " << path << ": " << ec.message());
+      const fs::path dir = fs::path(path).parent_path();
+      sync_to_disk(dir.empty() ? std::string(".") : dir.string(), true);
+    } catch (const IoError& e) {
+      ok = false;
+      what = e.what();
+    }
+  fail_all(ok, what);
+}
+}  // namespace
+
 void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
-                    const MaterialTable& mats, const SnapshotMeta& meta) {
+                    const MaterialTable& mats, const SnapshotMeta& meta, const ProcessGroup& group) {
+  if (!group.serial()) return write_snapshot_collective(path, s, net, mats, meta, group);
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // The file is built in memory (HDF5's core driver, no backing store) and then written by plain
@@ -206,71 +379,8 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
                   IoError, "cannot set the HDF5 file format for " << tmp);
     H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp << " in memory");
-    attr_string(f, "format", "sinter-snapshot");
-    attr_long(f, "version", kFormatVersion);
-    attr_string(f, "stage", meta.stage);
-    attr_string(f, "label", meta.label);
-    attr_string(f, "case_hash", meta.case_hash);
-    attr_long(f, "stops_done", meta.stops_done);
-    attr_long(f, "step", s.step);
-    attr_double(f, "time", s.time);
-    attr_double(f, "tau", meta.tau);
-    attr_double(f, "normalized_time", meta.tau > 0 ? s.time / meta.tau : 0.0);
-    attr_double(f, "dt_next", meta.dt_next);
-    attr_double(f, "porosity", meta.porosity);
-    attr_double(f, "eps_rate", meta.eps_rate);
-    attr_double(f, "lx", s.box.lx);
-    attr_double(f, "ly", s.box.ly);
-    attr_double(f, "top_z", s.box.top_z);
-    attr_long(f, "periodic_xy", s.box.periodic_xy ? 1 : 0);
-    attr_string(f, "top", s.box.top == TopMode::Plate ? "plate" : "free");
-    attr_long(f, "bottom_free", s.box.bottom_free ? 1 : 0);
-
-    const std::size_t n = s.p.size();
-    H5Id gp(H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    write_dataset(gp, "id", s.p.id.data(), n, 1, tmp);
-    std::vector<double> pos(3 * n);
-    for (std::size_t a = 0; a < n; ++a)
-      for (int d = 0; d < 3; ++d) pos[3 * a + d] = s.p.x[a][d];
-    write_dataset(gp, "position", pos.data(), n, 3, tmp);
-    write_dataset(gp, "radius", s.p.radius.data(), n, 1, tmp);
-    write_dataset(gp, "material", s.p.material.data(), n, 1, tmp);
-    write_dataset(gp, "species", s.p.species.data(), n, 1, tmp);
-    write_dataset(gp, "layer", s.p.layer.data(), n, 1, tmp);
-
-    const std::size_t m = net.size();
-    H5Id gc(H5Gcreate2(f, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    std::vector<std::int64_t> pair(2 * m);
-    std::vector<int> kind(m);
-    std::vector<double> a(m);
-    for (std::size_t c = 0; c < m; ++c) {
-      pair[2 * c] = s.p.id[std::size_t(net.i[c])];
-      pair[2 * c + 1] = net.kind[c] == ContactKind::Pair ? s.p.id[std::size_t(net.j[c])]
-                        : net.kind[c] == ContactKind::Bottom ? -1 : -2;
-      kind[c] = int(net.kind[c]);
-      a[c] = std::sqrt(net.a2[c]);
-    }
-    write_dataset(gc, "pair", pair.data(), m, 2, tmp);
-    write_dataset(gc, "kind", kind.data(), m, 1, tmp);
-    write_dataset(gc, "bond_radius", a.data(), m, 1, tmp);
-    write_dataset(gc, "bond_radius_squared", net.a2.data(), m, 1, tmp);
-    write_dataset(gc, "indentation", net.h.data(), m, 1, tmp);
-
-    H5Id gm(H5Gcreate2(f, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    std::string names, phases;
-    for (const auto& mt : mats.items) {
-      names += (names.empty() ? "" : ",") + mt.name;
-      phases += (phases.empty() ? "" : ",") + std::string(phase_name(mt.phase));
-    }
-    attr_string(gm, "names", names);
-    attr_string(gm, "phases", phases);
-    std::vector<double> dens;
-    for (const auto& mt : mats.items) dens.push_back(mt.density);
-    write_dataset(gm, "density", dens.data(), dens.size(), 1, tmp);
+    fill_snapshot(f, s, net, mats, meta, tmp, ProcessGroup());
     SINTER_VERIFY(H5Fflush(f, H5F_SCOPE_GLOBAL) >= 0, IoError, "cannot flush " << tmp);
-    gp.close();
-    gc.close();
-    gm.close();
     SINTER_VERIFY(f.close() >= 0, IoError, "cannot close " << tmp << " in memory");
   }
   SINTER_VERIFY(closed.mem && closed.allocated >= 48, IoError, "HDF5 kept no image of " << tmp);

@@ -7,6 +7,7 @@
 #include "assembly/contact_network.hpp"
 #include "core/sample.hpp"
 #include "models/materials.hpp"
+#include "parallel/process_group.hpp"
 
 namespace sinter {
 
@@ -22,9 +23,12 @@ struct SnapshotMeta {
   double eps_rate = 0.0;        ///< last d(porosity)/dt, 1/s (stop landing state)
 };
 
-/// Writes s, its contacts and meta to path atomically (path.tmp, then rename).
+/// Writes s, its contacts and meta to path atomically (path.tmp, then rename). On a group of several
+/// processes (each holding the whole state) the file is written collectively with parallel HDF5, each
+/// process writing its own particles and a share of the contacts; the file is the same as a serial
+/// run's (collective: every process calls; a failure anywhere throws IoError everywhere).
 void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
-                    const MaterialTable& mats, const SnapshotMeta& meta);
+                    const MaterialTable& mats, const SnapshotMeta& meta, const ProcessGroup& group = ProcessGroup());
 
 /// Reads a snapshot; throws InputError (not a snapshot, wrong version, missing data) or IoError.
 void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats,

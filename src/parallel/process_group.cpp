@@ -35,6 +35,13 @@ double ProcessGroup::max(double v) const {
   return out;
 }
 
+bool ProcessGroup::all_true(bool v) const {
+  if (size_ == 1) return v;
+  int mine = v ? 1 : 0, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, comm_);
+  return all == 1;
+}
+
 double ProcessGroup::sum(double v) const {
   if (size_ == 1) return v;
   double out = v;

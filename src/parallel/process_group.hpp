@@ -44,6 +44,8 @@ class ProcessGroup {
   void barrier() const;
   /// Largest value over the processes.
   double max(double v) const;
+  /// True on every process if v is true on every process.
+  bool all_true(bool v) const;
   /// Sum over the processes.
   double sum(double v) const;
   long sum(long v) const;
