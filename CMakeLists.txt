@@ -105,3 +105,5 @@ endif()
 # Benchmarks (bench/README.md): not part of ctest's pass/fail.
 add_executable(sinter_bench bench/solver_bench.cpp)
 target_link_libraries(sinter_bench PRIVATE sinter_core CLI11::CLI11)
+add_executable(snapshot_io_bench bench/snapshot_io_bench.cpp)
+target_link_libraries(snapshot_io_bench PRIVATE sinter_core)
