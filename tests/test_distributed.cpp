@@ -365,6 +365,44 @@ TEST(Distributed, CollectiveSnapshotHoldsTheWholeState) {
   EXPECT_FALSE(fs::exists(bad + ".tmp"));
 }
 
+// The packing relaxation split over the ranks (each moves a slab of the particles, sums each
+// particle's corrections in the serial order) returns the serial packing bit for bit, on every rank:
+// a two-layer stack with a pore former in the upper layer, with plain Jacobi and with momentum.
+TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
+  const ProcessGroup g = world();
+  const MaterialTable mats = test::materials_with_pore_former();
+  Layer lower = test::nio_ysz_layer(), upper = test::nio_ysz_layer();
+  lower.particles = 300;
+  upper.particles = 250;
+  Species pf = upper.species[0];
+  pf.name = "PF";
+  pf.material = 2;
+  pf.diameter = 0.8e-6;
+  pf.volume_fraction = 0.2;
+  upper.species[0].volume_fraction = 0.45;
+  upper.species.push_back(pf);
+  PackingSettings set;
+  set.lx = set.ly = 3.0e-6;
+  set.seed = 11;
+  for (double momentum : {0.0, 0.5}) {
+    set.momentum = momentum;
+    PackingReport rs, rd;
+    const Sample a = pack_stack({lower, upper}, mats, set, &rs);
+    const Sample b = pack_stack({lower, upper}, mats, set, &rd, g);
+    ASSERT_EQ(b.p.size(), a.p.size());
+    EXPECT_EQ(b.p.x, a.p.x) << "momentum " << momentum;
+    EXPECT_EQ(b.box.top_z, a.box.top_z);
+    EXPECT_EQ(rd.sweeps, rs.sweeps);
+    EXPECT_EQ(rd.residual, rs.residual);
+    EXPECT_EQ(rd.max_overlap, rs.max_overlap);
+    EXPECT_EQ(rd.bonded_pairs, rs.bonded_pairs);
+    EXPECT_GT(rs.bonded_pairs, 500);
+    Eigen::VectorXd flat(3 * Eigen::Index(b.p.size()));
+    for (std::size_t k = 0; k < b.p.size(); ++k) flat.segment<3>(3 * Eigen::Index(k)) = b.p.x[k];
+    EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+  }
+}
+
 // The reduction on the group (Newton systems split by rows, energies and residual norms reduced
 // over the ranks) reaches the equilibrium of the serial reduction with CHOLMOD: the Newton
 // tolerance, not the split, sets the answer (as Reduction.BackendsReachTheSameEquilibrium).

@@ -564,9 +564,9 @@ SnapshotMeta green_meta(const Sample& s, const std::string& hash) {
 
 }  // namespace
 
-Sample pack_stage(const CaseSettings& cs, std::string* summary) {
+Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group) {
   PackingReport rep;
-  Sample s = pack_stack(cs.layers, cs.materials, cs.packing, &rep);
+  Sample s = pack_stack(cs.layers, cs.materials, cs.packing, &rep, group);
   if (summary) {
     std::ostringstream os;
     os << "packing: " << s.p.size() << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "
@@ -671,7 +671,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   }
   if (!resuming) {
     std::string summary;
-    s = pack_stage(cs, &summary);
+    s = pack_stage(cs, &summary, opt.group);
     say(summary);
     meta = green_meta(s, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
@@ -690,7 +690,7 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override, opt.group);
   Reporter say(out, false, opt.quiet);
   std::string summary;
-  Sample s = pack_stage(cs, &summary);
+  Sample s = pack_stage(cs, &summary, opt.group);
   say(summary);
   const SnapshotMeta meta = green_meta(s, case_hash(cs.file));
   const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);

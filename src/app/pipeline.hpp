@@ -21,13 +21,15 @@ struct RunOptions {
   bool figures = false;         ///< also draw figures (the command line turns this on)
   FaultInjection fault;         ///< test-only: a numerical fault to trigger (SINTER_INJECT_FAULT)
   double memory_limit = -1.0;   ///< bytes a run may need: < 0 the machine's memory, 0 no check
-  /// The processes of a distributed run (mpirun): every rank runs the pipeline on the whole state,
-  /// the sintering systems are split over them, and rank 0 alone writes and analyses.
+  /// The processes of a distributed run (mpirun): every rank runs the pipeline on the whole state;
+  /// the packing sweeps, the sintering and reduction systems, the analysis and the snapshot writes
+  /// are split over them, and rank 0 alone prints and writes the other files.
   ProcessGroup group;
 };
 
-/// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal.
-Sample pack_stage(const CaseSettings& cs, std::string* summary);
+/// Stage 1: green packing of the case's layer (periodic x/y), before pore-former removal; its
+/// relaxation split over the group's processes (collective), the result the serial one.
+Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group = ProcessGroup());
 
 /// Stage 2: removes pore formers, replaces periodic x/y by free lateral surfaces (dropping contacts
 /// across the former boundary), sets the top mode and finds the initial bonds.

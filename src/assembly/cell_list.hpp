@@ -15,7 +15,17 @@ class CellList {
 
   /// Calls fn(i, j, d) once for every pair i < j in neighbouring cells; d = x_j − x_i (minimum image).
   template <class Fn>
-  void for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const;
+  void for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const {
+    for_each_pair(x, nullptr, fn);
+  }
+  /// The same, but skips the pairs of two cells that both have wanted[c] == 0 (wanted: one flag per
+  /// cell, see cells() and cell_of_particle; nullptr = every cell). The pairs kept come in the order
+  /// of the unfiltered enumeration.
+  template <class Fn>
+  void for_each_pair(const std::vector<Vec3>& x, const std::vector<char>* wanted, Fn&& fn) const;
+  /// Number of cells, and the cell of particle i (as binned by build).
+  int cells() const { return nx_ * ny_ * nz_; }
+  int cell_of_particle(int i) const { return cell_[std::size_t(i)]; }
 
  private:
   int cell_of(const Vec3& p) const;
@@ -30,9 +40,10 @@ class CellList {
 };
 
 template <class Fn>
-void CellList::for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const {
+void CellList::for_each_pair(const std::vector<Vec3>& x, const std::vector<char>* wanted, Fn&& fn) const {
   const int ncell = nx_ * ny_ * nz_;
   for (int c = 0; c < ncell; ++c) {
+    const bool want_c = !wanted || (*wanted)[std::size_t(c)];
     const int cz = c / (nx_ * ny_), cy = (c / nx_) % ny_, cx = c % nx_;
     for (int dz = -1; dz <= 1; ++dz) {
       const int z2 = cz + dz;
@@ -46,7 +57,7 @@ void CellList::for_each_pair(const std::vector<Vec3>& x, Fn&& fn) const {
           if (periodic_) { x2 = (x2 + nx_) % nx_; if (nx_ < 3 && dx != 0 && x2 == cx) continue; }
           else if (x2 < 0 || x2 >= nx_) continue;
           const int c2 = (z2 * ny_ + y2) * nx_ + x2;
-          if (c2 < c) continue;
+          if (c2 < c || (!want_c && !(*wanted)[std::size_t(c2)])) continue;
           // With fewer than 3 cells along a periodic axis two offsets can hit the same neighbour.
           if (periodic_ && ((nx_ == 2 && dx == 1) || (ny_ == 2 && dy == 1))) continue;
           for (int a = start_[c]; a < start_[c + 1]; ++a) {

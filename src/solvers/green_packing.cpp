@@ -94,12 +94,45 @@ void place_random(Sample& s, double h, const std::vector<double>& zlo, const std
   }
 }
 
-// Jacobi relaxation of the adhesive-repulsive network with Verlet lists.
+// Jacobi relaxation of the adhesive-repulsive network with Verlet lists. On a group of several
+// processes every rank holds all positions and moves the particles it owns (a z slab of the
+// placement); its pair list holds the pairs that touch them, in the serial order, so each
+// particle's correction is summed exactly as in one process and the packing is the serial one bit
+// for bit. (Ownership is fixed for the whole packing, so a rank never needs another's pair states.)
 class Relaxer {
  public:
   /// softness[i]: stiffness of particle i relative to the powder's (pore formers are softer).
-  Relaxer(Sample& s, const RepulsionLaw& law, std::vector<double> softness)
-      : s_(s), law_(law), soft_(std::move(softness)) {}
+  Relaxer(Sample& s, const RepulsionLaw& law, std::vector<double> softness, const ProcessGroup& group)
+      : s_(s), law_(law), soft_(std::move(softness)), group_(group) {
+    const std::size_t n = s_.p.size();
+    mine_.assign(n, 1);
+    if (group_.serial()) {
+      owned_.resize(n);
+      std::iota(owned_.begin(), owned_.end(), std::size_t(0));
+      return;
+    }
+    // Ownership for the whole packing: equal shares of the particles in order of their placed height
+    // (compaction keeps that order roughly, so few pairs join two ranks).
+    std::vector<std::size_t> by_z(n);
+    std::iota(by_z.begin(), by_z.end(), 0);
+    std::stable_sort(by_z.begin(), by_z.end(), [&](auto a, auto b) { return s_.p.x[a].z() < s_.p.x[b].z(); });
+    std::vector<int> owner(n);
+    const int P = group_.size();
+    counts_.assign(std::size_t(P), 0);
+    for (std::size_t q = 0; q < n; ++q) {
+      const int r = int(std::size_t(P) * q / n);
+      owner[by_z[q]] = r;
+      counts_[std::size_t(r)] += 3;
+    }
+    displs_.assign(std::size_t(P), 0);
+    for (std::size_t r = 1; r < displs_.size(); ++r) displs_[r] = displs_[r - 1] + counts_[r - 1];
+    for (int r = 0; r < P; ++r)  // all ranks' particles in rank order, each rank's in index order
+      for (std::size_t a = 0; a < n; ++a)
+        if (owner[a] == r) gather_order_.push_back(a);
+    for (std::size_t a = 0; a < n; ++a) mine_[a] = owner[a] == group_.rank();
+    for (std::size_t a = 0; a < n; ++a)
+      if (mine_[a]) owned_.push_back(a);
+  }
 
   /// Relative stiffness of a contact: two springs in series, 1 for two powder particles.
   double stiffness(int i, int j) const { return 2.0 / (1.0 / soft_[std::size_t(i)] + 1.0 / soft_[std::size_t(j)]); }
@@ -116,7 +149,14 @@ class Relaxer {
     skin_ = 0.3 * s_.mean_radius();
     cells_.build(s_.p.x, 2.0 * s_.max_radius() + skin_, true, s_.box.lx, s_.box.ly);
     const auto& r = s_.p.radius;
-    cells_.for_each_pair(s_.p.x, [&](int i, int j, const Vec3& d) {
+    const std::vector<char>* wanted = nullptr;  // on several ranks: the cells that hold a particle of this one
+    if (!group_.serial()) {
+      wanted_cells_.assign(std::size_t(cells_.cells()), 0);
+      for (std::size_t a : owned_) wanted_cells_[std::size_t(cells_.cell_of_particle(int(a)))] = 1;
+      wanted = &wanted_cells_;
+    }
+    cells_.for_each_pair(s_.p.x, wanted, [&](int i, int j, const Vec3& d) {
+      if (!mine_[std::size_t(i)] && !mine_[std::size_t(j)]) return;  // another rank's pair: never needed here
       const double rr = r[i] + r[j] + skin_;
       if (d.squaredNorm() < rr * rr) {
         pi_.push_back(i);
@@ -130,11 +170,16 @@ class Relaxer {
   // One sweep; returns the largest |excess| / R*.
   double sweep(double top) {
     const std::size_t n = s_.p.size();
-    disp_.assign(n, Vec3::Zero());
-    ksum_.assign(n, 0.0);
+    disp_.resize(n);
+    ksum_.resize(n);
+    for (std::size_t i : owned_) {  // the entries this rank sums into
+      disp_[i].setZero();
+      ksum_[i] = 0.0;
+    }
     double worst = 0.0;
     const auto& r = s_.p.radius;
     const double lx = s_.box.lx, ly = s_.box.ly;
+    const bool serial = group_.serial();
     for (std::size_t k = 0; k < pi_.size(); ++k) {
       const int i = pi_[k], j = pj_[k];
       Vec3 d = s_.p.x[j] - s_.p.x[i];
@@ -151,14 +196,18 @@ class Relaxer {
       const Vec3 nrm = d / dist;
       // Split the correction by size: the smaller particle moves more.
       const double wi = r[j] / (r[i] + r[j]), wj = r[i] / (r[i] + r[j]);
-      disp_[i] -= e * wi * nrm;
-      disp_[j] += e * wj * nrm;
-      ksum_[i] += kc;
-      ksum_[j] += kc;
+      if (mine_[std::size_t(i)]) {
+        disp_[i] -= e * wi * nrm;
+        ksum_[i] += kc;
+      }
+      if (mine_[std::size_t(j)]) {
+        disp_[j] += e * wj * nrm;
+        ksum_[j] += kc;
+      }
     }
     wall_bottom_.resize(n, 0);
     wall_top_.resize(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i : owned_) {
       bool b = wall_bottom_[i];
       double e = law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
       wall_bottom_[i] = b;
@@ -177,6 +226,7 @@ class Relaxer {
       }
     }
     double maxmove = 0.0;
+    worst = group_.max(worst);
     // Heavy-ball momentum with adaptive restart: the step keeps beta of the previous one, and is
     // reset whenever the residual grows (beta = 0: plain Jacobi projection).
     if (beta_ > 0) {
@@ -184,7 +234,7 @@ class Relaxer {
       if (worst > last_worst_) std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
       last_worst_ = worst;
     }
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i : owned_) {
       // Jacobi step: the summed corrections over the particle's stiffness (its own, plus its contacts').
       Vec3 dx = ksum_[i] > 0 ? Vec3(disp_[i] * (0.8 / (soft_[i] + ksum_[i]))) : Vec3(Vec3::Zero());
       if (beta_ > 0) {
@@ -195,15 +245,31 @@ class Relaxer {
       s_.p.x[i] += dx;
       maxmove = std::max(maxmove, (s_.p.x[i] - x_ref_[i]).norm());
     }
+    if (!serial) {
+      share_positions();
+      maxmove = group_.max(maxmove);
+    }
     if (maxmove > 0.5 * skin_) rebuild();
     return worst;
+  }
+
+  /// Every rank's moved particles to every rank (the positions are then the same everywhere).
+  void share_positions() {
+    std::vector<double> mine(3 * owned_.size()), all(3 * gather_order_.size());
+    for (std::size_t q = 0; q < owned_.size(); ++q)
+      for (int d = 0; d < 3; ++d) mine[3 * q + std::size_t(d)] = s_.p.x[owned_[q]][d];
+    MPI_Allgatherv(mine.data(), int(mine.size()), MPI_DOUBLE, all.data(), counts_.data(), displs_.data(), MPI_DOUBLE,
+                   group_.comm());
+    for (std::size_t q = 0; q < gather_order_.size(); ++q)
+      s_.p.x[gather_order_[q]] = Vec3(all[3 * q], all[3 * q + 1], all[3 * q + 2]);
   }
   // Equilibrium residual: largest |net force| / (k R) over particles, and the largest overlap h/R*
   // of any pair (no motion, bond states unchanged). Adhesive bonds may stay stretched or compressed
   // at equilibrium, so the residual, not the overlap, says whether the packing has relaxed.
-  double measure(double top, double* max_overlap) const {
-    const std::size_t n = s_.p.size();
-    std::vector<Vec3> f(n, Vec3::Zero());
+  double measure(double top, double* max_overlap) {
+    std::vector<Vec3>& f = force_;
+    f.resize(s_.p.size());
+    for (std::size_t i : owned_) f[i].setZero();
     double over = 0.0;
     const auto& r = s_.p.radius;
     for (std::size_t k = 0; k < pi_.size(); ++k) {
@@ -216,21 +282,26 @@ class Relaxer {
       over = std::max(over, h / rs);
       bool b = bonded_[k];
       const Vec3 e = law_.excess(h, rs, b) * stiffness(i, j) * d / dist;
-      f[i] -= e;
-      f[j] += e;
+      if (mine_[std::size_t(i)]) f[i] -= e;
+      if (mine_[std::size_t(j)]) f[j] += e;
     }
     double worst = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i : owned_) {
       bool b = wall_bottom_[i];
       f[i].z() += law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
       b = wall_top_[i];
       f[i].z() -= law_.excess(r[i] - (top - s_.p.x[i].z()), r[i], b);
       worst = std::max(worst, f[i].norm() / r[i]);
     }
-    if (max_overlap) *max_overlap = over;
-    return worst;
+    if (max_overlap) *max_overlap = group_.max(over);
+    return group_.max(worst);
   }
-  long bonded_pairs() const { return std::count(bonded_.begin(), bonded_.end(), 1); }
+  /// Bonded pairs (each counted by the owner of its first particle).
+  long bonded_pairs() const {
+    long c = 0;
+    for (std::size_t k = 0; k < pi_.size(); ++k) c += bonded_[k] && mine_[std::size_t(pi_[k])];
+    return group_.sum(c);
+  }
   void set_momentum(double beta) { beta_ = beta; }
   /// Forgets the momentum (after an affine compaction increment moved every particle).
   void reset_momentum() {
@@ -252,17 +323,25 @@ class Relaxer {
   double skin_ = 0.0;
   double beta_ = 0.0, last_worst_ = 1e300;
   std::vector<Vec3> vel_;
+  ProcessGroup group_;
+  std::vector<char> mine_;                  // particle moved by this rank (all of them when serial)
+  std::vector<std::size_t> owned_;          // those particles, in index order
+  std::vector<char> wanted_cells_;          // cells holding one of them (rebuild, several ranks)
+  std::vector<Vec3> force_;                 // measure's net forces
+  std::vector<std::size_t> gather_order_;   // every rank's owned_, in rank order
+  std::vector<int> counts_, displs_;        // doubles per rank in share_positions
 };
 
 }  // namespace
 
-Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep) {
+Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep,
+                  const ProcessGroup& group) {
   Layer one = layer;
   if (one.particles == 0 && one.green_thickness == 0) {
     one.particles = set.n_particles;
     one.green_thickness = set.n_particles > 0 ? 0.0 : set.green_height;
   }
-  return pack_stack({one}, mats, set, rep);
+  return pack_stack({one}, mats, set, rep, group);
 }
 
 std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, const MaterialTable& mats,
@@ -286,7 +365,7 @@ std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, co
 }
 
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
-                  PackingReport* rep) {
+                  PackingReport* rep, const ProcessGroup& group) {
   auto t0 = std::chrono::steady_clock::now();
   SINTER_VERIFY(set.lx > 0 && set.ly > 0, InputError, "box lateral size must be > 0");
   SINTER_VERIFY(set.porosity > 0 && set.porosity < 1, InputError, "green porosity must be in (0, 1)");
@@ -367,7 +446,7 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   std::vector<double> softness(s.p.size(), 1.0);
   for (std::size_t a = 0; a < s.p.size(); ++a)
     if (is_fugitive(mats, s.p.material[a])) softness[a] = set.pore_former_stiffness;
-  Relaxer relax(s, law, softness);
+  Relaxer relax(s, law, softness, group);
   relax.set_momentum(set.momentum);
   relax.rebuild();
   double top = h_place;

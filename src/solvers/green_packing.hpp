@@ -9,6 +9,7 @@
 #include "models/materials.hpp"
 #include "models/powder.hpp"
 #include "models/repulsion_law.hpp"
+#include "parallel/process_group.hpp"
 
 namespace sinter {
 
@@ -52,13 +53,16 @@ std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, co
 /// and z = top): random placement of each layer in its own band, then one affine compaction of the
 /// whole stack, so every layer reaches set.porosity after pore-former removal. Pore formers are
 /// placed wholly inside their layer's band. Particles carry their layer index and a species index
-/// counted over all layers in order.
+/// counted over all layers in order. On a group of several processes the relaxation sweeps are split
+/// over them (each moves a slab of the particles) and every process returns the serial packing, bit
+/// for bit (collective; the placement is done by every process alike).
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
-                  PackingReport* rep);
+                  PackingReport* rep, const ProcessGroup& group = ProcessGroup());
 
 /// Packs one layer; its size is layer.particles / layer.green_thickness, or else set.n_particles /
 /// set.green_height.
-Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep);
+Sample pack_layer(const Layer& layer, const MaterialTable& mats, const PackingSettings& set, PackingReport* rep,
+                  const ProcessGroup& group = ProcessGroup());
 
 /// Removes fugitive (pore-former) particles; returns how many were removed.
 std::size_t remove_fugitive(Sample& s, const MaterialTable& mats);
