@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
       petsc = std::make_unique<PetscEnvironment>(petsc_args);
     if (petsc) group = ProcessGroup(MPI_COMM_WORLD);  // PETSc's world (PETSC_COMM_WORLD is MPI_COMM_WORLD here)
     if (!group.serial()) {
-      SINTER_VERIFY(cs.solver.backend == "petsc", InputError,
+      SINTER_VERIFY(cs.solver.backend == "petsc" || pack->parsed(), InputError,  // packing solves no system
                     "solver.backend = \"" << cs.solver.backend << "\" runs on one process; a run on " << group.size()
                                            << " processes (mpirun) needs --backend petsc or [solver] backend = \"petsc\"");
       opt.group = group;

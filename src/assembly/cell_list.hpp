@@ -26,6 +26,8 @@ class CellList {
   /// Number of cells, and the cell of particle i (as binned by build).
   int cells() const { return nx_ * ny_ * nz_; }
   int cell_of_particle(int i) const { return cell_[std::size_t(i)]; }
+  /// The particle indices in cell order (by cell, then by index).
+  const std::vector<int>& particles_by_cell() const { return order_; }
 
  private:
   int cell_of(const Vec3& p) const;

@@ -94,11 +94,13 @@ void place_random(Sample& s, double h, const std::vector<double>& zlo, const std
   }
 }
 
-// Jacobi relaxation of the adhesive-repulsive network with Verlet lists. On a group of several
-// processes every rank holds all positions and moves the particles it owns (a z slab of the
-// placement); its pair list holds the pairs that touch them, in the serial order, so each
-// particle's correction is summed exactly as in one process and the packing is the serial one bit
-// for bit. (Ownership is fixed for the whole packing, so a rank never needs another's pair states.)
+// Jacobi relaxation of the adhesive-repulsive network with Verlet lists. The sweeps work on local
+// copies of the particles they touch, stored in the cell-list order (neighbours close in memory);
+// the arithmetic, and its order, is that of the pair list, so the layout changes no bit. On a
+// group of several processes every rank holds all positions and moves the particles it owns (a z
+// slab of the placement); its pair list holds the pairs that touch them, in the serial order, so
+// each particle's correction is summed exactly as in one process and the packing is the serial one
+// bit for bit. (Ownership is fixed for the whole packing, so a rank never needs another's pair states.)
 class Relaxer {
  public:
   /// softness[i]: stiffness of particle i relative to the powder's (pore formers are softer).
@@ -106,11 +108,8 @@ class Relaxer {
       : s_(s), law_(law), soft_(std::move(softness)), group_(group) {
     const std::size_t n = s_.p.size();
     mine_.assign(n, 1);
-    if (group_.serial()) {
-      owned_.resize(n);
-      std::iota(owned_.begin(), owned_.end(), std::size_t(0));
-      return;
-    }
+    lid_.assign(n, -1);
+    if (group_.serial()) return;
     // Ownership for the whole packing: equal shares of the particles in order of their placed height
     // (compaction keeps that order roughly, so few pairs join two ranks).
     std::vector<std::size_t> by_z(n);
@@ -134,9 +133,6 @@ class Relaxer {
       if (mine_[a]) owned_.push_back(a);
   }
 
-  /// Relative stiffness of a contact: two springs in series, 1 for two powder particles.
-  double stiffness(int i, int j) const { return 2.0 / (1.0 / soft_[std::size_t(i)] + 1.0 / soft_[std::size_t(j)]); }
-
   void rebuild() {
     // Keep bond states of the old list.
     for (std::size_t k = 0; k < pi_.size(); ++k) {
@@ -149,8 +145,9 @@ class Relaxer {
     skin_ = 0.3 * s_.mean_radius();
     cells_.build(s_.p.x, 2.0 * s_.max_radius() + skin_, true, s_.box.lx, s_.box.ly);
     const auto& r = s_.p.radius;
+    const bool serial = group_.serial();
     const std::vector<char>* wanted = nullptr;  // on several ranks: the cells that hold a particle of this one
-    if (!group_.serial()) {
+    if (!serial) {
       wanted_cells_.assign(std::size_t(cells_.cells()), 0);
       for (std::size_t a : owned_) wanted_cells_[std::size_t(cells_.cell_of_particle(int(a)))] = 1;
       wanted = &wanted_cells_;
@@ -165,24 +162,56 @@ class Relaxer {
       }
     });
     x_ref_ = s_.p.x;
+    // The local particles: this rank's own and the other ends of its pairs, in cell order.
+    if (serial) {
+      local_ = cells_.particles_by_cell();
+    } else {
+      std::fill(lid_.begin(), lid_.end(), -1);
+      for (std::size_t a : owned_) lid_[a] = 0;
+      for (std::size_t k = 0; k < pi_.size(); ++k) lid_[std::size_t(pi_[k])] = lid_[std::size_t(pj_[k])] = 0;
+      local_.clear();
+      for (int g : cells_.particles_by_cell())
+        if (lid_[std::size_t(g)] == 0) local_.push_back(g);
+    }
+    const std::size_t nl = local_.size();
+    xl_.resize(nl);
+    rl_.resize(nl);
+    softl_.resize(nl);
+    minel_.resize(nl);
+    owned_l_.clear();
+    for (std::size_t l = 0; l < nl; ++l) {
+      const std::size_t g = std::size_t(local_[l]);
+      lid_[g] = int(l);
+      xl_[l] = s_.p.x[g];
+      rl_[l] = r[g];
+      softl_[l] = soft_[g];
+      minel_[l] = mine_[g];
+      if (mine_[g]) owned_l_.push_back(l);
+    }
+    li_.resize(pi_.size());
+    lj_.resize(pj_.size());
+    for (std::size_t k = 0; k < pi_.size(); ++k) {
+      li_[k] = lid_[std::size_t(pi_[k])];
+      lj_[k] = lid_[std::size_t(pj_[k])];
+    }
+    displ_.resize(nl);
+    ksuml_.resize(nl);
+    forcel_.resize(nl);
   }
 
   // One sweep; returns the largest |excess| / R*.
   double sweep(double top) {
     const std::size_t n = s_.p.size();
-    disp_.resize(n);
-    ksum_.resize(n);
-    for (std::size_t i : owned_) {  // the entries this rank sums into
-      disp_[i].setZero();
-      ksum_[i] = 0.0;
+    for (std::size_t l : owned_l_) {  // the entries this rank sums into
+      displ_[l].setZero();
+      ksuml_[l] = 0.0;
     }
     double worst = 0.0;
-    const auto& r = s_.p.radius;
+    const auto& r = rl_;
     const double lx = s_.box.lx, ly = s_.box.ly;
-    const bool serial = group_.serial();
-    for (std::size_t k = 0; k < pi_.size(); ++k) {
-      const int i = pi_[k], j = pj_[k];
-      Vec3 d = s_.p.x[j] - s_.p.x[i];
+    for (std::size_t k = 0; k < li_.size(); ++k) {
+      const int i = li_[k], j = lj_[k];
+      Vec3 d = xl_[j] - xl_[i];
       d.x() -= lx * std::round(d.x() / lx);
       d.y() -= ly * std::round(d.y() / ly);
       const double dist = d.norm();
@@ -196,33 +225,34 @@ class Relaxer {
       const Vec3 nrm = d / dist;
       // Split the correction by size: the smaller particle moves more.
       const double wi = r[j] / (r[i] + r[j]), wj = r[i] / (r[i] + r[j]);
-      if (mine_[std::size_t(i)]) {
-        disp_[i] -= e * wi * nrm;
-        ksum_[i] += kc;
+      if (minel_[std::size_t(i)]) {
+        displ_[i] -= e * wi * nrm;
+        ksuml_[i] += kc;
       }
-      if (mine_[std::size_t(j)]) {
-        disp_[j] += e * wj * nrm;
-        ksum_[j] += kc;
+      if (minel_[std::size_t(j)]) {
+        displ_[j] += e * wj * nrm;
+        ksuml_[j] += kc;
       }
     }
     wall_bottom_.resize(n, 0);
     wall_top_.resize(n, 0);
-    for (std::size_t i : owned_) {
-      bool b = wall_bottom_[i];
-      double e = law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
-      wall_bottom_[i] = b;
+    for (std::size_t l : owned_l_) {
+      const std::size_t g = std::size_t(local_[l]);
+      bool b = wall_bottom_[g];
+      double e = law_.excess(r[l] - xl_[l].z(), r[l], b);
+      wall_bottom_[g] = b;
       if (e != 0.0) {
-        disp_[i].z() += e;
-        ksum_[i] += 1.0;
-        worst = std::max(worst, std::abs(e) / r[i]);
+        displ_[l].z() += e;
+        ksuml_[l] += 1.0;
+        worst = std::max(worst, std::abs(e) / r[l]);
       }
-      b = wall_top_[i];
-      e = law_.excess(r[i] - (top - s_.p.x[i].z()), r[i], b);
-      wall_top_[i] = b;
+      b = wall_top_[g];
+      e = law_.excess(r[l] - (top - xl_[l].z()), r[l], b);
+      wall_top_[g] = b;
       if (e != 0.0) {
-        disp_[i].z() -= e;
-        ksum_[i] += 1.0;
-        worst = std::max(worst, std::abs(e) / r[i]);
+        displ_[l].z() -= e;
+        ksuml_[l] += 1.0;
+        worst = std::max(worst, std::abs(e) / r[l]);
       }
     }
     double maxmove = 0.0;
@@ -234,18 +264,20 @@ class Relaxer {
       if (worst > last_worst_) std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
       last_worst_ = worst;
     }
-    for (std::size_t i : owned_) {
+    for (std::size_t l : owned_l_) {
+      const std::size_t g = std::size_t(local_[l]);
       // Jacobi step: the summed corrections over the particle's stiffness (its own, plus its contacts').
-      Vec3 dx = ksum_[i] > 0 ? Vec3(disp_[i] * (0.8 / (soft_[i] + ksum_[i]))) : Vec3(Vec3::Zero());
+      Vec3 dx = ksuml_[l] > 0 ? Vec3(displ_[l] * (0.8 / (softl_[l] + ksuml_[l]))) : Vec3(Vec3::Zero());
       if (beta_ > 0) {
-        vel_[i] = beta_ * vel_[i] + dx;
-        dx = vel_[i];
+        vel_[g] = beta_ * vel_[g] + dx;
+        dx = vel_[g];
       }
       if (dx.isZero(0.0)) continue;
-      s_.p.x[i] += dx;
-      maxmove = std::max(maxmove, (s_.p.x[i] - x_ref_[i]).norm());
+      xl_[l] += dx;
+      s_.p.x[g] = xl_[l];
+      maxmove = std::max(maxmove, (s_.p.x[g] - x_ref_[g]).norm());
     }
-    if (!serial) {
+    if (!group_.serial()) {
       share_positions();
       maxmove = group_.max(maxmove);
     }
@@ -253,7 +285,8 @@ class Relaxer {
     return worst;
   }
 
-  /// Every rank's moved particles to every rank (the positions are then the same everywhere).
+  /// Every rank's moved particles to every rank (the positions are then the same everywhere), and
+  /// the other ranks' particles among the local ones refreshed.
   void share_positions() {
     std::vector<double> mine(3 * owned_.size()), all(3 * gather_order_.size());
     for (std::size_t q = 0; q < owned_.size(); ++q)
@@ -262,19 +295,20 @@ class Relaxer {
                    group_.comm());
     for (std::size_t q = 0; q < gather_order_.size(); ++q)
       s_.p.x[gather_order_[q]] = Vec3(all[3 * q], all[3 * q + 1], all[3 * q + 2]);
+    for (std::size_t l = 0; l < local_.size(); ++l)
+      if (!minel_[l]) xl_[l] = s_.p.x[std::size_t(local_[l])];
   }
   // Equilibrium residual: largest |net force| / (k R) over particles, and the largest overlap h/R*
   // of any pair (no motion, bond states unchanged). Adhesive bonds may stay stretched or compressed
   // at equilibrium, so the residual, not the overlap, says whether the packing has relaxed.
   double measure(double top, double* max_overlap) {
-    std::vector<Vec3>& f = force_;
-    f.resize(s_.p.size());
-    for (std::size_t i : owned_) f[i].setZero();
+    std::vector<Vec3>& f = forcel_;
+    for (std::size_t l : owned_l_) f[l].setZero();
     double over = 0.0;
-    const auto& r = s_.p.radius;
-    for (std::size_t k = 0; k < pi_.size(); ++k) {
-      const int i = pi_[k], j = pj_[k];
-      Vec3 d = s_.p.x[j] - s_.p.x[i];
+    const auto& r = rl_;
+    for (std::size_t k = 0; k < li_.size(); ++k) {
+      const int i = li_[k], j = lj_[k];
+      Vec3 d = xl_[j] - xl_[i];
       d.x() -= s_.box.lx * std::round(d.x() / s_.box.lx);
       d.y() -= s_.box.ly * std::round(d.y() / s_.box.ly);
       const double rs = r[i] * r[j] / (r[i] + r[j]);
@@ -282,16 +316,17 @@ class Relaxer {
       over = std::max(over, h / rs);
       bool b = bonded_[k];
       const Vec3 e = law_.excess(h, rs, b) * stiffness(i, j) * d / dist;
-      if (mine_[std::size_t(i)]) f[i] -= e;
-      if (mine_[std::size_t(j)]) f[j] += e;
+      if (minel_[std::size_t(i)]) f[i] -= e;
+      if (minel_[std::size_t(j)]) f[j] += e;
     }
     double worst = 0.0;
-    for (std::size_t i : owned_) {
-      bool b = wall_bottom_[i];
-      f[i].z() += law_.excess(r[i] - s_.p.x[i].z(), r[i], b);
-      b = wall_top_[i];
-      f[i].z() -= law_.excess(r[i] - (top - s_.p.x[i].z()), r[i], b);
-      worst = std::max(worst, f[i].norm() / r[i]);
+    for (std::size_t l : owned_l_) {
+      const std::size_t g = std::size_t(local_[l]);
+      bool b = wall_bottom_[g];
+      f[l].z() += law_.excess(r[l] - xl_[l].z(), r[l], b);
+      b = wall_top_[g];
+      f[l].z() -= law_.excess(r[l] - (top - xl_[l].z()), r[l], b);
+      worst = std::max(worst, f[l].norm() / r[l]);
     }
     if (max_overlap) *max_overlap = group_.max(over);
     return group_.max(worst);
@@ -311,25 +346,35 @@ class Relaxer {
   void reset_top_bonds() { std::fill(wall_top_.begin(), wall_top_.end(), 0); }
 
  private:
+  /// Relative stiffness of a contact (local indices): two springs in series, 1 for two powder particles.
+  double stiffness(int i, int j) const {
+    return 2.0 / (1.0 / softl_[std::size_t(i)] + 1.0 / softl_[std::size_t(j)]);
+  }
+
   Sample& s_;
   RepulsionLaw law_;
   std::vector<double> soft_;
   CellList cells_;
-  std::vector<int> pi_, pj_;
+  std::vector<int> pi_, pj_;  // the pairs (particle indices), in the order of the serial pair list
   std::vector<char> bonded_, wall_bottom_, wall_top_;
   std::unordered_set<std::uint64_t> bonds_;
-  std::vector<Vec3> disp_, x_ref_;
-  std::vector<double> ksum_;
+  std::vector<Vec3> x_ref_;
   double skin_ = 0.0;
   double beta_ = 0.0, last_worst_ = 1e300;
   std::vector<Vec3> vel_;
   ProcessGroup group_;
   std::vector<char> mine_;                  // particle moved by this rank (all of them when serial)
-  std::vector<std::size_t> owned_;          // those particles, in index order
+  std::vector<std::size_t> owned_;          // those particles, in index order (several ranks)
   std::vector<char> wanted_cells_;          // cells holding one of them (rebuild, several ranks)
-  std::vector<Vec3> force_;                 // measure's net forces
   std::vector<std::size_t> gather_order_;   // every rank's owned_, in rank order
   std::vector<int> counts_, displs_;        // doubles per rank in share_positions
+  // The local copies, in cell order: particle index, position, radius, softness, own flag; the
+  // pairs in local indices; the per-particle sums of a sweep and of measure.
+  std::vector<int> local_, lid_, li_, lj_;
+  std::vector<Vec3> xl_, displ_, forcel_;
+  std::vector<double> rl_, softl_, ksuml_;
+  std::vector<char> minel_;
+  std::vector<std::size_t> owned_l_;
 };
 
 }  // namespace
