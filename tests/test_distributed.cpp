@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "assembly/contact_assembly.hpp"
+#include "assembly/contact_detection.hpp"
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
@@ -401,6 +402,42 @@ TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
     for (std::size_t k = 0; k < b.p.size(); ++k) flat.segment<3>(3 * Eigen::Index(k)) = b.p.x[k];
     EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
   }
+}
+
+// New contacts found by the ranks together (the pairs of a range of cells and the plane contacts
+// of its particles on each, shared in rank order) are the serial additions in the serial order,
+// on every rank: from an empty network of a green packing (with the top plate) and from a
+// network that already holds every other contact.
+TEST(Distributed, ContactSearchOnTheGroupAddsTheSerialContacts) {
+  const ProcessGroup g = world();
+  Sample s = test::packed(600, 3.0e-6, 7);
+  s.box.periodic_xy = false;
+  s.box.top = TopMode::Plate;
+  s.box.top_z -= 0.02 * s.mean_radius();  // some particles touch the plate
+  auto bond = [](const ContactGeometry& geo, bool) { return 4.0 * geo.r_star * geo.h; };
+  ContactDetector ds, dd;
+  ContactNetwork a, b;
+  const int added = add_new_contacts(s, a, ds, bond), added_d = add_new_contacts(s, b, dd, bond, g);
+  ASSERT_GT(added, 1000);
+  EXPECT_EQ(added_d, added);
+  ContactNetwork half_a, half_b;  // every other contact already known
+  for (std::size_t c = 0; c < a.size(); c += 2) {
+    half_a.add(a.kind[c], a.i[c], a.j[c], a.a2[c], a.h[c]);
+    half_b.add(a.kind[c], a.i[c], a.j[c], a.a2[c], a.h[c]);
+  }
+  EXPECT_EQ(add_new_contacts(s, half_b, dd, bond, g), add_new_contacts(s, half_a, ds, bond));
+  for (const auto& pr : {std::make_pair(&a, &b), std::make_pair(&half_a, &half_b)}) {
+    const ContactNetwork &x = *pr.first, &y = *pr.second;
+    ASSERT_EQ(y.size(), x.size());
+    EXPECT_EQ(y.i, x.i);
+    EXPECT_EQ(y.j, x.j);
+    EXPECT_EQ(y.kind, x.kind);
+    EXPECT_EQ(y.a2, x.a2);
+    EXPECT_EQ(y.h, x.h);
+  }
+  long top = 0;
+  for (auto k : a.kind) top += k == ContactKind::Top;
+  EXPECT_GT(top, 0);
 }
 
 // The reduction on the group (Newton systems split by rows, energies and residual norms reduced

@@ -1,5 +1,7 @@
 #pragma once
 /// Cell-list neighbour search for spheres, optionally periodic in x and y.
+#include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "core/sample.hpp"
@@ -22,7 +24,24 @@ class CellList {
   /// cell, see cells() and cell_of_particle; nullptr = every cell). The pairs kept come in the order
   /// of the unfiltered enumeration.
   template <class Fn>
-  void for_each_pair(const std::vector<Vec3>& x, const std::vector<char>* wanted, Fn&& fn) const;
+  void for_each_pair(const std::vector<Vec3>& x, const std::vector<char>* wanted, Fn&& fn) const {
+    for_each_pair(x, 0, cells(), wanted, fn);
+  }
+  /// The pairs whose first cell (the lower cell index of the two) is in [c_begin, c_end), in the
+  /// order of the whole enumeration: the ranges of consecutive parts, one after the other, give
+  /// every pair once in the same order as one call over all cells.
+  template <class Fn>
+  void for_each_pair(const std::vector<Vec3>& x, int c_begin, int c_end, const std::vector<char>* wanted,
+                     Fn&& fn) const;
+  /// Part `part` of `parts` consecutive ranges of cells holding near-equal numbers of particles.
+  std::pair<int, int> cell_range(int part, int parts) const {
+    const long n = long(order_.size());
+    auto first = [&](int q) {  // the first cell whose particles start at or after n·q/parts
+      if (q >= parts) return cells();
+      return int(std::lower_bound(start_.begin(), start_.end() - 1, int(n * q / parts)) - start_.begin());
+    };
+    return {part == 0 ? 0 : first(part), first(part + 1)};
+  }
   /// Number of cells, and the cell of particle i (as binned by build).
   int cells() const { return nx_ * ny_ * nz_; }
   int cell_of_particle(int i) const { return cell_[std::size_t(i)]; }
@@ -42,9 +61,9 @@ class CellList {
 };
 
 template <class Fn>
-void CellList::for_each_pair(const std::vector<Vec3>& x, const std::vector<char>* wanted, Fn&& fn) const {
-  const int ncell = nx_ * ny_ * nz_;
-  for (int c = 0; c < ncell; ++c) {
+void CellList::for_each_pair(const std::vector<Vec3>& x, int c_begin, int c_end, const std::vector<char>* wanted,
+                             Fn&& fn) const {
+  for (int c = c_begin; c < c_end; ++c) {
     const bool want_c = !wanted || (*wanted)[std::size_t(c)];
     const int cz = c / (nx_ * ny_), cy = (c / nx_) % ny_, cx = c % nx_;
     for (int dz = -1; dz <= 1; ++dz) {

@@ -3,12 +3,15 @@
 namespace sinter {
 
 void ContactDetector::for_each_touching(
-    const Sample& s, const std::function<void(ContactKind, int, int, const ContactGeometry&)>& fn) {
+    const Sample& s, const std::function<void(ContactKind, int, int, const ContactGeometry&)>& fn,
+    const ProcessGroup& group) {
   const auto& x = s.p.x;
   const auto& r = s.p.radius;
   const double cut = 2.0 * s.max_radius();
   cells_.build(x, cut, s.box.periodic_xy, s.box.lx, s.box.ly);
-  cells_.for_each_pair(x, [&](int i, int j, const Vec3& d) {
+  const auto [c0, c1] = cells_.cell_range(group.rank(), group.size());
+  const NodeRange own = group.owned_particles(int(x.size()));
+  cells_.for_each_pair(x, c0, c1, nullptr, [&](int i, int j, const Vec3& d) {
     const double rr = r[i] + r[j];
     const double d2 = d.squaredNorm();
     if (d2 >= rr * rr) return;
@@ -19,7 +22,7 @@ void ContactDetector::for_each_touching(
     g.r_star = r[i] * r[j] / rr;
     fn(ContactKind::Pair, i, j, g);
   });
-  for (std::size_t i = 0; i < x.size(); ++i) {
+  for (std::size_t i = std::size_t(own.begin); i < std::size_t(own.end); ++i) {
     ContactGeometry g = plane_geometry(ContactKind::Bottom, x[i], r[i], s.box.top_z);
     if (g.h > 0) fn(ContactKind::Bottom, int(i), -1, g);
     if (s.box.top == TopMode::Plate) {
@@ -30,13 +33,40 @@ void ContactDetector::for_each_touching(
 }
 
 int add_new_contacts(const Sample& s, ContactNetwork& net, ContactDetector& det,
-                     const std::function<double(const ContactGeometry&, bool)>& bond_radius2) {
+                     const std::function<double(const ContactGeometry&, bool)>& bond_radius2,
+                     const ProcessGroup& group) {
   int added = 0;
-  det.for_each_touching(s, [&](ContactKind k, int i, int j, const ContactGeometry& g) {
-    if (net.has(k, i, j)) return;
-    net.add(k, i, j, bond_radius2(g, k != ContactKind::Pair), g.h);
-    ++added;
-  });
+  if (group.serial()) {
+    det.for_each_touching(s, [&](ContactKind k, int i, int j, const ContactGeometry& g) {
+      if (net.has(k, i, j)) return;
+      net.add(k, i, j, bond_radius2(g, k != ContactKind::Pair), g.h);
+      ++added;
+    });
+    return added;
+  }
+  // This rank's new pair and plane contacts (kind, i, j; a², h), shared in rank order: all the pairs,
+  // then all the planes, as the serial enumeration has them.
+  std::vector<std::int64_t> pair_ids, plane_ids;
+  std::vector<double> pair_vals, plane_vals;
+  det.for_each_touching(
+      s,
+      [&](ContactKind k, int i, int j, const ContactGeometry& g) {
+        if (net.has(k, i, j)) return;
+        const bool plane = k != ContactKind::Pair;
+        auto& ids = plane ? plane_ids : pair_ids;
+        auto& vals = plane ? plane_vals : pair_vals;
+        ids.insert(ids.end(), {std::int64_t(k), i, j});
+        vals.insert(vals.end(), {bond_radius2(g, plane), g.h});
+      },
+      group);
+  for (const auto* part : {&pair_ids, &plane_ids}) {
+    const std::vector<std::int64_t> ids = group.all_of(*part);
+    const std::vector<double> vals = group.all_of(part == &pair_ids ? pair_vals : plane_vals);
+    for (std::size_t q = 0; 3 * q < ids.size(); ++q) {
+      net.add(ContactKind(ids[3 * q]), int(ids[3 * q + 1]), int(ids[3 * q + 2]), vals[2 * q], vals[2 * q + 1]);
+      ++added;
+    }
+  }
   return added;
 }
 

@@ -94,15 +94,27 @@ void ProcessGroup::sum_in_place(std::vector<double>& v) const {
   MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_DOUBLE, MPI_SUM, comm_);
 }
 
+namespace {
+template <class T>
+std::vector<T> gather_all(const std::vector<T>& mine, MPI_Datatype type, MPI_Comm comm, int size) {
+  const int count = int(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size)), displs(static_cast<std::size_t>(size), 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<T> all(std::size_t(displs.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), count, type, all.data(), counts.data(), displs.data(), type, comm);
+  return all;
+}
+}  // namespace
+
 std::vector<std::int64_t> ProcessGroup::all_of(const std::vector<std::int64_t>& mine) const {
   if (size_ == 1) return mine;
-  const int count = int(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_), 0);
-  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
-  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
-  std::vector<std::int64_t> all(std::size_t(displs.back() + counts.back()));
-  MPI_Allgatherv(mine.data(), count, MPI_INT64_T, all.data(), counts.data(), displs.data(), MPI_INT64_T, comm_);
-  return all;
+  return gather_all(mine, MPI_INT64_T, comm_, size_);
+}
+
+std::vector<double> ProcessGroup::all_of(const std::vector<double>& mine) const {
+  if (size_ == 1) return mine;
+  return gather_all(mine, MPI_DOUBLE, comm_, size_);
 }
 
 void ProcessGroup::share_node_segments(Eigen::VectorXd& x, int n_nodes) const {

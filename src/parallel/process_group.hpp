@@ -72,6 +72,7 @@ class ProcessGroup {
   }
   /// The values of every process, in rank order (on every process).
   std::vector<std::int64_t> all_of(const std::vector<std::int64_t>& mine) const;
+  std::vector<double> all_of(const std::vector<double>& mine) const;
   /// Each process holds the entries [3·range.begin, 3·range.end) of x (its owned nodes, 3 per node);
   /// afterwards every process holds all of x. x has 3 entries per node on every process.
   void share_node_segments(Eigen::VectorXd& x, int n_nodes) const;

@@ -39,7 +39,7 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepCon
 }
 
 int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
-  return form_new_bonds(s, net, det_, ctl_.initial_bond);
+  return form_new_bonds(s, net, det_, ctl_.initial_bond, group_);  // split over the ranks, shared
 }
 
 StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,

@@ -8,10 +8,11 @@
 
 namespace sinter {
 
-int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule) {
-  return add_new_contacts(s, net, det, [rule](const ContactGeometry& g, bool) {
-    return initial_bond_radius2(rule, g.r_star, g.h);
-  });
+int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule,
+                   const ProcessGroup& group) {
+  return add_new_contacts(
+      s, net, det, [rule](const ContactGeometry& g, bool) { return initial_bond_radius2(rule, g.r_star, g.h); },
+      group);
 }
 
 namespace {

@@ -96,8 +96,10 @@ void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& 
                    std::vector<double>& a2, std::vector<double>& h);
 
 /// Adds every touching contact not yet in net, with its initial bond radius from `rule`; returns
-/// how many were added (shared by the implicit and explicit steppers).
-int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule);
+/// how many were added (shared by the implicit and explicit steppers). Collective on a group of
+/// several processes: the search is split over them, the additions are the serial ones.
+int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule,
+                   const ProcessGroup& group = ProcessGroup());
 
 /// Per-step figures for the history.
 struct StepRecord {
