@@ -2,7 +2,8 @@
 # Distributed runs (issue 6): cases/small with the PETSc backend on 1, 2 and 3 processes gives the
 # same porosity history and the same final state to the solver tolerance; a stop written by the
 # 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
-# processes recomputes its lost last stop bit for bit; the reduction on
+# processes recomputes its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
+# options on 2 processes reach the serial last stop; the reduction on
 # 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
@@ -39,6 +40,17 @@ for np in (2, 3):
     assert de < 1e-6 and dt < 1e-5, "history differs from the serial run"
 PY
 for np in 2 3; do "$equal" "$tmp/np1/snapshots/003_stop.h5" "$tmp/np$np/snapshots/003_stop.h5" 1e-8; done
+
+# Other parallel solvers from PETSc options on 2 processes: a direct solve (MUMPS, SuperLU_DIST: no
+# initial guess, no lagging) and CG + BoomerAMG (hypre) reach the serial last stop.
+for solver in "-ksp_type preonly -pc_type lu -pc_factor_mat_solver_type mumps" \
+              "-ksp_type preonly -pc_type lu -pc_factor_mat_solver_type superlu_dist" \
+              "-ksp_type cg -pc_type hypre"; do
+  rm -rf "$tmp/solver"
+  # shellcheck disable=SC2086
+  "${mpi[@]}" -n 2 "$sinter" run "$tmp/case" --output "$tmp/solver" --quiet --no-figures -- $solver
+  "$equal" "$tmp/np1/snapshots/003_stop.h5" "$tmp/solver/snapshots/003_stop.h5" 1e-8
+done
 cmp "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5" > /dev/null ||
   "$equal" "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5"  # packing is the same on every rank
 

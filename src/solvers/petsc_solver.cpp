@@ -96,6 +96,7 @@ struct PetscSolver::Impl {
   // Lagged preconditioner: whether the current one may serve the next matrix, and the account of
   // the solves since it was built (in CG iterations, the setup counted as pc_setup_iterations).
   bool have_pc = false, reuse_next = false;
+  bool direct = false;  // -ksp_type preonly (a direct solve, e.g. -pc_type lu with MUMPS): never lagged
   int fresh_iterations = 0, solves_since_setup = 0;
   double cost_since_setup = 0.0;
   long setups = 0, reused_solves = 0, iterations = 0;
@@ -154,6 +155,15 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
   check(KSPSetTolerances(impl_->ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
   check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
   check(KSPSetFromOptions(impl_->ksp), "KSPSetFromOptions");  // last: the options database wins
+  // One application of the preconditioner (-ksp_type preonly with -pc_type lu or cholesky and a
+  // solver package: MUMPS, SuperLU_DIST): it starts from zero (PETSc refuses a guess there) and is
+  // rebuilt for every matrix, since an old factorization applied once would be the wrong answer.
+  PetscBool preonly = PETSC_FALSE;
+  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(impl_->ksp), KSPPREONLY, &preonly), "KSPGetType");
+  if (preonly) {
+    impl_->direct = true;
+    check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
+  }
 }
 
 PetscSolver::~PetscSolver() = default;
@@ -247,7 +257,7 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   VecRestoreArray(m.x, &p);
   KSPConvergedReason reason;
   PetscInt its = 0;
-  bool fresh = !(m.opts.petsc_lagged && m.have_pc && m.reuse_next);
+  bool fresh = m.direct || !(m.opts.petsc_lagged && m.have_pc && m.reuse_next);
   if (!fresh) {
     // The old preconditioner on the new matrix, with an iteration cap: past it, a fresh setup
     // would have been cheaper, so build one and go on from the iterate reached.
