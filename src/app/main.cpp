@@ -29,15 +29,14 @@ bool started_by_mpi_launcher() {
   return false;
 }
 
-/// What the launcher's environment says of this process before MPI is initialized: its rank and the
-/// number of processes (0 and 1 when unknown or when no launcher started it).
+/// What the launcher's environment says of this process before MPI is initialized: its rank (0 when
+/// unknown or when no launcher started it).
 int launcher_value(std::initializer_list<const char*> names, int fallback) {
   for (const char* v : names)
     if (const char* s = std::getenv(v)) return std::atoi(s);
   return fallback;
 }
 int launcher_rank() { return launcher_value({"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}, 0); }
-int launcher_size() { return launcher_value({"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}, 1); }
 
 /// Reports an error and ends the run with exit code rc. In a run on several processes every rank
 /// must stop (the others may wait in a collective call): rank 0 prints, a failing other rank waits
