@@ -3,7 +3,8 @@
 # same porosity history and the same final state to the solver tolerance; a stop written by the
 # 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
 # processes recomputes its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
-# options on 2 processes reach the serial last stop; the reduction on
+# options on 2 processes reach the serial last stop; a full disk fails a collective snapshot write
+# cleanly and the run resumes once there is room; the reduction on
 # 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
@@ -81,6 +82,25 @@ print(f"reduction on 2 processes: {len(b) - 1} increments, porosity within {de:.
 assert de < 1e-6, "reduction differs from the serial one"
 PY
 "$equal" "$tmp/reduce1/snapshots/002_dv0.410.h5" "$tmp/reduce2/snapshots/002_dv0.410.h5" 1e-6
+
+# A full disk on 2 processes (each rank limited to 60 kB files; the green snapshot, 33 kB, fits, the
+# checkpoint and the stops do not): the collective write fails on every rank with exit code 4 and
+# a clear message, leaves no temporary file and the green snapshot as it was (HDF5 1.10.8 deadlocked
+# in closing the failed file before it was given up instead); with room again, --resume ends as
+# the uninterrupted run.
+cp -r "$tmp/np2" "$tmp/full"
+rm -rf "$tmp"/full/snapshots/00[123]_stop* "$tmp/full/checkpoint.h5"
+cp "$tmp/full/snapshots/000_green.h5" "$tmp/green_before.h5"
+set +e
+timeout 120 "${mpi[@]}" -n 2 sh -c "trap '' XFSZ; ulimit -f 60; exec '$sinter' run '$tmp/case' --output '$tmp/full' --resume --quiet --no-figures" > /dev/null 2> "$tmp/full_err"
+rc=$?
+set -e
+[ "$rc" -eq 4 ] || { echo "full disk on 2 processes: exit code $rc, expected 4: $(grep -v '^ *$' "$tmp/full_err" | head -5)"; exit 1; }
+grep -q "cannot write .*\.tmp (disk full?)" "$tmp/full_err" || { echo "full disk on 2 processes: no clear message"; exit 1; }
+[ -z "$(find "$tmp/full" -name '*.tmp')" ] || { echo "full disk: temporary files left"; exit 1; }
+"$equal" "$tmp/green_before.h5" "$tmp/full/snapshots/000_green.h5"
+run 2 "$tmp/full" run "$tmp/case" --resume
+"$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/full/snapshots/003_stop.h5"
 
 # Only rank 0 writes: one log header, one history.
 [ "$(grep -c '^sinter small' "$tmp/np2/log.txt")" -eq 1 ] || { echo "log.txt written by more than one rank"; exit 1; }

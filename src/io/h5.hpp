@@ -20,6 +20,9 @@ class H5Id {
   H5Id& operator=(const H5Id&) = delete;
   operator hid_t() const { return id_; }
   bool ok() const { return id_ >= 0; }
+  /// Gives the identifier up without closing it (a parallel file after a failed write: HDF5 1.10.8
+  /// closing it deadlocks, its ranks waiting in different collective calls).
+  void abandon() { id_ = -1; }
   /// Closes now; returns the close function's status (negative: failed, e.g. the last write of a file).
   herr_t close() {
     const herr_t r = id_ >= 0 ? close_(id_) : 0;

@@ -341,8 +341,14 @@ void write_snapshot_collective(const std::string& path, const Sample& s, const C
     fail_all(ok, "cannot set up parallel HDF5 for " + tmp);
     H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     fail_all(f.ok(), "cannot create " + tmp);
-    ok = fill_snapshot(f, s, net, mats, meta, tmp, group);
-    ok &= f.close() >= 0;
+    ok = group.all_true(fill_snapshot(f, s, net, mats, meta, tmp, group));
+    // After a failed write HDF5 1.10.8 deadlocks in H5Fclose (its ranks wait in different collective
+    // calls; seen with a file-size limit): the file is given up, not closed, and the error ends the
+    // run (MPI_Abort, so HDF5 never tries again at exit). A failure of the close itself, the last
+    // metadata written after every dataset went through, can still hang there; the free-space check
+    // above is what keeps a full disk from getting that far.
+    if (!ok) f.abandon();
+    else ok = f.close() >= 0;
   }
   fail_all(ok, what);
   if (group.writer()) try {
