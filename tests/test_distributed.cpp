@@ -297,6 +297,16 @@ TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
 }
 
 namespace {
+/// Expects got to hold exactly want's contacts, in want's order.
+void expect_same_network(const ContactNetwork& got, const ContactNetwork& want) {
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_EQ(got.i, want.i);
+  EXPECT_EQ(got.j, want.j);
+  EXPECT_EQ(got.kind, want.kind);
+  EXPECT_EQ(got.a2, want.a2);
+  EXPECT_EQ(got.h, want.h);
+}
+
 /// Reads a snapshot and expects exactly (s, net, mats, meta) in it.
 void expect_snapshot_holds(const std::string& file, const Sample& s, const ContactNetwork& net,
                            const MaterialTable& mats, const SnapshotMeta& meta) {
@@ -316,12 +326,7 @@ void expect_snapshot_holds(const std::string& file, const Sample& s, const Conta
   EXPECT_EQ(r.p.material, s.p.material);
   EXPECT_EQ(r.p.species, s.p.species);
   EXPECT_EQ(r.p.layer, s.p.layer);
-  ASSERT_EQ(rn.size(), net.size());
-  EXPECT_EQ(rn.i, net.i);
-  EXPECT_EQ(rn.j, net.j);
-  EXPECT_EQ(rn.kind, net.kind);
-  EXPECT_EQ(rn.a2, net.a2);
-  EXPECT_EQ(rn.h, net.h);
+  expect_same_network(rn, net);
   ASSERT_EQ(rm.size(), mats.size());
   for (std::size_t k = 0; k < mats.size(); ++k) EXPECT_EQ(rm.items[k].density, mats.items[k].density);
 }
@@ -426,15 +431,8 @@ TEST(Distributed, ContactSearchOnTheGroupAddsTheSerialContacts) {
     half_b.add(a.kind[c], a.i[c], a.j[c], a.a2[c], a.h[c]);
   }
   EXPECT_EQ(add_new_contacts(s, half_b, dd, bond, g), add_new_contacts(s, half_a, ds, bond));
-  for (const auto& pr : {std::make_pair(&a, &b), std::make_pair(&half_a, &half_b)}) {
-    const ContactNetwork &x = *pr.first, &y = *pr.second;
-    ASSERT_EQ(y.size(), x.size());
-    EXPECT_EQ(y.i, x.i);
-    EXPECT_EQ(y.j, x.j);
-    EXPECT_EQ(y.kind, x.kind);
-    EXPECT_EQ(y.a2, x.a2);
-    EXPECT_EQ(y.h, x.h);
-  }
+  expect_same_network(b, a);
+  expect_same_network(half_b, half_a);
   long top = 0;
   for (auto k : a.kind) top += k == ContactKind::Top;
   EXPECT_GT(top, 0);
