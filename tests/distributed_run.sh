@@ -78,8 +78,11 @@ t = sys.argv[1]
 a, b = (list(csv.DictReader(open(f"{t}/reduce{np}/history.csv"))) for np in (1, 2))
 assert len(a) == len(b) > 2, f"reduction increments: {len(a)} and {len(b)}"
 de = max(abs(float(x["porosity"]) - float(y["porosity"])) for x, y in zip(a, b))
-print(f"reduction on 2 processes: {len(b) - 1} increments, porosity within {de:.2g}")
+print(f"reduction on 2 processes: {len(b) - 1} increments, porosity within {de:.2g}, "
+      f"{b[-1]['contacts_gained']} contacts gained")
 assert de < 1e-6, "reduction differs from the serial one"
+# The contact search is split over the ranks: the same new contacts at every increment.
+assert [x["contacts_gained"] for x in a] == [y["contacts_gained"] for y in b] and int(a[-1]["contacts_gained"]) > 10
 PY
 "$equal" "$tmp/reduce1/snapshots/002_dv0.410.h5" "$tmp/reduce2/snapshots/002_dv0.410.h5" 1e-6
 

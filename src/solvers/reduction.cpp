@@ -323,19 +323,26 @@ int Reducer::detect_contacts(double& seconds) {
   const auto t0 = std::chrono::steady_clock::now();
   CellList cells;
   cells.build(s_.p.x, 2.0 * s_.max_radius(), false, 0.0, 0.0);
-  int added = 0;
-  cells.for_each_pair(s_.p.x, [&](int i, int j, const Vec3& d) {
+  // Each rank searches the pairs of its range of cells; the new pairs, shared in rank order, are the
+  // serial enumeration's, so every rank appends the same contacts in the same order.
+  const auto [c0, c1] = cells.cell_range(group_.rank(), group_.size());
+  std::vector<std::int64_t> found;
+  cells.for_each_pair(s_.p.x, c0, c1, nullptr, [&](int i, int j, const Vec3& d) {
     const double reach = s_.p.radius[std::size_t(i)] + s_.p.radius[std::size_t(j)];
     if (d.squaredNorm() >= reach * reach || active_.has(ContactKind::Pair, std::min(i, j), std::max(i, j))) return;
-    Contact k{std::min(i, j), std::max(i, j), -1,
+    found.insert(found.end(), {std::min(i, j), std::max(i, j)});
+  });
+  if (!group_.serial()) found = group_.all_of(found);
+  for (std::size_t q = 0; 2 * q < found.size(); ++q) {
+    const int i = int(found[2 * q]), j = int(found[2 * q + 1]);
+    Contact k{i, j, -1,
               hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
                             mat_params_[std::size_t(s_.p.material[std::size_t(j)])])};
     contacts_.push_back(k);
     active_.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
-    ++added;
-  });
+  }
   seconds += seconds_since(t0);
-  return added;
+  return int(found.size() / 2);
 }
 
 IncrementRecord Reducer::advance_to(double dv) {
