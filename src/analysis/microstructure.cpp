@@ -414,22 +414,20 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
       *v = sums[q++];
     rep.pair_contacts = counts[0];
     rep.plane_contacts = counts[1];
-    if (!group.serial()) {  // rebuilt from the sums (a serial run keeps its own maps: same entries)
-      per_pair.clear();
-      per_pair_tpb.clear();
-      for (int ma = 0; ma < nm; ++ma)
-        for (int mb = ma; mb < nm; ++mb, q += 7) {
-          if (sums[q] == 0) continue;
-          auto& st = per_pair[{ma, mb}];
-          st.first.n = sums[q];
-          st.first.sum = sums[q + 1];
-          st.first.sum2 = sums[q + 2];
-          st.second.n = sums[q + 3];
-          st.second.sum = sums[q + 4];
-          st.second.sum2 = sums[q + 5];
-          if (sums[q + 6] != 0) per_pair_tpb[{ma, mb}] = sums[q + 6];
-        }
-    }
+    per_pair.clear();  // rebuilt from the summed entries
+    per_pair_tpb.clear();
+    for (int ma = 0; ma < nm; ++ma)
+      for (int mb = ma; mb < nm; ++mb, q += 7) {
+        if (sums[q] == 0) continue;
+        auto& st = per_pair[{ma, mb}];
+        st.first.n = sums[q];
+        st.first.sum = sums[q + 1];
+        st.first.sum2 = sums[q + 2];
+        st.second.n = sums[q + 3];
+        st.second.sum = sums[q + 4];
+        st.second.sum2 = sums[q + 5];
+        if (sums[q + 6] != 0) per_pair_tpb[{ma, mb}] = sums[q + 6];
+      }
   }
   SINTER_VERIFY(volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
   const double norm = (1.0 - rep.porosity) / volume;  // E9 normalization

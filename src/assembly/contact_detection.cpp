@@ -36,16 +36,8 @@ int add_new_contacts(const Sample& s, ContactNetwork& net, ContactDetector& det,
                      const std::function<double(const ContactGeometry&, bool)>& bond_radius2,
                      const ProcessGroup& group) {
   int added = 0;
-  if (group.serial()) {
-    det.for_each_touching(s, [&](ContactKind k, int i, int j, const ContactGeometry& g) {
-      if (net.has(k, i, j)) return;
-      net.add(k, i, j, bond_radius2(g, k != ContactKind::Pair), g.h);
-      ++added;
-    });
-    return added;
-  }
   // This rank's new pair and plane contacts (kind, i, j; a², h), shared in rank order: all the pairs,
-  // then all the planes, as the serial enumeration has them.
+  // then all the planes, as the serial enumeration has them (one process: its own, in that order).
   std::vector<std::int64_t> pair_ids, plane_ids;
   std::vector<double> pair_vals, plane_vals;
   det.for_each_touching(

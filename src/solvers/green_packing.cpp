@@ -288,7 +288,10 @@ class Relaxer {
   /// Every rank's moved particles to every rank (the positions are then the same everywhere), and
   /// the other ranks' particles among the local ones refreshed.
   void share_positions() {
-    std::vector<double> mine(3 * owned_.size()), all(3 * gather_order_.size());
+    std::vector<double>& mine = send_;
+    std::vector<double>& all = receive_;
+    mine.resize(3 * owned_.size());
+    all.resize(3 * gather_order_.size());
     for (std::size_t q = 0; q < owned_.size(); ++q)
       for (int d = 0; d < 3; ++d) mine[3 * q + std::size_t(d)] = s_.p.x[owned_[q]][d];
     MPI_Allgatherv(mine.data(), int(mine.size()), MPI_DOUBLE, all.data(), counts_.data(), displs_.data(), MPI_DOUBLE,
@@ -368,6 +371,7 @@ class Relaxer {
   std::vector<char> wanted_cells_;          // cells holding one of them (rebuild, several ranks)
   std::vector<std::size_t> gather_order_;   // every rank's owned_, in rank order
   std::vector<int> counts_, displs_;        // doubles per rank in share_positions
+  std::vector<double> send_, receive_;      // share_positions' buffers, kept between sweeps
   // The local copies, in cell order: particle index, position, radius, softness, own flag; the
   // pairs in local indices; the per-particle sums of a sweep and of measure.
   std::vector<int> local_, lid_, li_, lj_;
