@@ -36,6 +36,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_library(sinter_core
   src/core/sample.cpp
+  src/core/storage.cpp
   src/models/materials.cpp
   src/models/sintering_law.cpp
   src/models/elastic_bond.cpp

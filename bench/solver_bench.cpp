@@ -6,6 +6,7 @@
 ///
 /// The state is prepared as `sinter sinter` would (a green snapshot loses its pore formers and gets
 /// its sintering bonds); dt defaults to the snapshot's step proposal (s).
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -51,8 +52,13 @@ double hwm_mb() {
   }
   return kb / 1024.0;
 }
-// Resets the peak resident set to the current one (Linux: "5" to /proc/self/clear_refs).
+// Resets the peak resident set to the current one (Linux: "5" to /proc/self/clear_refs), after
+// handing the heap's free pages back to the system (glibc keeps freed memory mapped otherwise, and
+// the peak of what follows could never be read below the memory of what was freed before it).
 void reset_peak_rss() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
   if (FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
     std::fputs("5", f);
     std::fclose(f);
@@ -201,6 +207,7 @@ int main(int argc, char** argv) {
       std::vector<char>().swap(src);  // the copy buffers of the bandwidth test
       std::vector<char>().swap(dst);
       reset_peak_rss();
+      out["rss_steps_start_mb"] = current_rss_mb();  // after the first stepper was freed and the heap trimmed
       // Steps as in a run: a new stepper with the case's own solver settings (reuse included).
       const CaseSettings run_cs = load_settings();
       QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver, group),

@@ -318,3 +318,34 @@ TEST(Backends, PetscLaggedPreconditionerIsReusedAndRebuilt) {
   lagged.solve(bs, x_lag);
   EXPECT_EQ(lagged.setups(), before + 2);
 }
+
+// release() (before a new sparsity pattern replaces K, and at stops): every backend lets go of what
+// it built for the old matrix, whose arrays are then freed; a matrix of another size follows, and the
+// solve is that of the new matrix. (PETSc 3.18's PCReset left
+// GAMG's level solvers at the old sizes: the next setup failed, which this caught.)
+TEST(Backends, ReleaseLetsGoOfTheOldMatrix) {
+  for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
+    SolverOptions so;
+    so.backend = b;
+    so.rtol = 1e-12;
+    so.petsc_options = "-ksp_type cg -pc_type gamg";
+    auto solver = make_linear_solver(so);
+    {
+      CsrMatrix K = chain(300, 1.0);
+      Eigen::VectorXd ones = Eigen::VectorXd::Ones(300), b1(300), x;
+      K.multiply(ones, b1);
+      solver->set_matrix(K);
+      solver->solve(b1, x);
+      EXPECT_LT((x - ones).norm() / std::sqrt(300.0), 1e-9) << b;
+      solver->release();
+    }  // K's arrays are gone (AddressSanitizer would report a later use)
+    CsrMatrix K2 = chain(210, 2.0);  // another pattern and size: x = 1/2
+    K2.pattern_version = 2;
+    Eigen::VectorXd ones = Eigen::VectorXd::Ones(210), b2(210), x;
+    chain(210, 1.0).multiply(ones, b2);
+    solver->set_matrix(K2);
+    solver->solve(b2, x);
+    EXPECT_LT((x - 0.5 * ones).norm() / std::sqrt(210.0), 1e-9) << b << " after release";
+    if (auto* p = dynamic_cast<PetscSolver*>(solver.get())) EXPECT_EQ(p->setups(), 2);
+  }
+}

@@ -64,3 +64,35 @@ TEST(Porosity, MeasuringRegionExcludesTheMargin) {
   EXPECT_DOUBLE_EQ(r.hi.y(), 5.5);
   EXPECT_DOUBLE_EQ(r.hi.z(), 10.0);
 }
+
+// The grid is marked in chunks of z layers that fit a bounded buffer (a million-particle grid would
+// otherwise stay allocated through the run): every chunking gives the same layer counts as one chunk.
+TEST(Porosity, ChunkedMarkingCountsTheSameVoxels) {
+  for (const bool periodic : {false, true}) {
+    Sample s;
+    s.box.periodic_xy = periodic;
+    s.box.lx = s.box.ly = 10.0;
+    std::uint64_t seed = 12345;
+    auto uniform = [&seed] {  // a fixed LCG: the same spheres on every platform
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      return double(seed >> 11) / double(1ull << 53);
+    };
+    for (int k = 0; k < 300; ++k)
+      s.p.add(k, Vec3(10 * uniform(), 10 * uniform(), 12 * uniform()), 0.4 + 0.6 * uniform(), 0, 0, 0);
+    Region box;
+    box.lo = Vec3(0, 0, 0);
+    box.hi = Vec3(10, 10, 12);
+    const int nx = 150, ny = 150, nz = 180;
+    PorosityMeter whole;
+    const std::vector<std::size_t> ref = whole.solid_per_layer(s, box, nx, ny, nz);
+    std::size_t solid = 0;
+    for (std::size_t c : ref) solid += c;
+    EXPECT_GT(solid, std::size_t(nx) * ny * nz / 10);  // the spheres fill a good part of the box
+    const std::size_t per_layer = std::size_t((nx + 63) / 64) * ny;
+    for (const std::size_t words : {std::size_t(1), per_layer, 3 * per_layer, 7 * per_layer + 5}) {
+      PorosityMeter m;
+      m.set_chunk_words(words);
+      EXPECT_EQ(m.solid_per_layer(s, box, nx, ny, nz), ref) << "periodic " << periodic << ", chunk " << words;
+    }
+  }
+}

@@ -41,9 +41,14 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   const Vec3 ext = reg.hi - reg.lo;
   const double dx = ext.x() / nx, dy = ext.y() / ny, dz = ext.z() / nz;
   const int words = (nx + 63) / 64;
-  // This rank's z layers [l0, l1) (all of them on one process); bits_ holds those layers only.
-  const int l0 = int(long(nz) * group_.rank() / group_.size()), l1 = int(long(nz) * (group_.rank() + 1) / group_.size());
-  bits_.assign(std::size_t(words) * ny * std::size_t(l1 - l0), 0);
+  // This rank's z layers [first, last) (all of them on one process), marked in chunks of layers
+  // [l0, l1) whose bits fit kChunkWords: the grid of a million-particle sample (about 110 MB) would
+  // otherwise stay allocated through every step. Counts are integers: the same for any chunking.
+  const int first = int(long(nz) * group_.rank() / group_.size());
+  const int last = int(long(nz) * (group_.rank() + 1) / group_.size());
+  const std::size_t per_layer = std::size_t(words) * ny;
+  const int chunk = int(std::max<std::size_t>(1, chunk_words_ / per_layer));
+  int l0 = first, l1 = first;
   auto mark = [&](const Vec3& c, double r) {
     const int z0 = std::max(l0, int(std::ceil((c.z() - r - reg.lo.z()) / dz - 0.5)));
     const int z1 = std::min(l1 - 1, int(std::floor((c.z() + r - reg.lo.z()) / dz - 0.5)));
@@ -74,29 +79,36 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
       }
     }
   };
-  for (std::size_t a = 0; a < s.p.size(); ++a) {
-    if (!skip.empty() && skip[a]) continue;
-    const Vec3& c = s.p.x[a];
-    const double r = s.p.radius[a];
-    if (!s.box.periodic_xy) {
-      mark(c, r);
-      continue;
-    }
-    for (int ix = -1; ix <= 1; ++ix)
-      for (int iy = -1; iy <= 1; ++iy) {
-        const Vec3 ci = c + Vec3(ix * s.box.lx, iy * s.box.ly, 0);
-        if (ci.x() + r < reg.lo.x() || ci.x() - r > reg.hi.x() || ci.y() + r < reg.lo.y() || ci.y() - r > reg.hi.y())
-          continue;
-        mark(ci, r);
-      }
-  }
   layer_counts_.assign(std::size_t(nz), 0);
-  const std::size_t per_layer = std::size_t(words) * ny;
-  for (int iz = l0; iz < l1; ++iz) {
-    std::size_t filled = 0;
-    const std::uint64_t* w = &bits_[std::size_t(iz - l0) * per_layer];
-    for (std::size_t k = 0; k < per_layer; ++k) filled += std::size_t(__builtin_popcountll(w[k]));
-    layer_counts_[std::size_t(iz)] = filled;
+  bits_.assign(per_layer * std::size_t(std::min(chunk, std::max(0, last - first))), 0);
+  for (l0 = first; l0 < last; l0 = l1) {
+    l1 = std::min(last, l0 + chunk);
+    std::fill(bits_.begin(), bits_.end(), 0);
+    // The layers of the chunk hold the centres z in [zlo, zhi): a sphere reaching none is skipped.
+    const double zlo = reg.lo.z() + l0 * dz, zhi = reg.lo.z() + l1 * dz;
+    for (std::size_t a = 0; a < s.p.size(); ++a) {
+      if (!skip.empty() && skip[a]) continue;
+      const Vec3& c = s.p.x[a];
+      const double r = s.p.radius[a];
+      if (c.z() + r < zlo - dz || c.z() - r > zhi + dz) continue;  // mark() clamps to the chunk anyway
+      if (!s.box.periodic_xy) {
+        mark(c, r);
+        continue;
+      }
+      for (int ix = -1; ix <= 1; ++ix)
+        for (int iy = -1; iy <= 1; ++iy) {
+          const Vec3 ci = c + Vec3(ix * s.box.lx, iy * s.box.ly, 0);
+          if (ci.x() + r < reg.lo.x() || ci.x() - r > reg.hi.x() || ci.y() + r < reg.lo.y() || ci.y() - r > reg.hi.y())
+            continue;
+          mark(ci, r);
+        }
+    }
+    for (int iz = l0; iz < l1; ++iz) {
+      std::size_t filled = 0;
+      const std::uint64_t* w = &bits_[std::size_t(iz - l0) * per_layer];
+      for (std::size_t k = 0; k < per_layer; ++k) filled += std::size_t(__builtin_popcountll(w[k]));
+      layer_counts_[std::size_t(iz)] = filled;
+    }
   }
   group_.sum_in_place(layer_counts_);
   return layer_counts_;

@@ -42,12 +42,14 @@ inline Region surface_bounds(const Sample& s) {
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
 Region measuring_region(const Sample& s, double lateral_margin, double top_margin);
 
-/// Reusable porosity evaluator (keeps its bit grid between calls). On a process group of several
+/// Reusable porosity evaluator (keeps its bit buffer, at most kChunkWords, between calls). On a process group of several
 /// ranks (set_group) each rank marks a slab of the z layers and the layer counts are summed: the
 /// same integers, hence the same porosity, as one process; every call is then collective.
 class PorosityMeter {
  public:
   void set_group(const ProcessGroup& g) { group_ = g; }
+  /// Largest bit buffer in 64-bit words (default kChunkWords; a smaller one only makes more chunks).
+  void set_chunk_words(std::size_t words) { chunk_words_ = words; }
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
   /// Particles with skip[i] true count as pore (skip may be empty).
   double porosity(const Sample& s, const Region& r, double voxel, const std::vector<bool>& skip = {});
@@ -59,6 +61,9 @@ class PorosityMeter {
                                                   const std::vector<bool>& skip = {});
 
  private:
+  /// Largest bit buffer (64-bit words, 4 MB): the grid is marked in chunks of z layers that fit it.
+  static constexpr std::size_t kChunkWords = std::size_t(1) << 19;
+  std::size_t chunk_words_ = kChunkWords;
   std::vector<std::uint64_t> bits_;
   std::vector<std::size_t> layer_counts_;
   ProcessGroup group_;

@@ -1,5 +1,7 @@
 #include "assembly/contact_assembly.hpp"
 
+#include "core/storage.hpp"
+
 namespace sinter {
 
 namespace {
@@ -23,7 +25,7 @@ void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& 
       if (s.box.top_z - s.p.x[i].z() < s.p.radius[i] + skin) edges.emplace_back(i, plate);
 }
 
-void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
+void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const std::function<void()>& before_rebuild) {
   const int n = int(s.p.size());
   bool rebuild_needed = n_particles_ != n;
   if (!rebuild_needed && version_ == net.topology_version) return;  // the same on every rank
@@ -37,12 +39,19 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net) {
   }
   // A new pattern is a new parallel matrix: every rank rebuilds when any rank must.
   if (!group_.serial()) rebuild_needed = group_.max(rebuild_needed ? 1.0 : 0.0) > 0.0;
-  if (rebuild_needed) rebuild(s, net);
-  else compute_offsets(net);
+  if (rebuild_needed) {
+    if (before_rebuild) before_rebuild();
+    rebuild(s, net);
+  } else {
+    compute_offsets(net);
+  }
 }
 
 void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   const int n = int(s.p.size()), plate = n;
+  // The old arrays go first, so that a step's peak never holds two patterns (K is a third of it).
+  std::vector<int>().swap(K_.col);
+  std::vector<double>().swap(K_.val);
   std::vector<std::pair<int, int>> edges;
   edges.reserve(2 * net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -56,11 +65,21 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   compute_offsets(net);
 }
 
+void ContactAssembler::release() {
+  invalidate();
+  std::vector<int>().swap(K_.rowptr);
+  std::vector<int>().swap(K_.col);
+  std::vector<double>().swap(K_.val);
+  std::vector<Offsets>().swap(off_);
+  std::vector<int>().swap(node_j_);
+  std::vector<int>().swap(local_);
+}
+
 void ContactAssembler::compute_offsets(const ContactNetwork& net) {
   const int plate = n_particles_;
   const NodeRange& own = pattern_.owned();
-  off_.resize(net.size());
-  node_j_.resize(net.size());
+  resize_growing(off_, net.size());
+  resize_growing(node_j_, net.size());
   local_.clear();
   for (std::size_t c = 0; c < net.size(); ++c) {
     const int i = net.i[c], j = node_j(net, c, plate);
@@ -78,7 +97,7 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
       o.ji = pattern_.offset(j, i);
       o.sj = pattern_.row_stride(j);
     }
-    if (!group_.serial() && (mine_i || mine_j)) local_.push_back(int(c));
+    if (!group_.serial() && (mine_i || mine_j)) push_back_growing(local_, int(c));
   }
   version_ = net.topology_version;
 }

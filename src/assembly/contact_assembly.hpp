@@ -2,6 +2,7 @@
 /// Assembly of per-contact 3×3 blocks into the global system K V = F (E7); knows no physics.
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "assembly/block_system.hpp"
@@ -42,11 +43,16 @@ class ContactAssembler {
   const ProcessGroup& group() const { return group_; }
   /// Makes the pattern cover every contact of net (rebuilding it, with the current near pairs of s,
   /// only if some contact is outside) and recomputes the block offsets when the topology changed.
-  void prepare(const Sample& s, const ContactNetwork& net);
+  /// before_rebuild, if given, runs just before a rebuild frees K's arrays and builds new ones: a
+  /// solver that works on K's arrays in place (PETSc) lets go of them and of its preconditioner there.
+  void prepare(const Sample& s, const ContactNetwork& net, const std::function<void()>& before_rebuild = {});
   /// The nodes whose rows this process assembles (all of them in a serial run).
   const NodeRange& owned() const { return pattern_.owned(); }
   /// Forces a rebuild at the next prepare() (a resumed run then sees the same pattern).
   void invalidate() { n_particles_ = -1; }
+  /// As invalidate(), and frees K and the contacts' offsets now (a solver using K's arrays must have
+  /// let go of them: LinearSolver::release).
+  void release();
   /// Number of pattern rebuilds so far.
   long rebuilds() const { return rebuilds_; }
   /// Zeros K and F, then adds eval(c) for every contact c that touches an owned node (every contact

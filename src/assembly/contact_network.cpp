@@ -6,6 +6,7 @@ namespace sinter {
 
 void ContactNetwork::add(ContactKind k, int pi, int pj, double bond_radius2, double indentation) {
   if (k == ContactKind::Pair && pj < pi) std::swap(pi, pj);
+  if (i.size() == i.capacity()) reserve(i.size() + i.size() / 8 + 16);  // grow by an eighth (core/storage.hpp)
   i.push_back(pi);
   j.push_back(k == ContactKind::Pair ? pj : -1);
   kind.push_back(k);
@@ -13,6 +14,15 @@ void ContactNetwork::add(ContactKind k, int pi, int pj, double bond_radius2, dou
   h.push_back(indentation);
   keys_.insert(key(k, pi, pj));
   ++topology_version;
+}
+
+void ContactNetwork::reserve(std::size_t n) {
+  i.reserve(n);
+  j.reserve(n);
+  kind.reserve(n);
+  a2.reserve(n);
+  h.reserve(n);
+  keys_.reserve(n);
 }
 
 void ContactNetwork::truncate(std::size_t n) {

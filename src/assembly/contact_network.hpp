@@ -1,10 +1,10 @@
 #pragma once
 /// The contact network: who is bonded to whom (particle pairs and particle–plane bonds), with bond state.
 #include <cstdint>
-#include <unordered_set>
 #include <vector>
 
 #include "core/sample.hpp"
+#include "core/storage.hpp"
 
 namespace sinter {
 
@@ -28,8 +28,10 @@ struct ContactNetwork {
   std::uint64_t topology_version = 0;  ///< changes whenever the set of contacts changes
 
   std::size_t size() const { return i.size(); }
-  bool has(ContactKind k, int pi, int pj) const { return keys_.count(key(k, pi, pj)) != 0; }
+  bool has(ContactKind k, int pi, int pj) const { return keys_.contains(key(k, pi, pj)); }
   void add(ContactKind k, int pi, int pj, double bond_radius2, double indentation);
+  /// Makes room for n contacts (a snapshot read knows its count).
+  void reserve(std::size_t n);
   /// Removes the contacts from index n on (the newest ones; undoes add()).
   void truncate(std::size_t n);
   /// Removes the contacts with drop[c] true (keeps order of the rest).
@@ -43,7 +45,7 @@ struct ContactNetwork {
                             : k == ContactKind::Bottom ? 0xFFFFFFFEu : 0xFFFFFFFFu;
     return (std::uint64_t(std::uint32_t(pi)) << 32) | b;
   }
-  std::unordered_set<std::uint64_t> keys_;
+  FlatKeySet keys_;  // the contacts held, for has()
 };
 
 /// Geometry of contact c for a non-periodic sample (sintering).

@@ -499,6 +499,7 @@ void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, Mate
   SINTER_VERIFY(pair.size() == 2 * m && a2.size() == m && h.size() == m, InputError,
                 path << ": contact datasets have inconsistent lengths");
   net.clear();
+  net.reserve(m);
   for (std::size_t c = 0; c < m; ++c) {
     auto it = index.find(pair[2 * c]);
     SINTER_VERIFY(it != index.end() && kind[c] >= 0 && kind[c] <= 2, InputError,

@@ -69,6 +69,10 @@ class LinearSolver {
   virtual void set_rtol(double rtol) = 0;
   /// Forget any reused factorization/preconditioner (next solve starts fresh).
   virtual void invalidate() {}
+  /// Frees what was built for the current matrix (preconditioner, a view of K's arrays) before a new
+  /// sparsity pattern replaces K, so that old and new never coexist; set_matrix must follow before the
+  /// next solve. Backends that keep nothing of K's pattern, or reuse it, may ignore it.
+  virtual void release() {}
   /// Ordering hint: a function that appends node pairs (3×3 blocks) likely to be coupled soon, so a
   /// fill-reducing ordering computed with them survives new contacts. Called only when needed.
   using NodePairs = std::function<void(std::vector<std::pair<int, int>>&)>;

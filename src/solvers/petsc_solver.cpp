@@ -107,6 +107,8 @@ struct PetscSolver::Impl {
     if (b) VecDestroy(&b);
     if (x) VecDestroy(&x);
   }
+  /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
+  void create_ksp();
   void attach_near_null_space() {
     if (coords.size() != n || opts.near_null_space != "rigid") return;
     Vec c;
@@ -142,27 +144,31 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
     PetscOptionsGetString(nullptr, nullptr, "-pc_type", pc_type, sizeof pc_type, &set);
     if (!set || std::strcmp(pc_type, PCGAMG) == 0) insert_default_petsc_options("-pc_gamg_use_sa_esteig 0");
   }
-  check(KSPCreate(group.comm(), &impl_->ksp), "KSPCreate");
-  check(KSPSetType(impl_->ksp, KSPCG), "KSPSetType");
+  impl_->create_ksp();
+}
+
+void PetscSolver::Impl::create_ksp() {
+  check(KSPCreate(group.comm(), &ksp), "KSPCreate");
+  check(KSPSetType(ksp, KSPCG), "KSPSetType");
   PC pc;
-  KSPGetPC(impl_->ksp, &pc);
+  KSPGetPC(ksp, &pc);
   check(PCSetType(pc, PCGAMG), "PCSetType");
   // Drop the pattern's explicit zeros (pairs not yet bonded, see pattern_skin) from GAMG's graph:
   // PETSc 3.18 keeps them by default (threshold -1), and aggregates then join unbonded neighbours
   // (300,000 particles with pattern_skin 0.1: 63 iterations against 35).
   PetscReal threshold[1] = {0.0};
   check(PCGAMGSetThreshold(pc, threshold, 1), "PCGAMGSetThreshold");
-  check(KSPSetTolerances(impl_->ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
-  check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
-  check(KSPSetFromOptions(impl_->ksp), "KSPSetFromOptions");  // last: the options database wins
+  check(KSPSetTolerances(ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
+  check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+  check(KSPSetFromOptions(ksp), "KSPSetFromOptions");  // last: the options database wins
   // One application of the preconditioner (-ksp_type preonly with -pc_type lu or cholesky and a
   // solver package: MUMPS, SuperLU_DIST): it starts from zero (PETSc refuses a guess there) and is
   // rebuilt for every matrix, since an old factorization applied once would be the wrong answer.
   PetscBool preonly = PETSC_FALSE;
-  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(impl_->ksp), KSPPREONLY, &preonly), "KSPGetType");
+  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(ksp), KSPPREONLY, &preonly), "KSPGetType");
   if (preonly) {
-    impl_->direct = true;
-    check(KSPSetInitialGuessNonzero(impl_->ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
+    direct = true;
+    check(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
   }
 }
 
@@ -320,6 +326,20 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
 }
 
 void PetscSolver::invalidate() { impl_->have_pc = false; }
+
+void PetscSolver::release() {
+  Impl& m = *impl_;
+  // The preconditioner's levels and the Mat on K's old arrays: both would be rebuilt for the new
+  // pattern anyway (have_pc is false then), so they go before the new K is allocated.
+  // (PCReset leaves GAMG's level solvers holding the old sizes in PETSc 3.18: a new KSP is built.)
+  if (m.ksp) KSPDestroy(&m.ksp);
+  if (m.A) MatDestroy(&m.A);
+  m.create_ksp();
+  m.have_pc = false;
+  m.val = nullptr;
+  m.col = nullptr;
+  m.rowptr = nullptr;
+}
 double PetscSolver::preferred_pattern_skin() const { return impl_->opts.petsc_lagged ? 0.1 : 0.0; }
 long PetscSolver::setups() const { return impl_->setups; }
 long PetscSolver::reused_solves() const { return impl_->reused_solves; }

@@ -47,6 +47,7 @@ class PetscSolver final : public LinearSolver {
   std::string name() const override;
   /// The next solve builds a fresh preconditioner.
   void invalidate() override;
+  void release() override;
   std::string summary() const override;
   /// 0.1 with the lagged preconditioner (a new pattern forces a new setup), else 0.
   double preferred_pattern_skin() const override;

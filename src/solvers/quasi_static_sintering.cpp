@@ -48,7 +48,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   const int n = int(s.p.size());
   auto t0 = std::chrono::steady_clock::now();
   asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
-  asm_.prepare(s, net);
+  asm_.prepare(s, net, [this] { solver_->release(); });
   double fmax = 0.0;
   asm_.assemble(
       net,

@@ -45,10 +45,12 @@ class QuasiStaticSinterer final : public SinteringStepper {
   const Eigen::VectorXd& velocities() const { return V_; }
   LinearSolver& solver() { return *solver_; }
   const ProcessGroup& group() const { return group_; }
-  /// Forget reused factorizations (so a resumed run sees the same solver state as an uninterrupted one).
+  /// Forget reused factorizations (so a resumed run sees the same solver state as an uninterrupted one),
+  /// and free the preconditioner and K until the next step (the analysis at a stop then has their memory).
   void reset_solver_state() override {
     solver_->invalidate();
-    asm_.invalidate();  // the pattern (with its near pairs) is rebuilt from this state, as after a restart
+    solver_->release();
+    asm_.release();  // the pattern (with its near pairs) is rebuilt from this state, as after a restart
     V_.resize(0);       // zero initial guess, as after a restart
   }
   void inject_fault(const FaultInjection& f) override { fault_ = f; }

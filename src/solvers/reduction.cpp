@@ -144,7 +144,7 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
       if (own.contains(active_.i[c])) W += entry(c, nullptr);
     return group_.sum(W);
   }
-  asm_.prepare(s_, active_);
+  asm_.prepare(s_, active_, [this] { solver_->release(); });
   asm_.assemble(
       active_,
       [&](std::size_t c) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "core/storage.hpp"
 
 namespace sinter {
 
@@ -95,8 +96,8 @@ void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& 
   const int n = int(s.p.size());
   for (int a = 0; a < n; ++a) s.p.x[a] += dt * V.segment<3>(3 * a);
   s.box.top_z += dt * V[3 * n + 2];
-  a2.resize(net.size());
-  h.resize(net.size());
+  resize_growing(a2, net.size());
+  resize_growing(h, net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
     const ContactGeometry g = contact_geometry(s, net, c);
     a2[c] = coble_bond_radius2(net.a2[c], g.r_star, g.h - net.h[c]);
