@@ -250,8 +250,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     m.porosity = eps;
     m.eps_rate = eps_rate;
     m.label = "checkpoint at step " + std::to_string(s.step) + " (" + what + " " + fmt("%.4f", eps) + ")";
+    if (by_steps) stepper->reset_solver_state();  // first: it frees the solver's memory for the write
     save_checkpoint(out, s, net, mats, m);
-    if (by_steps) stepper->reset_solver_state();
     last_checkpoint = std::chrono::steady_clock::now();
     say.note(m.label + " -> " + out.checkpoint().string());
   };
@@ -272,8 +272,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       meta.label = "stop " + std::to_string(k + 1) + " (" + what + " " + fmt("%.4f", eps) + ", t/tau " +
                    fmt("%.5g", s.time / tau) + ")";
       const fs::path file = out.snapshot(int(k + 1), "stop");
+      stepper->reset_solver_state();  // first: it frees the solver's memory for the write and the analysis
       save(out, file, s, net, mats, meta);
-      stepper->reset_solver_state();
       say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
           fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
       const std::string table = StopAnalysis{cs, opt, out, &figures}(file);

@@ -142,7 +142,19 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
     char pc_type[64] = "";
     PetscBool set = PETSC_FALSE;
     PetscOptionsGetString(nullptr, nullptr, "-pc_type", pc_type, sizeof pc_type, &set);
-    if (!set || std::strcmp(pc_type, PCGAMG) == 0) insert_default_petsc_options("-pc_gamg_use_sa_esteig 0");
+    if (!set || std::strcmp(pc_type, PCGAMG) == 0) {
+      insert_default_petsc_options("-pc_gamg_use_sa_esteig 0");
+      // GAMG forms each coarse operator with MatPtAP and, on several processes, keeps the product's
+      // intermediate matrices for a reuse that never comes here (a new setup recomputes every level
+      // unless -pc_gamg_reuse_interpolation is on): -mat_product_clear frees them. 100,000 particles
+      // on 2 processes: 415 → 326 MB per rank, bit-identical results (bench/RESULTS.md).
+      PetscBool reuse = PETSC_FALSE, given = PETSC_FALSE;
+      PetscOptionsGetBool(nullptr, nullptr, "-pc_gamg_reuse_interpolation", &reuse, &given);
+      if (!reuse) {
+        insert_default_petsc_options("-mat_product_clear");
+        PetscOptionsHasName(nullptr, nullptr, "-mat_product_clear", &given);  // a default: never "unused"
+      }
+    }
   }
   impl_->create_ksp();
 }
