@@ -42,9 +42,10 @@ inline Region surface_bounds(const Sample& s) {
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
 Region measuring_region(const Sample& s, double lateral_margin, double top_margin);
 
-/// Reusable porosity evaluator (keeps its bit buffer, at most kChunkWords, between calls). On a process group of several
-/// ranks (set_group) each rank marks a slab of the z layers and the layer counts are summed: the
-/// same integers, hence the same porosity, as one process; every call is then collective.
+/// Reusable porosity evaluator (keeps its bit buffer, at most kChunkWords, between calls). On a
+/// process group of several ranks (set_group) each rank marks a slab of the z layers and the layer
+/// counts are summed: the same integers, hence the same porosity, as one process; every call is then
+/// collective.
 class PorosityMeter {
  public:
   void set_group(const ProcessGroup& g) { group_ = g; }
