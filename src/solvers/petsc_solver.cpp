@@ -147,10 +147,11 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
       // GAMG forms each coarse operator with MatPtAP and, on several processes, keeps the product's
       // intermediate matrices for a reuse that never comes here (a new setup recomputes every level
       // unless -pc_gamg_reuse_interpolation is on): -mat_product_clear frees them. 100,000 particles
-      // on 2 processes: 415 → 326 MB per rank, bit-identical results (bench/RESULTS.md).
+      // on 2 processes: 415 → 326 MB per rank, bit-identical results (bench/RESULTS.md). On one
+      // process it raised a run's peak heap instead (334 → 402 MB at 100,000): parallel runs only.
       PetscBool reuse = PETSC_FALSE, given = PETSC_FALSE;
       PetscOptionsGetBool(nullptr, nullptr, "-pc_gamg_reuse_interpolation", &reuse, &given);
-      if (!reuse) {
+      if (!reuse && !group.serial()) {
         insert_default_petsc_options("-mat_product_clear");
         PetscOptionsHasName(nullptr, nullptr, "-mat_product_clear", &given);  // a default: never "unused"
       }
