@@ -243,15 +243,20 @@ CsrMatrix chain(int n, double k, double d = 3.0) {
   K.pattern_version = 1;
   return K;
 }
+
+// A backend as the chain tests use it: tight tolerance, CG + GAMG for PETSc.
+std::unique_ptr<LinearSolver> chain_solver(const std::string& backend) {
+  SolverOptions so;
+  so.backend = backend;
+  so.rtol = 1e-12;
+  so.petsc_options = "-ksp_type cg -pc_type gamg";
+  return make_linear_solver(so);
+}
 }  // namespace
 
 TEST(Backends, EveryBackendFollowsNewValuesAndNewMatrices) {
   for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
-    SolverOptions so;
-    so.backend = b;
-    so.rtol = 1e-12;
-    so.petsc_options = "-ksp_type cg -pc_type gamg";
-    auto solver = make_linear_solver(so);
+    auto solver = chain_solver(b);
     const int n = 300;
     CsrMatrix K = chain(n, 1.0);
     Eigen::VectorXd ones = Eigen::VectorXd::Ones(n), b1(n), x;
@@ -325,11 +330,7 @@ TEST(Backends, PetscLaggedPreconditionerIsReusedAndRebuilt) {
 // GAMG's level solvers at the old sizes: the next setup failed, which this caught.)
 TEST(Backends, ReleaseLetsGoOfTheOldMatrix) {
   for (const std::string b : {"cholmod", "petsc", "eigen-cg"}) {
-    SolverOptions so;
-    so.backend = b;
-    so.rtol = 1e-12;
-    so.petsc_options = "-ksp_type cg -pc_type gamg";
-    auto solver = make_linear_solver(so);
+    auto solver = chain_solver(b);
     {
       CsrMatrix K = chain(300, 1.0);
       Eigen::VectorXd ones = Eigen::VectorXd::Ones(300), b1(300), x;

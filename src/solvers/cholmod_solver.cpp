@@ -21,6 +21,7 @@ struct CholmodSolver::Impl {
   cholmod_common common;
   cholmod_factor* L = nullptr;
   const CsrMatrix* K = nullptr;
+  int n_matrix = -1;  // dimension of the last matrix set (K itself may be gone by the next set_matrix)
   std::uint64_t analysed_pattern = 0;  // pattern version of the symbolic analysis in L
   const CsrMatrix* analysed_for = nullptr;
   long n_factor = 0, n_analyse = 0;
@@ -256,8 +257,9 @@ CholmodSolver::CholmodSolver(const SolverOptions& opts) : impl_(std::make_unique
 CholmodSolver::~CholmodSolver() = default;
 
 void CholmodSolver::set_matrix(const CsrMatrix& K) {
-  if (impl_->K && impl_->K->n != K.n) invalidate();
+  if (impl_->n_matrix >= 0 && impl_->n_matrix != K.n) invalidate();
   impl_->K = &K;
+  impl_->n_matrix = K.n;
 }
 
 void CholmodSolver::invalidate() {
