@@ -208,7 +208,9 @@ void PetscSolver::set_rtol(double rtol) {
   check(KSPSetTolerances(impl_->ksp, rtol, abstol, dtol, maxits), "KSPSetTolerances");
 }
 
-void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) { impl_->coords = xyz; }
+void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) {
+  if (impl_->opts.near_null_space == "rigid") impl_->coords = xyz;  // only the rigid-body modes use them
+}
 
 void PetscSolver::set_matrix(const CsrMatrix& K) {
   Impl& m = *impl_;
