@@ -80,7 +80,7 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
     }
   };
   layer_counts_.assign(std::size_t(nz), 0);
-  bits_.assign(per_layer * std::size_t(std::min(chunk, std::max(0, last - first))), 0);
+  bits_.resize(per_layer * std::size_t(std::min(chunk, std::max(0, last - first))));  // zeroed per chunk
   for (l0 = first; l0 < last; l0 = l1) {
     l1 = std::min(last, l0 + chunk);
     std::fill(bits_.begin(), bits_.end(), 0);

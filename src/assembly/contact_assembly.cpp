@@ -49,9 +49,7 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const
 
 void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   const int n = int(s.p.size()), plate = n;
-  // The old arrays go first, so that a step's peak never holds two patterns (K is a third of it).
-  std::vector<int>().swap(K_.col);
-  std::vector<double>().swap(K_.val);
+  free_matrix();  // the old arrays go first, so that a step's peak never holds two patterns (K is a third of it)
   std::vector<std::pair<int, int>> edges;
   edges.reserve(2 * net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -65,11 +63,15 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   compute_offsets(net);
 }
 
-void ContactAssembler::release() {
-  invalidate();
+void ContactAssembler::free_matrix() {
   std::vector<int>().swap(K_.rowptr);
   std::vector<int>().swap(K_.col);
   std::vector<double>().swap(K_.val);
+}
+
+void ContactAssembler::release() {
+  invalidate();
+  free_matrix();
   std::vector<Offsets>().swap(off_);
   std::vector<int>().swap(node_j_);
   std::vector<int>().swap(local_);

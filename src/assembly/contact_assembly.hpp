@@ -74,6 +74,7 @@ class ContactAssembler {
   std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
   ProcessGroup group_;
   void rebuild(const Sample& s, const ContactNetwork& net);
+  void free_matrix();  // K's arrays, now (rebuild and release)
   void compute_offsets(const ContactNetwork& net);
   std::uint64_t version_ = ~std::uint64_t(0);
   int n_particles_ = -1;

@@ -6,7 +6,7 @@ namespace sinter {
 
 void ContactNetwork::add(ContactKind k, int pi, int pj, double bond_radius2, double indentation) {
   if (k == ContactKind::Pair && pj < pi) std::swap(pi, pj);
-  if (i.size() == i.capacity()) reserve(i.size() + i.size() / 8 + 16);  // grow by an eighth (core/storage.hpp)
+  if (i.size() == i.capacity()) reserve(grown_capacity(i.size()));  // all arrays and the keys together
   i.push_back(pi);
   j.push_back(k == ContactKind::Pair ? pj : -1);
   kind.push_back(k);

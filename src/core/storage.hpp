@@ -7,19 +7,22 @@
 
 namespace sinter {
 
-/// Resizes v to n entries. When the storage must grow it reserves n + n/8 (+16), not the doubling of
-/// std::vector: the per-contact arrays of a large sample hold millions of entries and gain a few per
-/// step, and a doubled capacity would be up to half of them unused (still amortized O(1) per entry).
+/// The capacity to reserve when storage for n entries must grow: n + n/8 (+16), not the doubling of
+/// std::vector. The per-contact arrays of a large sample hold millions of entries and gain a few per
+/// step; a doubled capacity would be up to half of them unused (still amortized O(1) per entry).
+inline std::size_t grown_capacity(std::size_t n) { return n + n / 8 + 16; }
+
+/// Resizes v to n entries, growing its storage to grown_capacity(n) when it must grow.
 template <class Vector>
 void resize_growing(Vector& v, std::size_t n) {
-  if (n > v.capacity()) v.reserve(n + n / 8 + 16);
+  if (n > v.capacity()) v.reserve(grown_capacity(n));
   v.resize(n);
 }
 
-/// Appends x to v, growing the storage as resize_growing does.
+/// Appends x to v, growing its storage to grown_capacity when it is full.
 template <class Vector, class T>
 void push_back_growing(Vector& v, T&& x) {
-  if (v.size() == v.capacity()) v.reserve(v.size() + v.size() / 8 + 16);
+  if (v.size() == v.capacity()) v.reserve(grown_capacity(v.size()));
   v.push_back(static_cast<T&&>(x));
 }
 

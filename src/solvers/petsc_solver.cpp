@@ -153,7 +153,8 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
       PetscOptionsGetBool(nullptr, nullptr, "-pc_gamg_reuse_interpolation", &reuse, &given);
       if (!reuse && !group.serial()) {
         insert_default_petsc_options("-mat_product_clear");
-        PetscOptionsHasName(nullptr, nullptr, "-mat_product_clear", &given);  // a default: never "unused"
+        PetscBool used = PETSC_FALSE;  // the query marks a default as used: never reported "unused"
+        PetscOptionsHasName(nullptr, nullptr, "-mat_product_clear", &used);
       }
     }
   }
@@ -347,6 +348,9 @@ void PetscSolver::release() {
   // The preconditioner's levels and the Mat on K's old arrays: both would be rebuilt for the new
   // pattern anyway (have_pc is false then), so they go before the new K is allocated.
   // (PCReset leaves GAMG's level solvers holding the old sizes in PETSc 3.18: a new KSP is built.)
+  // Without a Mat the KSP holds nothing built (operators are set with one): a stop's release and
+  // the rebuild right after it then create one KSP, not two.
+  if (!m.A) return;
   if (m.ksp) KSPDestroy(&m.ksp);
   if (m.A) MatDestroy(&m.A);
   m.create_ksp();
