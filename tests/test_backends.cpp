@@ -8,6 +8,8 @@
 #include "solvers/petsc_solver.hpp"
 #include "test_support.hpp"
 
+#include <petscsys.h>
+
 using namespace sinter;
 
 TEST(Backends, CholmodPetscGamgAndEigenCgAgree) {
@@ -349,4 +351,71 @@ TEST(Backends, ReleaseLetsGoOfTheOldMatrix) {
     EXPECT_LT((x - 0.5 * ones).norm() / std::sqrt(210.0), 1e-9) << b << " after release";
     if (auto* p = dynamic_cast<PetscSolver*>(solver.get())) EXPECT_EQ(p->setups(), 2);
   }
+}
+
+// PETSc's CG stops on the true residual, as `rtol` promises, not on PETSc's default preconditioned
+// norm. The system: a chain of springs, soft (k = 1) in one half and stiff (k = 1e6) in the other,
+// each node also tied to the ground by 1e-3 k, loaded in the soft half only. Jacobi-preconditioned,
+// the preconditioned norm weighs the stiff half's residual by 1e-6, so with that norm CG stops while
+// the true residual is still far above rtol (checked below, so that the system keeps telling the two
+// apart); the default must reach rtol in the true norm.
+namespace {
+CsrMatrix graded_chain(int n) {
+  auto spring = [n](int i) { return i < n / 2 ? 1.0 : 1e6; };  // spring between i and i + 1
+  CsrMatrix K;
+  K.n = n;
+  K.rowptr.push_back(0);
+  for (int r = 0; r < n; ++r) {
+    const double left = r > 0 ? spring(r - 1) : 0.0, right = r + 1 < n ? spring(r) : 0.0;
+    const double ground = 1e-3 * std::max(left, right);
+    if (r > 0) {
+      K.col.push_back(r - 1);
+      K.val.push_back(-left);
+    }
+    K.col.push_back(r);
+    K.val.push_back(left + right + ground);
+    if (r + 1 < n) {
+      K.col.push_back(r + 1);
+      K.val.push_back(-right);
+    }
+    K.rowptr.push_back(int(K.col.size()));
+  }
+  K.pattern_version = 1;
+  return K;
+}
+double true_residual(const CsrMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x) {
+  Eigen::VectorXd Kx;
+  K.multiply(x, Kx);
+  return (b - Kx).norm() / b.norm();
+}
+}  // namespace
+
+TEST(Backends, PetscCgStopsOnTheTrueResidual) {
+  const int n = 402;  // PETSc gets block size 3
+  const CsrMatrix K = graded_chain(n);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  for (int r = 0; r < n / 2; ++r) b[r] = std::sin(0.1 * r) + 1.0;
+  const double rtol = 1e-8;
+  auto solve = [&](const std::string& options) {
+    SolverOptions so;
+    so.backend = "petsc";
+    so.rtol = rtol;
+    so.petsc_lagged = false;
+    so.petsc_options = options;
+    PetscSolver s(so);
+    s.set_matrix(K);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+    const SolveReport rep = s.solve(b, x);
+    return std::make_pair(true_residual(K, b, x), rep.residual);
+  };
+  // The default first: a solver's options stay in PETSc's database for the ones created after it.
+  const auto [r_default, reported] = solve("-ksp_type cg -pc_type jacobi");
+  EXPECT_LE(r_default, rtol * (1 + 1e-6));
+  EXPECT_LE(reported, rtol);  // CG's recursive residual in the same norm
+  const auto [r_preconditioned, unused] = solve("-ksp_type cg -pc_type jacobi -ksp_norm_type preconditioned");
+  (void)unused;
+  std::printf("true relative residual: %.3g (default), %.3g (preconditioned norm), rtol %.0e\n", r_default,
+              r_preconditioned, rtol);
+  EXPECT_GT(r_preconditioned, 10 * rtol);
+  PetscOptionsClearValue(nullptr, "-ksp_norm_type");  // for the tests that follow in this process
 }

@@ -175,6 +175,16 @@ void PetscSolver::Impl::create_ksp() {
   check(KSPSetTolerances(ksp, opts.rtol, 1e-300, PETSC_DEFAULT, opts.max_iterations), "KSPSetTolerances");
   check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
   check(KSPSetFromOptions(ksp), "KSPSetFromOptions");  // last: the options database wins
+  // CG stops on the true residual ‖b − A x‖ ≤ rtol ‖b‖ (what `rtol` promises), not on PETSc's
+  // default preconditioned norm ‖B(b − A x)‖: with GAMG the latter let a step of the full-size
+  // lsm-ysz-pf bilayer end at a relative residual of 5e-10 in that norm while one particle's force
+  // was off by 1e-6 of the largest sintering force (the equilibrium check failed at step 1). The
+  // true norm costs one dot product per iteration. Other Krylov methods keep their own default
+  // (GMRES with left preconditioning has no unpreconditioned norm); -ksp_norm_type overrides.
+  PetscBool user_norm = PETSC_FALSE, cg = PETSC_FALSE;
+  PetscOptionsHasName(nullptr, nullptr, "-ksp_norm_type", &user_norm);
+  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(ksp), KSPCG, &cg), "KSPGetType");
+  if (cg && !user_norm) check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
   // One application of the preconditioner (-ksp_type preonly with -pc_type lu or cholesky and a
   // solver package: MUMPS, SuperLU_DIST): it starts from zero (PETSc refuses a guess there) and is
   // rebuilt for every matrix, since an old factorization applied once would be the wrong answer.
