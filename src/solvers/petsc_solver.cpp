@@ -144,6 +144,12 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
     PetscOptionsGetString(nullptr, nullptr, "-pc_type", pc_type, sizeof pc_type, &set);
     if (!set || std::strcmp(pc_type, PCGAMG) == 0) {
       insert_default_petsc_options("-pc_gamg_use_sa_esteig 0");
+      // The smoothers precondition with the inverses of the 3×3 diagonal blocks (point-block
+      // Jacobi), not of the scalar diagonal: a particle held by few contacts is stiff along them and
+      // soft across (c_t ≪ c_n), which the scalar diagonal cannot see. Fewer CG iterations at about
+      // the same cost each: cases/nio-ysz to ε 0.25 10,799 against 13,056, the full-size
+      // lsm-ysz-pf bilayer 649 against 1,076 in three steps from green (bench/RESULTS.md).
+      insert_default_petsc_options("-mg_levels_pc_type pbjacobi");
       // GAMG forms each coarse operator with MatPtAP and, on several processes, keeps the product's
       // intermediate matrices for a reuse that never comes here (a new setup recomputes every level
       // unless -pc_gamg_reuse_interpolation is on): -mat_product_clear frees them. 100,000 particles
