@@ -419,3 +419,20 @@ TEST(Backends, PetscCgStopsOnTheTrueResidual) {
   EXPECT_GT(r_preconditioned, 10 * rtol);
   PetscOptionsClearValue(nullptr, "-ksp_norm_type");  // for the tests that follow in this process
 }
+
+// GAMG's defaults reach PETSc's options database when no -pc_type is given: the smoothers'
+// point-block Jacobi and Chebyshev's own eigenvalue estimate (method.md, "Linear solvers").
+TEST(Backends, PetscGamgDefaults) {
+  SolverOptions so;
+  so.backend = "petsc";
+  PetscSolver s(so);
+  char value[64] = "";
+  PetscBool set = PETSC_FALSE;
+  PetscOptionsGetString(nullptr, nullptr, "-mg_levels_pc_type", value, sizeof value, &set);
+  EXPECT_TRUE(set);
+  EXPECT_STREQ(value, "pbjacobi");
+  PetscBool esteig = PETSC_TRUE;
+  PetscOptionsGetBool(nullptr, nullptr, "-pc_gamg_use_sa_esteig", &esteig, &set);
+  EXPECT_TRUE(set);
+  EXPECT_FALSE(esteig);
+}
