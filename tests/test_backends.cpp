@@ -412,8 +412,7 @@ TEST(Backends, PetscCgStopsOnTheTrueResidual) {
   const auto [r_default, reported] = solve("-ksp_type cg -pc_type jacobi");
   EXPECT_LE(r_default, rtol * (1 + 1e-6));
   EXPECT_LE(reported, rtol);  // CG's recursive residual in the same norm
-  const auto [r_preconditioned, unused] = solve("-ksp_type cg -pc_type jacobi -ksp_norm_type preconditioned");
-  (void)unused;
+  const double r_preconditioned = solve("-ksp_type cg -pc_type jacobi -ksp_norm_type preconditioned").first;
   std::printf("true relative residual: %.3g (default), %.3g (preconditioned norm), rtol %.0e\n", r_default,
               r_preconditioned, rtol);
   EXPECT_GT(r_preconditioned, 10 * rtol);
@@ -421,13 +420,22 @@ TEST(Backends, PetscCgStopsOnTheTrueResidual) {
 }
 
 // GAMG's defaults reach PETSc's options database when no -pc_type is given: the smoothers'
-// point-block Jacobi and Chebyshev's own eigenvalue estimate (method.md, "Linear solvers").
+// point-block Jacobi and Chebyshev's own eigenvalue estimate (method.md, "Linear solvers"); with
+// another preconditioner they stay out (PETSc would list them as unused options).
 TEST(Backends, PetscGamgDefaults) {
-  SolverOptions so;
-  so.backend = "petsc";
-  PetscSolver s(so);
   char value[64] = "";
   PetscBool set = PETSC_FALSE;
+  SolverOptions so;
+  so.backend = "petsc";
+  so.petsc_options = "-pc_type jacobi";
+  {
+    PetscSolver jacobi(so);
+    PetscOptionsHasName(nullptr, nullptr, "-mg_levels_pc_type", &set);
+    EXPECT_FALSE(set);
+  }
+  PetscOptionsClearValue(nullptr, "-pc_type");
+  so.petsc_options = "";
+  PetscSolver s(so);
   PetscOptionsGetString(nullptr, nullptr, "-mg_levels_pc_type", value, sizeof value, &set);
   EXPECT_TRUE(set);
   EXPECT_STREQ(value, "pbjacobi");
