@@ -367,8 +367,8 @@ void PetscSolver::release() {
   // Without a Mat the KSP holds nothing built (operators are set with one): a stop's release and
   // the rebuild right after it then create one KSP, not two.
   if (!m.A) return;
-  if (m.ksp) KSPDestroy(&m.ksp);
-  if (m.A) MatDestroy(&m.A);
+  KSPDestroy(&m.ksp);  // the constructor made one, and every release makes the next
+  MatDestroy(&m.A);
   m.create_ksp();
   m.have_pc = false;
   m.val = nullptr;
