@@ -45,6 +45,7 @@ add_library(sinter_core
   src/assembly/cell_list.cpp
   src/assembly/block_system.cpp
   src/assembly/contact_assembly.cpp
+  src/assembly/contact_operator.cpp
   src/assembly/contact_detection.cpp
   src/assembly/null_space.cpp
   src/solvers/linear_solver.cpp

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
   std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
+  bool matrix_free = false;
   double dt = 0.0;
   std::vector<std::string> petsc_args;
   app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
   app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
   app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
   app.add_option("--numbering", numbering, "particle numbering of a green state: morton (as sinter) | slabs (experiment)");
+  app.add_flag("--matrix-free", matrix_free, "PETSc on one process: K·x from the contacts' blocks (solver.matrix_free)");
   app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps,
                  "then run this many sintering steps as a run would (step control, warm starts, the case's "
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
       c.solver.backend = backend;
       if (!ordering.empty()) c.solver.cholmod_ordering = ordering;
       if (!near_null.empty()) c.solver.near_null_space = near_null;
+      if (matrix_free) c.solver.matrix_free = true;
       return c;
     };
     CaseSettings cs = load_settings();
@@ -193,6 +196,14 @@ int main(int argc, char** argv) {
       src[std::size_t(r) % src.size()] = dst[std::size_t(r * 7) % dst.size()];
     }
     const double t_copy = (now() - t0) / reps;
+    if (const ContactOperator& op = stepper.assembler().contact_operator(); !op.empty()) {
+      // The same product from the contacts' blocks (--matrix-free): 56 bytes per contact plus the vectors.
+      t0 = now();
+      for (int r = 0; r < reps; ++r) op.multiply(x.data(), y.data());
+      const double t_op = (now() - t0) / reps;
+      out["t_operator_s"] = t_op;
+      out["operator_gb_per_s"] = (double(op.size()) * 56 + 3.0 * 8 * K.n) / t_op * 1e-9;
+    }
     out["matrix_nonzeros"] = K.val.size();
     out["matrix_explicit_zeros"] = std::count(K.val.begin(), K.val.end(), 0.0);  // pattern kept for near pairs
     out["t_spmv_s"] = t_spmv;
@@ -242,6 +253,7 @@ int main(int argc, char** argv) {
       out["steps_t_solve_s"] = t_solve;
       out["steps_strain"] = 1.0 - s.box.top_z / top0;  // of the plate, over the steps
       out["steps_solver_summary"] = runner.solver_summary();
+      if (auto* ps = dynamic_cast<PetscSolver*>(&runner.solver())) out["steps_operator_products"] = ps->operator_products();
       out["steps_peak_rss_mb"] = hwm_mb();  // the steps' own peak (reset before them), rank 0
       out["steps_peak_rss_mb_all_ranks"] = group.sum(hwm_mb());
     }

@@ -444,3 +444,65 @@ TEST(Backends, PetscGamgDefaults) {
   EXPECT_TRUE(set);
   EXPECT_FALSE(esteig);
 }
+
+// The matrix-free operator (ContactOperator, solver.matrix_free) is the assembled, pinned K: both
+// applied to the same vectors agree to round-off, on a sintering state whose null-space handling
+// pins unknowns (plate on top) and on one without a plate (free top surface).
+TEST(Backends, MatrixFreeOperatorIsTheAssembledMatrix) {
+  for (TopMode top : {TopMode::Plate, TopMode::Free}) {
+    Sample s = test::packed(600, 3e-6);
+    SinteringLaw law{SinteringParams{}};
+    SolverOptions so;
+    so.backend = "petsc";
+    so.matrix_free = true;
+    so.rtol = 1e-10;
+    QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(so));
+    ContactNetwork net;
+    test::to_sintering(s, net, q, top);
+    Eigen::VectorXd v;
+    q.solve_velocities(s, net, v);
+    const CsrMatrix& K = q.assembler().matrix();
+    const ContactOperator& op = q.assembler().contact_operator();
+    ASSERT_EQ(op.n_dofs(), K.n);
+    ASSERT_EQ(op.size(), net.size());
+    ASSERT_FALSE(q.null_space().pinned_dofs.empty());  // the pinned rows and columns are exercised
+    Eigen::VectorXd y_csr, y_op(K.n);
+    for (int trial = 0; trial < 3; ++trial) {
+      Eigen::VectorXd x = trial == 0 ? v : Eigen::VectorXd(Eigen::VectorXd::Random(K.n));
+      K.multiply(x, y_csr);
+      op.multiply(x.data(), y_op.data());
+      EXPECT_LT((y_op - y_csr).norm(), 1e-13 * y_csr.norm()) << "top " << int(top) << ", trial " << trial;
+      for (int d : q.null_space().pinned_dofs) EXPECT_DOUBLE_EQ(y_op[d], y_csr[d]);
+    }
+  }
+}
+
+// PETSc with the matrix-free operator solves the same systems as with the assembled matrix: the
+// same velocities to the solver tolerance and the same CG iterations (within one), and the
+// operator serves the finest level's smoother as well as CG (several products per iteration).
+TEST(Backends, PetscMatrixFreeMatchesAssembled) {
+  test::SinteringStart st(1000, 4e-6, 5);
+  std::vector<Eigen::VectorXd> V;
+  std::vector<int> its;
+  for (bool mf : {false, true}) {
+    SolverOptions so;
+    so.backend = "petsc";
+    so.rtol = 1e-11;
+    so.max_iterations = 20000;
+    so.matrix_free = mf;
+    auto solver = std::make_unique<PetscSolver>(so);
+    PetscSolver* raw = solver.get();
+    EXPECT_EQ(raw->uses_operator(), mf);
+    QuasiStaticSinterer q(st.law, StepControl{}, std::move(solver));
+    Eigen::VectorXd v;
+    const StepRecord r = q.solve_velocities(st.s, st.net, v);
+    EXPECT_LT(r.residual, 1e-6);
+    V.push_back(v);
+    its.push_back(r.iterations);
+    if (mf) EXPECT_GT(raw->operator_products(), 3L * r.iterations);
+    else EXPECT_EQ(raw->operator_products(), 0);
+  }
+  std::printf("CG iterations: %d assembled, %d matrix-free\n", its[0], its[1]);
+  EXPECT_LE(std::abs(its[1] - its[0]), 1);
+  EXPECT_LT((V[1] - V[0]).norm(), 1e-8 * V[0].norm());
+}

@@ -75,6 +75,7 @@ void ContactAssembler::release() {
   std::vector<Offsets>().swap(off_);
   std::vector<int>().swap(node_j_);
   std::vector<int>().swap(local_);
+  op_.release();
 }
 
 void ContactAssembler::compute_offsets(const ContactNetwork& net) {

@@ -8,6 +8,7 @@
 #include "assembly/block_system.hpp"
 #include "assembly/cell_list.hpp"
 #include "assembly/contact_network.hpp"
+#include "assembly/contact_operator.hpp"
 
 namespace sinter {
 
@@ -61,6 +62,12 @@ class ContactAssembler {
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
   CsrMatrix& matrix() { return K_; }
   const CsrMatrix& matrix() const { return K_; }
+  /// Whether assemble() also records K as its contacts' blocks (the matrix-free operator, serial
+  /// runs only: in a distributed run nothing is recorded).
+  void set_record_operator(bool on) { record_op_ = on; }
+  /// K as its contacts' blocks, from the last assemble() (empty unless recorded).
+  ContactOperator& contact_operator() { return op_; }
+  const ContactOperator& contact_operator() const { return op_; }
   int n_dofs() const { return K_.n; }
 
  private:
@@ -73,6 +80,8 @@ class ContactAssembler {
   std::vector<int> node_j_;
   std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
   ProcessGroup group_;
+  ContactOperator op_;
+  bool record_op_ = false;
   void rebuild(const Sample& s, const ContactNetwork& net);
   void free_matrix();  // K's arrays, now (rebuild and release)
   void compute_offsets(const ContactNetwork& net);
@@ -89,11 +98,14 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
   double* v = K_.val.data();
   const bool all = group_.serial();
   const std::size_t count = all ? net.size() : local_.size();
+  const bool record = record_op_ && all;
+  if (record) op_.begin(K_.n, count);
   for (std::size_t q = 0; q < count; ++q) {
     const std::size_t c = all ? q : std::size_t(local_[q]);
     const ContactBlock b = eval(c);
     const Offsets& o = off_[c];
     const int i = net.i[c], j = node_j_[c];
+    if (record) op_.add(i, j, b.C);
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) {
         if (o.ii >= 0) {

@@ -111,7 +111,7 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
   return info;
 }
 
-void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved,
+double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved,
                    const ProcessGroup& group) {
   if (saved) saved->clear();
   std::vector<char> pinned(std::size_t(K.n), 0);
@@ -140,6 +140,7 @@ void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, 
     }
     if (pinned[std::size_t(r)]) F[r] = 0.0;
   }
+  return diag;
 }
 
 void swap_entries(CsrMatrix& K, SavedEntries& saved) {

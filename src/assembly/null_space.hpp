@@ -46,7 +46,8 @@ using SavedEntries = std::vector<std::pair<int, double>>;
 /// Replaces pinned rows/columns of K by the mean diagonal and zeros F there. If saved is given, it
 /// receives every replaced entry with its former value (a handful, not a copy of K). K may hold
 /// some rows only (a distributed run): the mean diagonal is then taken over the group's rows.
-void apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved = nullptr,
+/// Returns the value the pinned diagonal entries got.
+double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved = nullptr,
                    const ProcessGroup& group = ProcessGroup());
 
 /// Swaps the saved values with those in K: after apply_pinning, one call restores the unpinned

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "assembly/block_system.hpp"
+#include "assembly/contact_operator.hpp"
 
 namespace sinter {
 
@@ -49,6 +50,10 @@ struct SolverOptions {
   /// run bit-identical whatever OPENBLAS_NUM_THREADS or the machine's core count say. 0 = leave the
   /// BLAS as the environment sets it (results then depend on it at round-off).
   int blas_threads = 2;
+  /// PETSc on one process: apply K in the Krylov method and in the finest level's smoother from the
+  /// contacts' 3×3 blocks (ContactOperator) instead of the assembled matrix, which the
+  /// preconditioner is still built from. The same K to round-off, with less memory traffic per product.
+  bool matrix_free = false;
 };
 
 /// Sets the BLAS thread count (OpenBLAS, found at run time; a BLAS without threads is left alone).
@@ -80,6 +85,11 @@ class LinearSolver {
   /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes; used from the next
   /// set_matrix on (call it before set_matrix).
   virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
+  /// Whether this backend applies K from its contacts' blocks (see set_operator).
+  virtual bool uses_operator() const { return false; }
+  /// K as its contacts' blocks, the same operator as the next set_matrix's K (pinning included),
+  /// for a backend that uses_operator(); the caller keeps it alive and unchanged as it does K.
+  virtual void set_operator(const ContactOperator* /*op*/) {}
   virtual std::string name() const = 0;
   /// The sparsity-pattern skin (× mean radius) this backend wants when the case gives none: a
   /// backend that reuses work across matrices only while the pattern stays asks for one.

@@ -23,6 +23,25 @@ void create_vector(const ProcessGroup& g, int rows, int n, Vec* v) {
   if (g.serial()) check(VecCreateSeq(PETSC_COMM_SELF, n, v), "VecCreateSeq");
   else check(VecCreateMPI(g.comm(), rows, n, v), "VecCreateMPI");
 }
+/// What the matrix-free Mat (MATSHELL) applies: K from its contacts' blocks.
+struct ShellContext {
+  const ContactOperator* op = nullptr;
+  long products = 0;
+};
+PetscErrorCode shell_multiply(Mat S, Vec x, Vec y) {
+  void* ctx = nullptr;
+  PetscCall(MatShellGetContext(S, &ctx));
+  auto* sc = static_cast<ShellContext*>(ctx);
+  const PetscScalar* px;
+  PetscScalar* py;
+  PetscCall(VecGetArrayRead(x, &px));
+  PetscCall(VecGetArray(y, &py));
+  sc->op->multiply(px, py);
+  ++sc->products;
+  PetscCall(VecRestoreArray(y, &py));
+  PetscCall(VecRestoreArrayRead(x, &px));
+  return 0;
+}
 void ensure_initialized() {
   PetscBool init = PETSC_FALSE;
   PetscInitialized(&init);
@@ -86,6 +105,8 @@ struct PetscSolver::Impl {
   ProcessGroup group;
   int row0 = 0, rows = 0;  // the rows this rank holds (all of them in a serial run)
   Mat A = nullptr;
+  Mat S = nullptr;     // matrix-free K (MATSHELL over `shell`), the Krylov operator when set
+  ShellContext shell;  // the operator S applies
   KSP ksp = nullptr;
   Vec b = nullptr, x = nullptr;
   std::uint64_t pattern = 0;
@@ -103,6 +124,7 @@ struct PetscSolver::Impl {
   Eigen::VectorXd coords;
   ~Impl() {
     if (A) MatDestroy(&A);
+    if (S) MatDestroy(&S);
     if (ksp) KSPDestroy(&ksp);
     if (b) VecDestroy(&b);
     if (x) VecDestroy(&x);
@@ -280,8 +302,38 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     check(MatUpdateMPIAIJWithArray(m.A, K.val.data()), "MatUpdateMPIAIJWithArray");  // sorted columns
   }
   m.attach_near_null_space();
-  check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+  if (m.shell.op) {
+    // K·x from the contacts' blocks in CG and in the finest level's smoother; the preconditioner
+    // is built from the assembled matrix.
+    SINTER_VERIFY(m.shell.op->n_dofs() == K.n, std::logic_error, "PetscSolver: the operator does not match K");
+    if (!m.S) {
+      check(MatCreateShell(PETSC_COMM_SELF, K.n, K.n, K.n, K.n, &m.shell, &m.S), "MatCreateShell");
+      check(MatShellSetOperation(m.S, MATOP_MULT, reinterpret_cast<void (*)(void)>(shell_multiply)),
+            "MatShellSetOperation");
+      check(MatSetBlockSize(m.S, 3), "MatSetBlockSize");
+      check(MatSetOption(m.S, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
+      check(MatSetOption(m.S, MAT_SPD, PETSC_TRUE), "MatSetOption");
+    } else {
+      // New values: an assembly gives the shell a new state, as for an assembled matrix that changed.
+      check(MatAssemblyBegin(m.S, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+      check(MatAssemblyEnd(m.S, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+    }
+    check(KSPSetOperators(m.ksp, m.S, m.A), "KSPSetOperators");
+  } else {
+    check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
+  }
 }
+
+bool PetscSolver::uses_operator() const { return impl_->opts.matrix_free && impl_->group.serial(); }
+
+void PetscSolver::set_operator(const ContactOperator* op) {
+  Impl& m = *impl_;
+  if (!uses_operator()) return;
+  if (m.S && (!op || op->n_dofs() != m.n)) MatDestroy(&m.S);  // a shell of another size
+  m.shell.op = op;
+}
+
+long PetscSolver::operator_products() const { return impl_->shell.products; }
 
 SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Impl& m = *impl_;
@@ -369,6 +421,7 @@ void PetscSolver::release() {
   if (!m.A) return;
   KSPDestroy(&m.ksp);  // the constructor made one, and every release makes the next
   MatDestroy(&m.A);
+  if (m.S) MatDestroy(&m.S);
   m.create_ksp();
   m.have_pc = false;
   m.val = nullptr;

@@ -42,6 +42,11 @@ class PetscSolver final : public LinearSolver {
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   void set_coordinates(const Eigen::VectorXd& xyz) override;
+  /// True with SolverOptions::matrix_free on one process.
+  bool uses_operator() const override;
+  void set_operator(const ContactOperator* op) override;
+  /// Products with the matrix-free operator so far (0 unless uses_operator()).
+  long operator_products() const;
   /// Sets the KSP rtol, unless -ksp_rtol is in the options database (the user's flag wins).
   void set_rtol(double rtol) override;
   std::string name() const override;

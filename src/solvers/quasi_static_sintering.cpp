@@ -34,6 +34,7 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepCon
     : law_(law), ctl_(ctl), group_(group), solver_(std::move(solver)) {
   if (ctl_.pattern_skin < 0) ctl_.pattern_skin = solver_->preferred_pattern_skin();
   asm_.set_group(group_);
+  asm_.set_record_operator(solver_->uses_operator());
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
                 InputError, "time-step control: max_dh, max_displacement, h_floor must be > 0 and growth >= 1");
 }
@@ -64,7 +65,9 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   CsrMatrix& K = asm_.matrix();
   F_unpinned_ = F_;
   ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
-  apply_pinning(ns_, K, F_, &pinned_entries_, group_);
+  const double pinned_diag = apply_pinning(ns_, K, F_, &pinned_entries_, group_);
+  ContactOperator& op = asm_.contact_operator();
+  if (solver_->uses_operator()) op.set_pinning(ns_.pinned_dofs, pinned_diag);
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, n / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
@@ -84,6 +87,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * a) = s.p.x[a];
   xyz_.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
+  if (solver_->uses_operator()) solver_->set_operator(&op);
   solver_->set_matrix(K);
   if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
     solver_->set_ordering_hint(
