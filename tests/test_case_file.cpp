@@ -97,6 +97,7 @@ TEST(CaseFile, ValidCaseLoads) {
   EXPECT_EQ(cs.solver.near_null_space, "translations");
   EXPECT_TRUE(cs.solver.petsc_lagged);
   EXPECT_DOUBLE_EQ(cs.solver.pc_setup_iterations, 50.0);
+  EXPECT_TRUE(cs.solver.matrix_free);
 }
 
 TEST(CaseFile, ShippedCasesLoad) {
@@ -169,6 +170,7 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'solver.near_null_space': \"rotations\" is not one of: rigid, translations"},
       {"[solver]", "[solver]\npetsc_reuse = \"always\"", "petsc_reuse",
        "key 'solver.petsc_reuse': \"always\" is not one of: fresh, lagged"},
+      {"[solver]", "[solver]\nmatrix_free = 1", "matrix_free", "key 'solver.matrix_free': expected true or false"},
       {"[solver]", "[solver]\npc_setup_iterations = 0", "pc_setup_iterations",
        "key 'solver.pc_setup_iterations': must be > 0, got 0"},
       {"name = \"YSZ\"", "name = \"YSZ\"\nbond_strength = -1.0", "bond_strength",

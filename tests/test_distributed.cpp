@@ -45,7 +45,8 @@ struct System {
         },
         F);
     const NullSpaceInfo ns = analyze_null_space(int(s.p.size()), net, true, false);
-    apply_pinning(ns, a.matrix(), F, nullptr, a.group());
+    const double diag = apply_pinning(ns, a.matrix(), F, nullptr, a.group());
+    a.contact_operator().set_pinning(ns.pinned_dofs, diag);  // recorded only if asked for
   }
 };
 
@@ -152,6 +153,58 @@ TEST(Distributed, SolveAgreesWithCholmodOnEveryRank) {
   solver->set_matrix(dist.a.matrix());
   solver->solve(dist.F, x);
   EXPECT_LT((2.0 * x - x_ref).norm() / x_ref.norm(), 1e-8);
+}
+
+// The matrix-free operator of a rank (its contacts' blocks, local numbering: owned nodes, then the
+// ghosts) gives the rank's rows of the serially assembled, pinned K·x.
+TEST(Distributed, MatrixFreeOperatorGivesTheOwnedRows) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  System serial{ProcessGroup()}, dist{g};
+  dist.a.set_record_operator(true);
+  serial.assemble(st.s, st.net, st.law);
+  dist.assemble(st.s, st.net, st.law);
+  const CsrMatrix& K = serial.a.matrix();
+  const ContactOperator& op = dist.a.contact_operator();
+  const NodeRange own = dist.a.owned();
+  ASSERT_EQ(op.owned_dofs(), 3 * own.size());
+  if (g.size() > 1) EXPECT_GT(g.sum(long(op.ghosts().size())), 0L);  // contacts across ranks
+  Eigen::VectorXd x(K.n), y;
+  for (int k = 0; k < K.n; ++k) x[k] = std::sin(0.37 * k + 1.0);
+  K.multiply(x, y);
+  std::vector<double> xw(std::size_t(op.n_dofs())), yw(xw.size());
+  for (int k = 0; k < op.owned_dofs(); ++k) xw[std::size_t(k)] = x[3 * own.begin + k];
+  for (std::size_t q = 0; q < op.ghosts().size(); ++q)
+    for (int k = 0; k < 3; ++k) xw[std::size_t(op.owned_dofs()) + 3 * q + std::size_t(k)] = x[3 * op.ghosts()[q] + k];
+  op.multiply(xw.data(), yw.data());
+  double diff = 0.0;
+  for (int k = 0; k < op.owned_dofs(); ++k) diff = std::max(diff, std::abs(yw[std::size_t(k)] - y[3 * own.begin + k]));
+  EXPECT_LT(g.max(diff), 1e-13 * y.cwiseAbs().maxCoeff());
+}
+
+// PETSc on the group solves the same system with the matrix-free operator (ghost values scattered
+// from their owners) as with the assembled parallel matrix.
+TEST(Distributed, MatrixFreeSolveAgreesWithTheAssembledOne) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  std::vector<Eigen::VectorXd> V;
+  for (bool mf : {false, true}) {
+    SolverOptions so;
+    so.backend = "petsc";
+    so.rtol = 1e-12;
+    so.matrix_free = mf;
+    auto solver = std::make_unique<PetscSolver>(so, g);
+    PetscSolver* raw = solver.get();
+    QuasiStaticSinterer q{st.law, StepControl{}, std::move(solver), g};
+    Eigen::VectorXd v;
+    const StepRecord r = q.solve_velocities(st.s, st.net, v);
+    EXPECT_LT(r.residual, 1e-6);
+    if (mf) EXPECT_GT(raw->operator_products(), 3L * r.iterations);
+    else EXPECT_EQ(raw->operator_products(), 0);
+    V.push_back(v);
+  }
+  EXPECT_LT((V[1] - V[0]).norm(), 1e-8 * V[0].norm());
+  EXPECT_EQ(spread_over_ranks(g, V[1]), 0.0);
 }
 
 // Fewer particles than ranks: with 3 ranks and 2 particles rank 0 owns nothing and the solve

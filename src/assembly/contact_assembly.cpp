@@ -1,5 +1,7 @@
 #include "assembly/contact_assembly.hpp"
 
+#include <algorithm>
+
 #include "core/storage.hpp"
 
 namespace sinter {
@@ -75,6 +77,8 @@ void ContactAssembler::release() {
   std::vector<Offsets>().swap(off_);
   std::vector<int>().swap(node_j_);
   std::vector<int>().swap(local_);
+  std::vector<int>().swap(op_i_);
+  std::vector<int>().swap(op_j_);
   op_.release();
 }
 
@@ -101,6 +105,25 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
       o.sj = pattern_.row_stride(j);
     }
     if (!group_.serial() && (mine_i || mine_j)) push_back_growing(local_, int(c));
+  }
+  if (record_op_ && !group_.serial()) {
+    // The operator's local numbering: owned nodes, then the other ends of the rank's contacts.
+    std::vector<int> ghosts;
+    for (int c : local_) {
+      const int i = net.i[std::size_t(c)], j = node_j_[std::size_t(c)];
+      if (!own.contains(i)) ghosts.push_back(i);
+      if (j >= 0 && !own.contains(j)) ghosts.push_back(j);
+    }
+    std::sort(ghosts.begin(), ghosts.end());
+    ghosts.erase(std::unique(ghosts.begin(), ghosts.end()), ghosts.end());
+    op_.set_layout(own, std::move(ghosts));
+    op_i_.resize(local_.size());
+    op_j_.resize(local_.size());
+    for (std::size_t q = 0; q < local_.size(); ++q) {
+      const std::size_t c = std::size_t(local_[q]);
+      op_i_[q] = op_.local_node(net.i[c]);
+      op_j_[q] = node_j_[c] >= 0 ? op_.local_node(node_j_[c]) : -1;
+    }
   }
   version_ = net.topology_version;
 }

@@ -62,9 +62,12 @@ class ContactAssembler {
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
   CsrMatrix& matrix() { return K_; }
   const CsrMatrix& matrix() const { return K_; }
-  /// Whether assemble() also records K as its contacts' blocks (the matrix-free operator, serial
-  /// runs only: in a distributed run nothing is recorded).
-  void set_record_operator(bool on) { record_op_ = on; }
+  /// Whether assemble() also records K as its contacts' blocks (the matrix-free operator; in a
+  /// distributed run the contacts that touch an owned node, in the operator's local numbering).
+  void set_record_operator(bool on) {
+    record_op_ = on;
+    invalidate();
+  }
   /// K as its contacts' blocks, from the last assemble() (empty unless recorded).
   ContactOperator& contact_operator() { return op_; }
   const ContactOperator& contact_operator() const { return op_; }
@@ -79,6 +82,7 @@ class ContactAssembler {
   std::vector<Offsets> off_;
   std::vector<int> node_j_;
   std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
+  std::vector<int> op_i_, op_j_;  // distributed run, recording: local_'s ends in the operator's numbering
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
@@ -98,14 +102,17 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
   double* v = K_.val.data();
   const bool all = group_.serial();
   const std::size_t count = all ? net.size() : local_.size();
-  const bool record = record_op_ && all;
-  if (record) op_.begin(K_.n, count);
+  const bool record = record_op_;
+  if (record) op_.begin(all ? K_.n : 3 * (owned().size() + int(op_.ghosts().size())), count);
   for (std::size_t q = 0; q < count; ++q) {
     const std::size_t c = all ? q : std::size_t(local_[q]);
     const ContactBlock b = eval(c);
     const Offsets& o = off_[c];
     const int i = net.i[c], j = node_j_[c];
-    if (record) op_.add(i, j, b.C);
+    if (record) {
+      if (all) op_.add(i, j, b.C);
+      else op_.add(op_i_[q], op_j_[q], b.C);
+    }
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) {
         if (o.ii >= 0) {

@@ -12,13 +12,38 @@ void ContactOperator::begin(int n_dofs, std::size_t contacts) {
   touching_.clear();
 }
 
+void ContactOperator::set_layout(const NodeRange& owned, std::vector<int> ghosts) {
+  owned_ = owned;
+  if (ghosts != ghosts_) {
+    ghosts_ = std::move(ghosts);
+    ++layout_version_;
+  }
+}
+
+int ContactOperator::local_node(int a) const {
+  if (owned_.end < owned_.begin) return a;  // serial
+  if (owned_.contains(a)) return a - owned_.begin;
+  const auto it = std::lower_bound(ghosts_.begin(), ghosts_.end(), a);
+  if (it == ghosts_.end() || *it != a) return -1;
+  return owned_.size() + int(it - ghosts_.begin());
+}
+
 void ContactOperator::set_pinning(const std::vector<int>& pinned_dofs, double diag) {
-  pinned_ = pinned_dofs;
   diag_ = diag;
+  pinned_.clear();
   touching_.clear();
-  if (pinned_.empty()) return;
+  if (pinned_dofs.empty()) return;
   mask_.assign(std::size_t(n_ / 3), 0);
-  for (int d : pinned_) mask_[std::size_t(d / 3)] |= static_cast<unsigned char>(1u << (d % 3));
+  const int owned_nodes = owned_dofs() / 3;
+  bool any = false;
+  for (int d : pinned_dofs) {
+    const int a = local_node(d / 3);
+    if (a < 0 || 3 * a >= n_) continue;  // neither owned nor a ghost here: no contact of this rank sees it
+    any = true;
+    mask_[std::size_t(a)] |= static_cast<unsigned char>(1u << (d % 3));
+    if (a < owned_nodes) pinned_.push_back(3 * a + d % 3);
+  }
+  if (!any) return;
   for (std::size_t c = 0; c < entries_.size(); ++c) {
     const Entry& e = entries_[c];
     if (mask_[std::size_t(e.i)] || (e.j >= 0 && mask_[std::size_t(e.j)])) touching_.push_back(c);
@@ -51,7 +76,7 @@ void ContactOperator::multiply(const double* x, double* y) const {
     yi[1] += f[1];
     yi[2] += f[2];
   }
-  if (pinned_.empty()) return;
+  if (touching_.empty() && pinned_.empty()) return;
   // The pinned columns are zero: take back what the pinned unknowns of x contributed...
   for (std::size_t c : touching_) {
     const Entry& e = entries_[c];

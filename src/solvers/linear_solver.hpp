@@ -50,10 +50,12 @@ struct SolverOptions {
   /// run bit-identical whatever OPENBLAS_NUM_THREADS or the machine's core count say. 0 = leave the
   /// BLAS as the environment sets it (results then depend on it at round-off).
   int blas_threads = 2;
-  /// PETSc on one process: apply K in the Krylov method and in the finest level's smoother from the
+  /// PETSc: apply K in the Krylov method and in the finest level's smoother from the
   /// contacts' 3×3 blocks (ContactOperator) instead of the assembled matrix, which the
-  /// preconditioner is still built from. The same K to round-off, with less memory traffic per product.
-  bool matrix_free = false;
+  /// preconditioner is still built from. The same K to round-off, with less memory traffic per
+  /// product (cases/nio-ysz: 26.6 against 40.9 s, bench/RESULTS.md). On several processes each
+  /// rank applies its rows, with the other ends of its contacts scattered from their owners.
+  bool matrix_free = true;
 };
 
 /// Sets the BLAS thread count (OpenBLAS, found at run time; a BLAS without threads is left alone).

@@ -23,10 +23,23 @@ void create_vector(const ProcessGroup& g, int rows, int n, Vec* v) {
   if (g.serial()) check(VecCreateSeq(PETSC_COMM_SELF, n, v), "VecCreateSeq");
   else check(VecCreateMPI(g.comm(), rows, n, v), "VecCreateMPI");
 }
-/// What the matrix-free Mat (MATSHELL) applies: K from its contacts' blocks.
+/// What the matrix-free Mat (MATSHELL) applies: K from its contacts' blocks. On several processes
+/// the operator works on local vectors [owned | ghosts]: the owned part is copied in, the ghosts
+/// come through a scatter from the other ranks, and the owned rows of the result are copied out.
 struct ShellContext {
   const ContactOperator* op = nullptr;
   long products = 0;
+  // Distributed run only:
+  std::uint64_t layout = ~std::uint64_t(0);  // the operator's layout the scatter was built for
+  std::vector<double> xw, yw;                // local vectors
+  Vec ghost = nullptr;                       // the ghost part of xw, as a sequential Vec
+  VecScatter scatter = nullptr;              // global x → ghost
+  void free() {
+    if (scatter) VecScatterDestroy(&scatter);
+    if (ghost) VecDestroy(&ghost);
+    layout = ~std::uint64_t(0);
+  }
+  ~ShellContext() { free(); }
 };
 PetscErrorCode shell_multiply(Mat S, Vec x, Vec y) {
   void* ctx = nullptr;
@@ -34,12 +47,25 @@ PetscErrorCode shell_multiply(Mat S, Vec x, Vec y) {
   auto* sc = static_cast<ShellContext*>(ctx);
   const PetscScalar* px;
   PetscScalar* py;
-  PetscCall(VecGetArrayRead(x, &px));
-  PetscCall(VecGetArray(y, &py));
-  sc->op->multiply(px, py);
+  if (!sc->scatter) {  // one process: the operator works on PETSc's arrays
+    PetscCall(VecGetArrayRead(x, &px));
+    PetscCall(VecGetArray(y, &py));
+    sc->op->multiply(px, py);
+    PetscCall(VecRestoreArray(y, &py));
+    PetscCall(VecRestoreArrayRead(x, &px));
+  } else {
+    const int own = sc->op->owned_dofs();
+    PetscCall(VecScatterBegin(sc->scatter, x, sc->ghost, INSERT_VALUES, SCATTER_FORWARD));
+    PetscCall(VecGetArrayRead(x, &px));
+    std::copy(px, px + own, sc->xw.begin());
+    PetscCall(VecRestoreArrayRead(x, &px));
+    PetscCall(VecScatterEnd(sc->scatter, x, sc->ghost, INSERT_VALUES, SCATTER_FORWARD));
+    sc->op->multiply(sc->xw.data(), sc->yw.data());
+    PetscCall(VecGetArray(y, &py));
+    std::copy(sc->yw.begin(), sc->yw.begin() + own, py);
+    PetscCall(VecRestoreArray(y, &py));
+  }
   ++sc->products;
-  PetscCall(VecRestoreArray(y, &py));
-  PetscCall(VecRestoreArrayRead(x, &px));
   return 0;
 }
 void ensure_initialized() {
@@ -266,6 +292,7 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     if (m.n != K.n || m.rows != K.rows()) {
       if (m.b) VecDestroy(&m.b);
       if (m.x) VecDestroy(&m.x);
+      m.shell.free();  // its scatter was made for the old x
       create_vector(m.group, K.rows(), K.n, &m.b);
       check(VecDuplicate(m.b, &m.x), "VecDuplicate");
     }
@@ -305,11 +332,32 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
   if (m.shell.op) {
     // K·x from the contacts' blocks in CG and in the finest level's smoother; the preconditioner
     // is built from the assembled matrix.
-    SINTER_VERIFY(m.shell.op->n_dofs() == K.n, std::logic_error, "PetscSolver: the operator does not match K");
+    const ContactOperator& op = *m.shell.op;
+    SINTER_VERIFY(op.owned_dofs() == K.rows() && (!serial || op.n_dofs() == K.n), std::logic_error,
+                  "PetscSolver: the operator does not match K");
+    if (!serial && m.shell.layout != op.layout_version()) {
+      // The ghosts' values come from their owners: a scatter from the global x into xw's tail.
+      m.shell.free();
+      m.shell.xw.assign(std::size_t(op.n_dofs()), 0.0);
+      m.shell.yw.assign(std::size_t(op.n_dofs()), 0.0);
+      const int ng = 3 * int(op.ghosts().size());
+      std::vector<PetscInt> from(static_cast<std::size_t>(ng));
+      for (std::size_t g = 0; g < op.ghosts().size(); ++g)
+        for (int k = 0; k < 3; ++k) from[3 * g + std::size_t(k)] = 3 * op.ghosts()[g] + k;
+      IS is;
+      check(ISCreateGeneral(PETSC_COMM_SELF, ng, from.data(), PETSC_COPY_VALUES, &is), "ISCreateGeneral");
+      check(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, ng, m.shell.xw.data() + op.owned_dofs(), &m.shell.ghost),
+            "VecCreateSeqWithArray");
+      check(VecScatterCreate(m.x, is, m.shell.ghost, nullptr, &m.shell.scatter), "VecScatterCreate");
+      ISDestroy(&is);
+      m.shell.layout = op.layout_version();
+    }
     if (!m.S) {
-      check(MatCreateShell(PETSC_COMM_SELF, K.n, K.n, K.n, K.n, &m.shell, &m.S), "MatCreateShell");
+      check(MatCreateShell(m.group.comm(), K.rows(), K.rows(), K.n, K.n, &m.shell, &m.S), "MatCreateShell");
       check(MatShellSetOperation(m.S, MATOP_MULT, reinterpret_cast<void (*)(void)>(shell_multiply)),
             "MatShellSetOperation");
+      check(MatShellSetOperation(m.S, MATOP_MULT_TRANSPOSE, reinterpret_cast<void (*)(void)>(shell_multiply)),
+            "MatShellSetOperation");  // K is symmetric (for Krylov methods that ask for Kᵀx)
       check(MatSetBlockSize(m.S, 3), "MatSetBlockSize");
       check(MatSetOption(m.S, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
       check(MatSetOption(m.S, MAT_SPD, PETSC_TRUE), "MatSetOption");
@@ -324,12 +372,12 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
   }
 }
 
-bool PetscSolver::uses_operator() const { return impl_->opts.matrix_free && impl_->group.serial(); }
+bool PetscSolver::uses_operator() const { return impl_->opts.matrix_free; }
 
 void PetscSolver::set_operator(const ContactOperator* op) {
   Impl& m = *impl_;
   if (!uses_operator()) return;
-  if (m.S && (!op || op->n_dofs() != m.n)) MatDestroy(&m.S);  // a shell of another size
+  if (m.S && (!op || op->owned_dofs() != m.rows)) MatDestroy(&m.S);  // a shell of another size
   m.shell.op = op;
 }
 
@@ -437,6 +485,7 @@ std::string PetscSolver::summary() const {
   std::ostringstream os;
   os << "PETSc: " << m.setups << " preconditioner setups, " << m.reused_solves << " solves on an older one, "
      << m.iterations << " iterations";
+  if (m.shell.products > 0) os << ", " << m.shell.products << " matrix-free products K·x";
   return os.str();
 }
 

@@ -42,7 +42,7 @@ class PetscSolver final : public LinearSolver {
   void set_matrix(const CsrMatrix& K) override;
   SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) override;
   void set_coordinates(const Eigen::VectorXd& xyz) override;
-  /// True with SolverOptions::matrix_free on one process.
+  /// True with SolverOptions::matrix_free.
   bool uses_operator() const override;
   void set_operator(const ContactOperator* op) override;
   /// Products with the matrix-free operator so far (0 unless uses_operator()).
