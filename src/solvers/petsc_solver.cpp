@@ -289,6 +289,7 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
   static_assert(sizeof(PetscInt) == sizeof(int), "PETSc must use 32-bit indices, as CsrMatrix does");
   if (!same) {
     if (m.A) MatDestroy(&m.A);
+    if (m.S) MatDestroy(&m.S);  // made again below, of the new size (collectively, as A)
     if (m.n != K.n || m.rows != K.rows()) {
       if (m.b) VecDestroy(&m.b);
       if (m.x) VecDestroy(&m.x);
@@ -335,7 +336,8 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
     const ContactOperator& op = *m.shell.op;
     SINTER_VERIFY(op.owned_dofs() == K.rows() && (!serial || op.n_dofs() == K.n), std::logic_error,
                   "PetscSolver: the operator does not match K");
-    if (!serial && m.shell.layout != op.layout_version()) {
+    // A rank's ghosts may change while another's stay, and a scatter is made by all ranks together.
+    if (!serial && m.group.max(m.shell.layout != op.layout_version() ? 1.0 : 0.0) > 0.0) {
       // The ghosts' values come from their owners: a scatter from the global x into xw's tail.
       m.shell.free();
       m.shell.xw.assign(std::size_t(op.n_dofs()), 0.0);
@@ -377,8 +379,7 @@ bool PetscSolver::uses_operator() const { return impl_->opts.matrix_free; }
 void PetscSolver::set_operator(const ContactOperator* op) {
   Impl& m = *impl_;
   if (!uses_operator()) return;
-  if (m.S && (!op || op->owned_dofs() != m.rows)) MatDestroy(&m.S);  // a shell of another size
-  m.shell.op = op;
+  m.shell.op = op;  // the shell is remade with the Mat of a new pattern (set_matrix)
 }
 
 long PetscSolver::operator_products() const { return impl_->shell.products; }
