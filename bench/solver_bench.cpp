@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
   std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
-  bool matrix_free = false;
+  bool assembled = false;
   double dt = 0.0;
   std::vector<std::string> petsc_args;
   app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
   app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
   app.add_option("--numbering", numbering, "particle numbering of a green state: morton (as sinter) | slabs (experiment)");
-  app.add_flag("--matrix-free", matrix_free, "PETSc on one process: K·x from the contacts' blocks (solver.matrix_free)");
+  app.add_flag("--assembled", assembled, "PETSc: K·x from the assembled matrix (solver.matrix_free = false)");
   app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps,
                  "then run this many sintering steps as a run would (step control, warm starts, the case's "
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
       c.solver.backend = backend;
       if (!ordering.empty()) c.solver.cholmod_ordering = ordering;
       if (!near_null.empty()) c.solver.near_null_space = near_null;
-      if (matrix_free) c.solver.matrix_free = true;
+      if (assembled) c.solver.matrix_free = false;
       return c;
     };
     CaseSettings cs = load_settings();
@@ -197,12 +197,14 @@ int main(int argc, char** argv) {
     }
     const double t_copy = (now() - t0) / reps;
     if (const ContactOperator& op = stepper.assembler().contact_operator(); !op.empty()) {
-      // The same product from the contacts' blocks (--matrix-free): 56 bytes per contact plus the vectors.
+      // The same product from the contacts' blocks (solver.matrix_free): 56 bytes per contact plus
+      // the vectors, which are the operator's local ones (the rank's nodes and ghosts).
+      std::vector<double> xo(std::size_t(op.n_dofs()), 1.0), yo(xo.size());
       t0 = now();
-      for (int r = 0; r < reps; ++r) op.multiply(x.data(), y.data());
+      for (int r = 0; r < reps; ++r) op.multiply(xo.data(), yo.data());
       const double t_op = (now() - t0) / reps;
       out["t_operator_s"] = t_op;
-      out["operator_gb_per_s"] = (double(op.size()) * 56 + 3.0 * 8 * K.n) / t_op * 1e-9;
+      out["operator_gb_per_s"] = (double(op.size()) * 56 + 2.0 * 8 * double(xo.size())) / t_op * 1e-9;
     }
     out["matrix_nonzeros"] = K.val.size();
     out["matrix_explicit_zeros"] = std::count(K.val.begin(), K.val.end(), 0.0);  // pattern kept for near pairs

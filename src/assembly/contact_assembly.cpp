@@ -79,6 +79,7 @@ void ContactAssembler::release() {
   std::vector<int>().swap(local_);
   std::vector<int>().swap(op_i_);
   std::vector<int>().swap(op_j_);
+  std::vector<int>().swap(op_pos_);
   op_.release();
 }
 
@@ -124,6 +125,22 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
       op_i_[q] = op_.local_node(net.i[c]);
       op_j_[q] = node_j_[c] >= 0 ? op_.local_node(node_j_[c]) : -1;
     }
+  }
+  if (record_op_) {
+    // The operator's order: by the lower (local) node of each contact, stable (a counting sort),
+    // so that a product walks x and y along the spatial numbering instead of the network's order.
+    const bool all = group_.serial();
+    const std::size_t count = all ? net.size() : local_.size();
+    const int nodes = all ? n_particles_ + 1 : own.size() + int(op_.ghosts().size());
+    std::vector<int> start(std::size_t(nodes) + 1, 0);
+    op_pos_.resize(count);
+    for (std::size_t q = 0; q < count; ++q) {
+      const int i = all ? net.i[q] : op_i_[q], j = all ? node_j_[q] : op_j_[q];
+      op_pos_[q] = j >= 0 ? std::min(i, j) : i;
+      ++start[std::size_t(op_pos_[q]) + 1];
+    }
+    for (std::size_t a = 0; a < std::size_t(nodes); ++a) start[a + 1] += start[a];
+    for (std::size_t q = 0; q < count; ++q) op_pos_[q] = start[std::size_t(op_pos_[q])]++;
   }
   version_ = net.topology_version;
 }

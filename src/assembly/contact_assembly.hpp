@@ -83,6 +83,7 @@ class ContactAssembler {
   std::vector<int> node_j_;
   std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
   std::vector<int> op_i_, op_j_;  // distributed run, recording: local_'s ends in the operator's numbering
+  std::vector<int> op_pos_;       // recording: each assembled contact's place in the operator
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
@@ -110,8 +111,8 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
     const Offsets& o = off_[c];
     const int i = net.i[c], j = node_j_[c];
     if (record) {
-      if (all) op_.add(i, j, b.C);
-      else op_.add(op_i_[q], op_j_[q], b.C);
+      if (all) op_.set(std::size_t(op_pos_[q]), i, j, b.C);
+      else op_.set(std::size_t(op_pos_[q]), op_i_[q], op_j_[q], b.C);
     }
     for (int r = 0; r < 3; ++r)
       for (int s = 0; s < 3; ++s) {

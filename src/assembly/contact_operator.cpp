@@ -6,8 +6,8 @@ namespace sinter {
 
 void ContactOperator::begin(int n_dofs, std::size_t contacts) {
   n_ = n_dofs;
-  entries_.clear();
-  if (entries_.capacity() < contacts) entries_.reserve(contacts + contacts / 8);
+  if (entries_.capacity() < contacts) entries_.reserve(contacts + contacts / 8);  // room to grow
+  entries_.resize(contacts);
   pinned_.clear();
   touching_.clear();
 }

@@ -24,15 +24,17 @@ namespace sinter {
 /// [owned | ghosts] of which only the owned rows of y are K x (the ghost rows are partial sums).
 class ContactOperator {
  public:
-  /// Starts a new operator on n_dofs unknowns (3 per local node); room for `contacts` blocks.
+  /// Starts a new operator on n_dofs unknowns (3 per local node) with `contacts` blocks, each to
+  /// be given by set().
   void begin(int n_dofs, std::size_t contacts);
   /// Distributed run: the owned node range and the ghost nodes (sorted global indices, none
   /// owned). Serial: never called (or with no ghosts and all nodes owned).
   void set_layout(const NodeRange& owned, std::vector<int> ghosts);
-  /// Appends contact (i, j) (local nodes; j = −1: the fixed ground) with block C (symmetric: its
-  /// upper triangle is kept).
-  void add(int i, int j, const Eigen::Matrix3d& C) {
-    entries_.push_back(Entry{i, j, {C(0, 0), C(0, 1), C(0, 2), C(1, 1), C(1, 2), C(2, 2)}});
+  /// Block k: contact (i, j) (local nodes; j = −1: the fixed ground) with block C (symmetric: its
+  /// upper triangle is kept). The blocks are applied in the order of k: an order along the nodes
+  /// (ContactAssembler sorts by the lower node) keeps the reads of x and writes of y local.
+  void set(std::size_t k, int i, int j, const Eigen::Matrix3d& C) {
+    entries_[k] = Entry{i, j, {C(0, 0), C(0, 1), C(0, 2), C(1, 1), C(1, 2), C(2, 2)}};
   }
   /// The unknowns pinned by the null-space handling (global dofs) and the diagonal value they get.
   void set_pinning(const std::vector<int>& pinned_dofs, double diag);
