@@ -80,6 +80,7 @@ void ContactAssembler::release() {
   std::vector<int>().swap(op_i_);
   std::vector<int>().swap(op_j_);
   std::vector<int>().swap(op_pos_);
+  std::vector<int>().swap(op_start_);
   op_.release();
 }
 
@@ -132,7 +133,8 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
     const bool all = group_.serial();
     const std::size_t count = all ? net.size() : local_.size();
     const int nodes = all ? n_particles_ + 1 : own.size() + int(op_.ghosts().size());
-    std::vector<int> start(std::size_t(nodes) + 1, 0);
+    std::vector<int>& start = op_start_;
+    start.assign(std::size_t(nodes) + 1, 0);
     op_pos_.resize(count);
     for (std::size_t q = 0; q < count; ++q) {
       const int i = all ? net.i[q] : op_i_[q], j = all ? node_j_[q] : op_j_[q];

@@ -84,6 +84,7 @@ class ContactAssembler {
   std::vector<int> local_;  // distributed run: the contacts touching an owned node, in order
   std::vector<int> op_i_, op_j_;  // distributed run, recording: local_'s ends in the operator's numbering
   std::vector<int> op_pos_;       // recording: each assembled contact's place in the operator
+  std::vector<int> op_start_;     // recording: the counting sort's buckets (kept, not reallocated per step)
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
