@@ -423,9 +423,13 @@ TEST(Backends, PetscCgStopsOnTheTrueResidual) {
 // point-block Jacobi and Chebyshev's own eigenvalue estimate (method.md, "Linear solvers"); with
 // another preconditioner they stay out (PETSc would list them as unused options).
 TEST(Backends, PetscGamgDefaults) {
-  // The options database is the process's: start from a clean one whatever ran before in this process.
-  for (const char* o : {"-mg_levels_pc_type", "-pc_gamg_use_sa_esteig", "-pc_type", "-ksp_type"})
-    PetscOptionsClearValue(nullptr, o);
+  // The options database is the process's: start from a clean one whatever ran before in this
+  // process (before PETSc is initialized there is no database, and nothing to clear).
+  PetscBool initialized = PETSC_FALSE;
+  PetscInitialized(&initialized);
+  if (initialized)
+    for (const char* o : {"-mg_levels_pc_type", "-pc_gamg_use_sa_esteig", "-pc_type", "-ksp_type"})
+      PetscOptionsClearValue(nullptr, o);
   char value[64] = "";
   PetscBool set = PETSC_FALSE;
   SolverOptions so;
