@@ -35,6 +35,8 @@ std::vector<std::string> unused_petsc_options();
 /// PETSc KSP backend. On a process group of several ranks (a distributed run) it solves with a
 /// parallel matrix (MPIAIJ, block size 3) made of the rows each rank holds (CsrMatrix::row0,
 /// rows()); b and x stay whole on every rank: each rank hands in its rows of b and gets all of x.
+/// With SolverOptions::matrix_free and an operator given (set_operator), the Krylov method and the
+/// finest smoother apply K from the contacts' blocks, and the preconditioner is built from K.
 class PetscSolver final : public LinearSolver {
  public:
   explicit PetscSolver(const SolverOptions& opts, const ProcessGroup& group = ProcessGroup());
