@@ -133,6 +133,7 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
     const bool all = group_.serial();
     const std::size_t count = all ? net.size() : local_.size();
     const int nodes = all ? n_particles_ + 1 : own.size() + int(op_.ghosts().size());
+    op_nodes_ = nodes;
     std::vector<int>& start = op_start_;
     start.assign(std::size_t(nodes) + 1, 0);
     op_pos_.resize(count);

@@ -85,6 +85,7 @@ class ContactAssembler {
   std::vector<int> op_i_, op_j_;  // distributed run, recording: local_'s ends in the operator's numbering
   std::vector<int> op_pos_;       // recording: each assembled contact's place in the operator
   std::vector<int> op_start_;     // recording: the counting sort's buckets (kept, not reallocated per step)
+  int op_nodes_ = 0;              // recording: nodes of the operator's numbering (owned, then ghosts)
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
@@ -105,7 +106,7 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
   const bool all = group_.serial();
   const std::size_t count = all ? net.size() : local_.size();
   const bool record = record_op_;
-  if (record) op_.begin(all ? K_.n : 3 * (owned().size() + int(op_.ghosts().size())), count);
+  if (record) op_.begin(3 * op_nodes_, count);
   for (std::size_t q = 0; q < count; ++q) {
     const std::size_t c = all ? q : std::size_t(local_[q]);
     const ContactBlock b = eval(c);
