@@ -75,6 +75,8 @@ add_library(sinter_core
   src/app/analyze.cpp
   src/app/resources.cpp
   src/parallel/process_group.cpp
+  src/parallel/partition.cpp
+  src/parallel/null_space_share.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
 # The C interface of MPI only (Open MPI would otherwise pull in its C++ bindings and libmpi_cxx).

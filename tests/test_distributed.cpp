@@ -14,6 +14,7 @@
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "assembly/null_space.hpp"
+#include "parallel/partition.hpp"
 #include "io/snapshot.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
@@ -533,6 +534,140 @@ TEST(Distributed, ReductionReachesTheSerialEquilibrium) {
   EXPECT_LT(diff, 1e-7 * test::kClusterRadius);
   EXPECT_GT(diff, 0.0) << "the two runs should differ by the solver tolerance, not be the same run";
   EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+}
+
+namespace {
+/// The particles of `whole` within `halo` of one of [begin, end) (brute force), as global nodes.
+std::vector<int> brute_ghosts(const Sample& whole, int begin, int end, double halo) {
+  std::vector<int> out;
+  for (int b = 0; b < int(whole.p.size()); ++b) {
+    if (b >= begin && b < end) continue;
+    for (int a = begin; a < end; ++a)
+      if ((whole.p.x[std::size_t(a)] - whole.p.x[std::size_t(b)]).norm() <= halo) {
+        out.push_back(b);
+        break;
+      }
+  }
+  return out;
+}
+
+/// Checks a share against the whole it was made from: its own particles, every neighbour within
+/// halo as a ghost (and the other ends of its contacts), and the contacts with an owned end.
+void expect_share_of(const Sample& whole, const ContactNetwork& wnet, const Sample& s, const ContactNetwork& net,
+                     const ProcessGroup& g, double halo) {
+  const Share& sh = s.share;
+  ASSERT_TRUE(sh.active);
+  const NodeRange own = g.owned_particles(int(whole.p.size()));
+  ASSERT_EQ(sh.owned_begin, own.begin);
+  ASSERT_EQ(sh.n_owned, own.size());
+  EXPECT_EQ(g.sum(long(sh.n_owned)), long(whole.p.size()));
+  const int n = int(s.p.size());
+  for (int a = 0; a < n; ++a) {
+    const std::size_t G = std::size_t(sh.global_node(a, n));
+    EXPECT_EQ(s.p.id[std::size_t(a)], whole.p.id[G]);
+    EXPECT_EQ(s.p.x[std::size_t(a)], whole.p.x[G]) << "a ghost is the owner's copy, bit for bit";
+    EXPECT_EQ(s.p.radius[std::size_t(a)], whole.p.radius[G]);
+  }
+  std::vector<int> want = brute_ghosts(whole, own.begin, own.end, halo);
+  std::vector<int> have = sh.ghost_node;
+  // A contact's other end is a ghost too (within halo anyway for bonded spheres).
+  for (std::size_t c = 0; c < wnet.size(); ++c)
+    if (wnet.kind[c] == ContactKind::Pair && own.contains(wnet.i[c]) != own.contains(wnet.j[c]))
+      want.push_back(own.contains(wnet.i[c]) ? wnet.j[c] : wnet.i[c]);
+  std::sort(want.begin(), want.end());
+  want.erase(std::unique(want.begin(), want.end()), want.end());
+  EXPECT_TRUE(std::is_sorted(have.begin(), have.end()));
+  EXPECT_EQ(have, want);
+  long expected = 0;
+  for (std::size_t c = 0; c < wnet.size(); ++c) {
+    const int j = wnet.kind[c] == ContactKind::Pair ? wnet.j[c] : -1;
+    if (own.contains(wnet.i[c]) || (j >= 0 && own.contains(j))) ++expected;
+  }
+  ASSERT_EQ(long(net.size()), expected);
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const int gi = sh.global_node(net.i[c], n);
+    const int gj = net.kind[c] == ContactKind::Pair ? sh.global_node(net.j[c], n) : -1;
+    bool found = false;
+    for (std::size_t w = 0; w < wnet.size() && !found; ++w)
+      found = wnet.i[w] == gi && wnet.kind[w] == net.kind[c] &&
+              (net.kind[c] != ContactKind::Pair || wnet.j[w] == gj) && wnet.a2[w] == net.a2[c];
+    EXPECT_TRUE(found) << "local contact " << c << " (" << gi << ", " << gj << ") is not in the whole network";
+  }
+  EXPECT_EQ(whole_contacts(s, net, g), long(wnet.size()));
+}
+}  // namespace
+
+// Each rank's share holds its own particles, every particle within the halo of them as a ghost
+// (an exact copy), and the contacts that touch its particles; after the particles move (some of
+// them across the boundary between two ranks' regions), refreshing the ghosts from the owners gives
+// the share of the moved sample.
+TEST(Distributed, ShareHoldsOwnParticlesGhostsAndTheirContacts) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  const double halo = 3.0 * st.s.max_radius();
+  Sample s;
+  ContactNetwork net;
+  make_share(st.s, st.net, g, halo, s, net);
+  expect_share_of(st.s, st.net, s, net, g, halo);
+  EXPECT_GT(g.sum(long(s.share.ghost_node.size())), 0L);
+  // A shear that carries particles far past one another, applied to the whole and to the share alike.
+  const double lz = st.s.box.top_z;
+  auto moved = [&](const Vec3& x) { return Vec3(x.x() + 2.0e-6 * x.z() / lz, x.y(), x.z() * 0.9); };
+  for (Vec3& x : st.s.p.x) x = moved(x);
+  for (Vec3& x : s.p.x) x = moved(x);
+  refresh_ghosts(s, net, g, halo);
+  expect_share_of(st.s, st.net, s, net, g, halo);
+}
+
+// The null space of a distributed sample (clusters across ranks, isolated particles, floating
+// clusters) is the serial one: the same pinned unknowns at every local node, the same cluster
+// sizes and flags, and the same velocities after removing the null modes.
+TEST(Distributed, NullSpaceOfAShareIsTheSerialOne) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  // Drop about half the bonds (deterministically): small clusters, floating ones, isolated particles.
+  std::vector<bool> drop(st.net.size());
+  for (std::size_t c = 0; c < st.net.size(); ++c) drop[c] = (st.net.i[c] * 7 + (st.net.j[c] + 2) * 13) % 9 < 5;
+  st.net.remove(drop);
+  const NullSpaceInfo ref = analyze_null_space(int(st.s.p.size()), st.net, true, false);
+  ASSERT_GT(ref.isolated_particles, 0);
+  ASSERT_GT(ref.floating_clusters, 0);
+  Sample s;
+  ContactNetwork net;
+  make_share(st.s, st.net, g, 3.0 * st.s.max_radius(), s, net);
+  const NullSpaceInfo got = analyze_null_space(s, net, true, false, g);
+  EXPECT_EQ(got.isolated_particles, ref.isolated_particles);
+  EXPECT_EQ(got.floating_clusters, ref.floating_clusters);
+  EXPECT_EQ(got.plate_free, ref.plate_free);
+  const int n = int(s.p.size()), N = int(st.s.p.size());
+  auto pinned = [](const NullSpaceInfo& i, int d) { return std::binary_search(i.pinned_dofs.begin(), i.pinned_dofs.end(), d); };
+  for (int a = 0; a <= n; ++a) {
+    const int G = s.share.global_node(a, n);
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(pinned(got, 3 * G + d), pinned(ref, 3 * G + d)) << "node " << G << " dof " << d;
+    if (a == n) break;
+    const int kx = got.xy_cluster[std::size_t(a)], rx = ref.xy_cluster[std::size_t(G)];
+    ASSERT_EQ(kx < 0, rx < 0) << "node " << G;
+    if (kx >= 0) {
+      EXPECT_EQ(got.xy_size[std::size_t(kx)], ref.xy_size[std::size_t(rx)]);
+      EXPECT_EQ(got.xy_label[std::size_t(kx)], ref.xy_label[std::size_t(rx)]);
+    }
+    const int kz = got.z_cluster[std::size_t(a)], rz = ref.z_cluster[std::size_t(G)];
+    ASSERT_EQ(kz < 0, rz < 0);
+    if (kz >= 0) {
+      EXPECT_EQ(got.z_size[std::size_t(kz)], ref.z_size[std::size_t(rz)]);
+      EXPECT_EQ(got.z_grounded[std::size_t(kz)], ref.z_grounded[std::size_t(rz)]);
+    }
+  }
+  // Velocities: any field, the same on every rank; the share's local entries against the serial.
+  Eigen::VectorXd V(3 * (N + 1)), v(3 * (n + 1));
+  for (int k = 0; k < V.size(); ++k) V[k] = std::sin(0.37 * k + 1.0);
+  for (int a = 0; a <= n; ++a) v.segment<3>(3 * a) = V.segment<3>(3 * s.share.global_node(a, n));
+  remove_null_modes(ref, N, V);
+  remove_null_modes(got, s, v, g);
+  double err = 0.0;
+  for (int a = 0; a <= n; ++a)
+    err = std::max(err, (v.segment<3>(3 * a) - V.segment<3>(3 * s.share.global_node(a, n))).cwiseAbs().maxCoeff());
+  EXPECT_LT(err, 1e-13);
 }
 
 int main(int argc, char** argv) {

@@ -75,6 +75,8 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
   info.plate_free = !(plate_present && plate_bonded);
   const std::vector<int> axy = label(uxy, n, degree, info.xy_cluster, info.xy_size);
   const std::vector<int> az = label(uz, n, degree, info.z_cluster, info.z_size);
+  info.xy_label.assign(axy.begin(), axy.end());
+  info.z_label.assign(az.begin(), az.end());
   info.xy_fixed.assign(axy.size(), false);
   if (tangential_planes)
     for (int a = 0; a < n; ++a)

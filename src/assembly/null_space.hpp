@@ -29,7 +29,9 @@ struct NullSpaceInfo {
   std::vector<int> z_cluster;    ///< per node (particles, then the plate): cluster through all bonds
   std::vector<int> z_size;       ///< particles per z cluster
   std::vector<bool> z_grounded;  ///< z cluster bonded (maybe through the plate) to the bottom
-  std::vector<int> pinned_dofs;  ///< sorted list of pinned scalar dofs
+  std::vector<long> xy_label;    ///< per xy cluster: its anchor, the smallest (global) node in it
+  std::vector<long> z_label;     ///< per z cluster: its anchor, the smallest (global) particle node in it
+  std::vector<int> pinned_dofs;  ///< sorted list of pinned scalar dofs (global numbering)
   int isolated_particles = 0;    ///< particles with no bond at all
   int floating_clusters = 0;     ///< clusters of >= 2 particles bonded to no grounded plane
   bool plate_free = true;        ///< plate has no bond (its z is pinned)
@@ -39,6 +41,15 @@ struct NullSpaceInfo {
 /// tangential_planes: plane bonds carry tangential force (eta_plane > 0).
 NullSpaceInfo analyze_null_space(int n_particles, const ContactNetwork& net, bool plate_present,
                                  bool tangential_planes = false);
+
+/// The same for a sample that may be one rank's share of a distributed one (Sample::share;
+/// collective then): the clusters are those of the whole network, found by a union-find of each
+/// rank's contacts whose labels (each cluster's smallest global node, the serial anchor) are agreed
+/// on with the ranks that hold the same particles. Per-particle fields index the local particles
+/// (the plate is local node N_local), sizes and flags are the whole clusters', and the pinned dofs
+/// are global: those of the local nodes and of the local clusters' anchors.
+NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, bool plate_present,
+                                 bool tangential_planes, const ProcessGroup& group);
 
 /// An entry of CsrMatrix::val that was replaced, and the value it held: (offset, value).
 using SavedEntries = std::vector<std::pair<int, double>>;
@@ -57,5 +68,9 @@ void swap_entries(CsrMatrix& K, SavedEntries& saved);
 /// Removes the null-space components from a solution V (mean x/y velocity of each laterally free
 /// cluster, mean z velocity of each floating cluster), so V does not depend on which dof was pinned.
 void remove_null_modes(const NullSpaceInfo& info, int n_particles, Eigen::VectorXd& V);
+/// The same for the local velocities (3 per local particle, then the plate) of a sample that may be
+/// a share (collective then): the clusters' means are summed over the ranks by their owners, and the
+/// ghosts get the same correction as on the rank that owns them.
+void remove_null_modes(const NullSpaceInfo& info, const Sample& s, Eigen::VectorXd& V, const ProcessGroup& group);
 
 }  // namespace sinter

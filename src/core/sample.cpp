@@ -83,11 +83,13 @@ std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind) {
 }
 
 double Sample::mean_radius() const {
+  if (share.active) return share.mean_radius;
   if (p.size() == 0) return 0.0;
   return std::accumulate(p.radius.begin(), p.radius.end(), 0.0) / double(p.size());
 }
 
 double Sample::max_radius() const {
+  if (share.active) return share.max_radius;
   return p.size() ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
 }
 

@@ -46,12 +46,33 @@ struct Box {
   bool bottom_free = false;  ///< no bottom plane (reduction): measuring regions keep a margin from the bottom surface too
 };
 
+/// One rank's part of a sample in a distributed run (parallel/partition.hpp): the particles
+/// [0, n_owned) of Particles are this rank's own, the global nodes [owned_begin, owned_begin +
+/// n_owned) of the whole sample's spatial numbering; the rest are ghosts, copies of other ranks'
+/// particles near these, in ascending global node. Inactive: the particles are the whole sample.
+struct Share {
+  bool active = false;
+  int n_global = 0;              ///< particles in the whole sample (the plate is node n_global)
+  int owned_begin = 0;           ///< global node of local particle 0
+  int n_owned = 0;               ///< particles owned here (local 0 .. n_owned − 1)
+  std::vector<int> ghost_node;   ///< global node of local particle n_owned + k, ascending
+  double mean_radius = 0.0;      ///< of the whole sample, m
+  double max_radius = 0.0;       ///< of the whole sample, m
+  /// Global node of local particle a (a = the local particle count: the plate).
+  int global_node(int a, int n_local) const {
+    if (a < n_owned) return owned_begin + a;
+    return a == n_local ? n_global : ghost_node[std::size_t(a - n_owned)];
+  }
+};
+
 /// A sample: particles plus box plus the clock of the process.
 struct Sample {
   Particles p;
   Box box;
   double time = 0.0;  ///< physical sintering time, s
   long step = 0;      ///< sintering step counter
+  Share share;        ///< inactive unless this is one rank's part of a distributed sample
+  /// Mean and largest radius (m) of the whole sample (also when this is one rank's share).
   double mean_radius() const;
   double max_radius() const;
   double solid_volume() const;  ///< sum of particle volumes (overlaps counted twice), m^3

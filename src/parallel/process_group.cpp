@@ -35,6 +35,50 @@ double ProcessGroup::max(double v) const {
   return out;
 }
 
+double ProcessGroup::min(double v) const {
+  if (size_ == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MIN, comm_);
+  return out;
+}
+
+long ProcessGroup::exclusive_sum(long v) const {
+  if (size_ == 1) return 0;
+  long out = 0;
+  MPI_Exscan(&v, &out, 1, MPI_LONG, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : out;
+}
+
+std::vector<char> ProcessGroup::exchange(const std::vector<std::vector<char>>& send, std::vector<int>* from) const {
+  SINTER_VERIFY(int(send.size()) == size_, std::logic_error, "exchange: one buffer per rank expected");
+  if (size_ == 1) {
+    if (from) *from = {int(send[0].size())};
+    return send[0];
+  }
+  const std::size_t P = std::size_t(size_);
+  std::vector<int> scount(P), sdispl(P), rcount(P), rdispl(P);
+  std::vector<char> flat;
+  for (std::size_t q = 0; q < P; ++q) {
+    SINTER_VERIFY(send[q].size() < std::size_t(1) << 30, std::logic_error, "exchange: buffer too large");
+    scount[q] = int(send[q].size());
+    sdispl[q] = int(flat.size());
+    flat.insert(flat.end(), send[q].begin(), send[q].end());
+  }
+  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm_);
+  long total = 0;
+  for (std::size_t q = 0; q < P; ++q) {
+    rdispl[q] = int(total);
+    total += rcount[q];
+  }
+  SINTER_VERIFY(total < long(1) << 31, std::logic_error, "exchange: received buffer too large");
+  std::vector<char> recv(std::size_t(total) + 1);  // + 1: a valid pointer when nothing comes
+  MPI_Alltoallv(flat.data(), scount.data(), sdispl.data(), MPI_BYTE, recv.data(), rcount.data(), rdispl.data(),
+                MPI_BYTE, comm_);
+  recv.resize(std::size_t(total));
+  if (from) *from = rcount;
+  return recv;
+}
+
 bool ProcessGroup::all_true(bool v) const {
   if (size_ == 1) return v;
   int mine = v ? 1 : 0, all = 0;

@@ -44,6 +44,13 @@ class ProcessGroup {
   void barrier() const;
   /// Largest value over the processes.
   double max(double v) const;
+  /// Smallest value over the processes.
+  double min(double v) const;
+  /// The sum of v over the ranks below this one (0 on rank 0).
+  long exclusive_sum(long v) const;
+  /// Personalized all-to-all of bytes: send[q] goes to rank q; returns what every rank sent here,
+  /// concatenated in rank order, with from[q] the bytes that came from rank q (collective).
+  std::vector<char> exchange(const std::vector<std::vector<char>>& send, std::vector<int>* from = nullptr) const;
   /// True on every process if v is true on every process.
   bool all_true(bool v) const;
   /// Sum over the processes.

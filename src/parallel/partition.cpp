@@ -1,0 +1,227 @@
+#include "parallel/partition.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+#include <numeric>
+
+#include "assembly/cell_list.hpp"
+#include "core/error.hpp"
+
+namespace sinter {
+
+namespace {
+/// A particle as it travels to the rank that holds it as a ghost.
+struct GhostRecord {
+  std::int64_t id;
+  double x, y, z, r;
+  int node, material, species, layer;
+};
+
+/// Distance (m) from point p to the box [lo, hi] (0 inside; +inf for an empty box).
+double box_distance(const Vec3& p, const double* lo, const double* hi) {
+  if (lo[0] > hi[0]) return std::numeric_limits<double>::infinity();
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
+    d2 += e * e;
+  }
+  return std::sqrt(d2);
+}
+
+/// s holds its owned particles (the first share.n_owned; anything after them is dropped); gi, gj
+/// are the contacts' ends as global nodes (gj < 0 for planes). Fetches the ghosts from their
+/// owners and renumbers the contacts locally.
+void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, const std::vector<int>& gj,
+                    const ProcessGroup& group, double halo) {
+  Share& sh = s.share;
+  const int n_own = sh.n_owned;
+  Particles& p = s.p;
+  p.id.resize(std::size_t(n_own));
+  p.x.resize(std::size_t(n_own));
+  p.radius.resize(std::size_t(n_own));
+  p.material.resize(std::size_t(n_own));
+  p.species.resize(std::size_t(n_own));
+  p.layer.resize(std::size_t(n_own));
+
+  // Every rank's bounding box of its owned centres.
+  std::vector<double> box(6);
+  for (int k = 0; k < 3; ++k) {
+    box[std::size_t(k)] = std::numeric_limits<double>::infinity();
+    box[std::size_t(k + 3)] = -std::numeric_limits<double>::infinity();
+  }
+  for (int a = 0; a < n_own; ++a)
+    for (int k = 0; k < 3; ++k) {
+      box[std::size_t(k)] = std::min(box[std::size_t(k)], p.x[std::size_t(a)][k]);
+      box[std::size_t(k + 3)] = std::max(box[std::size_t(k + 3)], p.x[std::size_t(a)][k]);
+    }
+  const std::vector<double> boxes = group.all_of(box);
+  const int P = group.size();
+  std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
+  for (int q = 0; q < P; ++q) {
+    if (q == group.rank()) continue;
+    const double* lo = &boxes[std::size_t(6 * q)];
+    const double* hi = lo + 3;
+    for (int a = 0; a < n_own; ++a) {
+      const std::size_t k = std::size_t(a);
+      if (box_distance(p.x[k], lo, hi) > halo) continue;
+      const GhostRecord g{p.id[k], p.x[k].x(), p.x[k].y(), p.x[k].z(), p.radius[k], sh.owned_begin + a, p.material[k],
+                          p.species[k], p.layer[k]};
+      std::vector<char>& b = send[std::size_t(q)];
+      const std::size_t at = b.size();
+      b.resize(at + sizeof g);
+      std::memcpy(b.data() + at, &g, sizeof g);
+    }
+  }
+  const std::vector<char> recv = group.exchange(send);
+  std::vector<GhostRecord> cand(recv.size() / sizeof(GhostRecord));
+  if (!cand.empty()) std::memcpy(cand.data(), recv.data(), cand.size() * sizeof(GhostRecord));
+
+  // Keep the candidates within halo of an owned centre (cells of edge halo).
+  std::vector<char> keep(cand.size(), 0);
+  if (!cand.empty() && n_own > 0) {
+    std::vector<Vec3> pts(p.x.begin(), p.x.end());
+    for (const GhostRecord& g : cand) pts.emplace_back(g.x, g.y, g.z);
+    CellList cells;
+    cells.build(pts, halo, false, 0.0, 0.0);
+    const double h2 = halo * halo;
+    cells.for_each_pair(pts, [&](int a, int b, const Vec3& d) {
+      if ((a < n_own) == (b < n_own) || d.squaredNorm() > h2) return;
+      keep[std::size_t(std::max(a, b) - n_own)] = 1;
+    });
+  }
+  // The other ends of the contacts must be ghosts whatever their distance.
+  std::vector<int> needed;
+  for (std::size_t c = 0; c < gi.size(); ++c)
+    for (int g : {gi[c], gj[c]})
+      if (g >= 0 && g < sh.n_global && (g < sh.owned_begin || g >= sh.owned_begin + n_own)) needed.push_back(g);
+  std::sort(needed.begin(), needed.end());
+  needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < cand.size(); ++k)
+    if (keep[k] || std::binary_search(needed.begin(), needed.end(), cand[k].node)) order.push_back(k);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cand[a].node < cand[b].node; });
+  sh.ghost_node.clear();
+  for (std::size_t k : order) {
+    const GhostRecord& g = cand[k];
+    p.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+    sh.ghost_node.push_back(g.node);
+  }
+  for (int g : needed)
+    SINTER_VERIFY(std::binary_search(sh.ghost_node.begin(), sh.ghost_node.end(), g), std::logic_error,
+                  "distributed state: particle node " << g << " of a contact was not sent by its owner (halo " << halo
+                                                      << " m too small?)");
+  // The contacts in local indices.
+  auto local = [&](int g) {
+    if (g >= sh.owned_begin && g < sh.owned_begin + n_own) return g - sh.owned_begin;
+    return n_own + int(std::lower_bound(sh.ghost_node.begin(), sh.ghost_node.end(), g) - sh.ghost_node.begin());
+  };
+  for (std::size_t c = 0; c < gi.size(); ++c) {
+    net.i[c] = local(gi[c]);
+    net.j[c] = gj[c] >= 0 ? local(gj[c]) : -1;
+  }
+  net.rebuild_keys();
+  ++net.topology_version;
+}
+
+/// The contacts' ends as global nodes.
+void global_ends(const Sample& s, const ContactNetwork& net, std::vector<int>& gi, std::vector<int>& gj) {
+  const int n = int(s.p.size());
+  gi.resize(net.size());
+  gj.resize(net.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    gi[c] = s.share.global_node(net.i[c], n);
+    gj[c] = net.kind[c] == ContactKind::Pair ? s.share.global_node(net.j[c], n) : -1;
+  }
+}
+}  // namespace
+
+void make_share(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, double halo,
+                Sample& local, ContactNetwork& net) {
+  if (group.serial()) {
+    local = whole;
+    local.share = Share{};
+    net = whole_net;
+    return;
+  }
+  SINTER_VERIFY(!whole.box.periodic_xy, std::logic_error, "a distributed sample must not be periodic");
+  const int N = int(whole.p.size());
+  const NodeRange own = group.owned_particles(N);
+  local.box = whole.box;
+  local.time = whole.time;
+  local.step = whole.step;
+  local.p = Particles{};
+  for (int a = own.begin; a < own.end; ++a) {
+    const std::size_t k = std::size_t(a);
+    local.p.add(whole.p.id[k], whole.p.x[k], whole.p.radius[k], whole.p.material[k], whole.p.species[k],
+                whole.p.layer[k]);
+  }
+  local.share = Share{true, N, own.begin, own.size(), {}, whole.mean_radius(), whole.max_radius()};
+  net.clear();
+  std::vector<int> gi, gj;
+  for (std::size_t c = 0; c < whole_net.size(); ++c) {
+    const int i = whole_net.i[c], j = whole_net.kind[c] == ContactKind::Pair ? whole_net.j[c] : -1;
+    if (!own.contains(i) && !(j >= 0 && own.contains(j))) continue;
+    gi.push_back(i);
+    gj.push_back(j);
+    // Placeholder ends (renumbered below); add() keeps the bond state.
+    net.i.push_back(0);
+    net.j.push_back(j >= 0 ? 0 : -1);
+    net.kind.push_back(whole_net.kind[c]);
+    net.a2.push_back(whole_net.a2[c]);
+    net.h.push_back(whole_net.h[c]);
+  }
+  rebuild_ghosts(local, net, gi, gj, group, halo);
+}
+
+void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo) {
+  if (!s.share.active) return;
+  std::vector<int> gi, gj;
+  global_ends(s, net, gi, gj);
+  rebuild_ghosts(s, net, gi, gj, group, halo);
+}
+
+void sort_contacts_globally(const Sample& s, ContactNetwork& net) {
+  if (!s.share.active) return;
+  std::vector<int> gi, gj;
+  global_ends(s, net, gi, gj);
+  std::vector<std::size_t> order(net.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (gi[a] != gi[b]) return gi[a] < gi[b];
+    if (gj[a] != gj[b]) return gj[a] < gj[b];
+    return net.kind[a] < net.kind[b];
+  });
+  auto permute = [&order](auto& v) {
+    auto w = v;
+    for (std::size_t k = 0; k < order.size(); ++k) w[k] = v[order[k]];
+    v.swap(w);
+  };
+  permute(net.i);
+  permute(net.j);
+  permute(net.kind);
+  permute(net.a2);
+  permute(net.h);
+  net.rebuild_keys();
+  ++net.topology_version;
+}
+
+long whole_particles(const Sample& s, const ProcessGroup& group) {
+  return s.share.active ? group.sum(long(s.share.n_owned)) : long(s.p.size());
+}
+
+long whole_pair_contacts(const Sample& s, const ContactNetwork& net, const ProcessGroup& group) {
+  long n = 0;
+  for (std::size_t c = 0; c < net.size(); ++c)
+    if (net.kind[c] == ContactKind::Pair && counts_here(s, net, c)) ++n;
+  return s.share.active ? group.sum(n) : n;
+}
+
+long whole_contacts(const Sample& s, const ContactNetwork& net, const ProcessGroup& group) {
+  long n = 0;
+  for (std::size_t c = 0; c < net.size(); ++c)
+    if (counts_here(s, net, c)) ++n;
+  return s.share.active ? group.sum(n) : n;
+}
+
+}  // namespace sinter

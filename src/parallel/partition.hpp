@@ -1,0 +1,46 @@
+#pragma once
+/// The distributed particle state of a sintering run: each rank holds the particles it owns (a
+/// consecutive range of the whole sample's spatial numbering, ProcessGroup::owned_particles) and
+/// ghosts, copies of other ranks' particles within a halo distance of its own, with the contacts
+/// that touch its own particles (Sample::share, docs/method.md "Distributed runs").
+#include <cstdint>
+#include <vector>
+
+#include "assembly/contact_network.hpp"
+#include "core/sample.hpp"
+#include "parallel/process_group.hpp"
+
+namespace sinter {
+
+/// This rank's share of a whole sample and its network (every rank holds the whole; collective):
+/// the owned particles of group.owned_particles(N), the ghosts within `halo` (m) of them, and the
+/// contacts with an owned end, in the network's order, in local indices. On a serial group the
+/// share is the whole sample, inactive.
+void make_share(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, double halo,
+                Sample& local, ContactNetwork& net);
+
+/// Replaces the ghosts of a share by the owners' current copies of every particle within `halo` (m)
+/// of an owned one (collective): each rank sends its particles near another rank's bounding box to
+/// it, no rank holds the whole. The contacts keep their particles (renumbered).
+void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo);
+
+/// Puts the contacts of a share in a canonical order (by the global nodes of their ends, then kind),
+/// the same on every rank for the contacts two ranks hold, and independent of how the run got here
+/// (a resumed run then continues exactly like an uninterrupted one).
+void sort_contacts_globally(const Sample& s, ContactNetwork& net);
+
+/// True for a contact whose first particle is owned here: each contact of a distributed sample
+/// counts on exactly one rank.
+inline bool counts_here(const Sample& s, const ContactNetwork& net, std::size_t c) {
+  return !s.share.active || net.i[c] < s.share.n_owned;
+}
+
+/// Particles owned here (all of them in a whole sample).
+inline int owned_count(const Sample& s) { return s.share.active ? s.share.n_owned : int(s.p.size()); }
+
+/// Particles and pair contacts of the whole sample (summed over the ranks of a share; collective).
+long whole_particles(const Sample& s, const ProcessGroup& group);
+long whole_pair_contacts(const Sample& s, const ContactNetwork& net, const ProcessGroup& group);
+long whole_contacts(const Sample& s, const ContactNetwork& net, const ProcessGroup& group);
+
+}  // namespace sinter
