@@ -670,6 +670,49 @@ TEST(Distributed, NullSpaceOfAShareIsTheSerialOne) {
   EXPECT_LT(err, 1e-13);
 }
 
+// Sintering steps of a distributed sample (each rank holding its share: own particles, ghosts,
+// their contacts) follow serial steps of the whole (CHOLMOD) to the solver tolerance; every ghost
+// stays the exact copy of its owner's particle, and the contacts are the serial ones.
+TEST(Distributed, StepsOfSharesFollowTheSerialSteps) {
+  const ProcessGroup g = world();
+  Start a(400, 3.0e-6), b(400, 3.0e-6);
+  StepControl ctl;
+  QuasiStaticSinterer serial{a.law, ctl, make_linear_solver(SolverOptions{})};
+  SolverOptions so;
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(so, g), g};
+  Sample s;
+  ContactNetwork net;
+  make_share(b.s, b.net, g, dist.ghost_halo(b.s), s, net);
+  for (int k = 0; k < 6; ++k) {
+    const StepRecord ra = serial.step(a.s, a.net, 0.0);
+    const StepRecord rb = dist.step(s, net, 0.0);
+    EXPECT_EQ(rb.new_contacts, ra.new_contacts) << "step " << k;
+    EXPECT_EQ(rb.isolated, ra.isolated);
+  }
+  EXPECT_EQ(whole_contacts(s, net, g), long(a.net.size()));
+  EXPECT_EQ(whole_pair_contacts(s, net, g), long(std::count(a.net.kind.begin(), a.net.kind.end(), ContactKind::Pair)));
+  EXPECT_NEAR(s.time, a.s.time, 1e-6 * a.s.time);
+  EXPECT_EQ(spread_over_ranks(g, Eigen::VectorXd::Constant(1, s.time)), 0.0);
+  EXPECT_NEAR(s.box.top_z, a.s.box.top_z, 1e-9 * a.s.box.top_z);
+  const int n = int(s.p.size());
+  double dx = 0.0;
+  for (int k = 0; k < s.share.n_owned; ++k)
+    dx = std::max(dx, (s.p.x[std::size_t(k)] - a.s.p.x[std::size_t(s.share.global_node(k, n))]).norm());
+  EXPECT_LT(g.max(dx), 1e-6 * a.s.mean_radius());
+  // Every owner's positions, in global order; each ghost must be its owner's copy, bit for bit.
+  std::vector<double> mine;
+  for (int k = 0; k < s.share.n_owned; ++k)
+    for (int d = 0; d < 3; ++d) mine.push_back(s.p.x[std::size_t(k)][d]);
+  const std::vector<double> all = g.all_of(mine);
+  ASSERT_EQ(all.size(), 3 * a.s.p.size());
+  long differ = 0;
+  for (int k = s.share.n_owned; k < n; ++k)
+    for (int d = 0; d < 3; ++d) differ += s.p.x[std::size_t(k)][d] != all[std::size_t(3 * s.share.global_node(k, n) + d)];
+  EXPECT_EQ(g.sum(differ), 0L);
+}
+
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   PetscInitialize(&argc, &argv, nullptr, nullptr);

@@ -27,13 +27,34 @@ void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& 
       if (s.box.top_z - s.p.x[i].z() < s.p.radius[i] + skin) edges.emplace_back(i, plate);
 }
 
-void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const std::function<void()>& before_rebuild) {
+void ContactAssembler::map_ends(const Sample& s, const ContactNetwork& net) {
+  const Share& sh = s.share;
+  share_ = sh.active;
+  if (!share_) {
+    std::vector<int>().swap(gi_);
+    return;
+  }
   const int n = int(s.p.size());
-  bool rebuild_needed = n_particles_ != n;
-  if (!rebuild_needed && version_ == net.topology_version) return;  // the same on every rank
+  resize_growing(gi_, net.size());
+  resize_growing(gj_, net.size());
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    gi_[c] = sh.global_node(net.i[c], n);
+    gj_[c] = net.kind[c] == ContactKind::Pair ? sh.global_node(net.j[c], n)
+             : net.kind[c] == ContactKind::Top ? sh.n_global
+                                               : -1;
+  }
+}
+
+void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const std::function<void()>& before_rebuild) {
+  const int n = s.share.active ? s.share.n_global : int(s.p.size());  // particles of the whole sample
+  bool rebuild_needed = n_particles_ != n || share_ != s.share.active;
+  bool changed = version_ != net.topology_version;  // the same on every rank holding the whole network
+  if (s.share.active && !group_.serial()) changed = group_.max(changed ? 1.0 : 0.0) > 0.0;  // shares differ
+  if (!rebuild_needed && !changed) return;
+  map_ends(s, net);
   const NodeRange& own = pattern_.owned();
   for (std::size_t c = 0; c < net.size() && !rebuild_needed; ++c) {
-    const int i = net.i[c], j = node_j(net, c, n);
+    const int i = end_i(net, c), j = share_ ? gj_[c] : node_j(net, c, n);
     if (j < 0) continue;
     // The pattern holds an edge in the row of each owned end: one look, in a row held here.
     const bool held = own.contains(i) ? pattern_.has(i, j) : !own.contains(j) || pattern_.has(j, i);
@@ -50,15 +71,22 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const
 }
 
 void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
-  const int n = int(s.p.size()), plate = n;
+  const int n_local = int(s.p.size());
+  const int n = share_ ? s.share.n_global : n_local, plate = n;
   free_matrix();  // the old arrays go first, so that a step's peak never holds two patterns (K is a third of it)
   std::vector<std::pair<int, int>> edges;
   edges.reserve(2 * net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
-    const int j = node_j(net, c, plate);
-    if (j >= 0) edges.emplace_back(net.i[c], j);
+    const int j = share_ ? gj_[c] : node_j(net, c, plate);
+    if (j >= 0) edges.emplace_back(end_i(net, c), j);
   }
-  if (skin_ > 0) near_pairs(s, skin_, edges);
+  if (skin_ > 0) {
+    const std::size_t first = edges.size();
+    near_pairs(s, skin_, edges);
+    if (share_)  // local to global nodes (the plate is local node n_local)
+      for (std::size_t e = first; e < edges.size(); ++e)
+        edges[e] = {s.share.global_node(edges[e].first, n_local), s.share.global_node(edges[e].second, n_local)};
+  }
   pattern_.build(n + 1, edges, K_, group_.owned_nodes(n + 1));
   n_particles_ = n;
   ++rebuilds_;
@@ -81,6 +109,8 @@ void ContactAssembler::release() {
   std::vector<int>().swap(op_j_);
   std::vector<int>().swap(op_pos_);
   std::vector<int>().swap(op_start_);
+  std::vector<int>().swap(gi_);
+  std::vector<int>().swap(gj_);
   op_.release();
 }
 
@@ -91,7 +121,7 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
   resize_growing(node_j_, net.size());
   local_.clear();
   for (std::size_t c = 0; c < net.size(); ++c) {
-    const int i = net.i[c], j = node_j(net, c, plate);
+    const int i = end_i(net, c), j = share_ ? gj_[c] : node_j(net, c, plate);
     node_j_[c] = j;
     Offsets& o = off_[c];
     o = Offsets{-1, -1, -1, -1, 0, 0};
@@ -112,7 +142,7 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
     // The operator's local numbering: owned nodes, then the other ends of the rank's contacts.
     std::vector<int> ghosts;
     for (int c : local_) {
-      const int i = net.i[std::size_t(c)], j = node_j_[std::size_t(c)];
+      const int i = end_i(net, std::size_t(c)), j = node_j_[std::size_t(c)];
       if (!own.contains(i)) ghosts.push_back(i);
       if (j >= 0 && !own.contains(j)) ghosts.push_back(j);
     }
@@ -123,7 +153,7 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
     op_j_.resize(local_.size());
     for (std::size_t q = 0; q < local_.size(); ++q) {
       const std::size_t c = std::size_t(local_[q]);
-      op_i_[q] = op_.local_node(net.i[c]);
+      op_i_[q] = op_.local_node(end_i(net, c));
       op_j_[q] = node_j_[c] >= 0 ? op_.local_node(node_j_[c]) : -1;
     }
   }

@@ -31,6 +31,8 @@ void near_pairs(const Sample& s, double skin, std::vector<std::pair<int, int>>& 
 /// In a distributed run (a process group of several ranks) each rank assembles the block rows of
 /// the nodes it owns (ProcessGroup::owned_nodes), from the contacts that touch them: a contact
 /// between two ranks is evaluated on both, each adding its own rows. prepare() is then collective.
+/// The sample may be the whole one on every rank or each rank's share (Sample::share): the rows,
+/// columns and F are then numbered by the whole sample's global nodes all the same.
 class ContactAssembler {
  public:
   /// skin: extra gap (m) of the pairs added to the pattern when it is (re)built; 0 = bonds only.
@@ -89,6 +91,11 @@ class ContactAssembler {
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
+  std::vector<int> gi_, gj_;  // a share (Sample::share): the contacts' ends as global nodes (gj_: plate N, ground −1)
+  bool share_ = false;
+  /// The global node of contact c's first particle.
+  int end_i(const ContactNetwork& net, std::size_t c) const { return share_ ? gi_[c] : net.i[c]; }
+  void map_ends(const Sample& s, const ContactNetwork& net);
   void rebuild(const Sample& s, const ContactNetwork& net);
   void free_matrix();  // K's arrays, now (rebuild and release)
   void compute_offsets(const ContactNetwork& net);
@@ -111,7 +118,7 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
     const std::size_t c = all ? q : std::size_t(local_[q]);
     const ContactBlock b = eval(c);
     const Offsets& o = off_[c];
-    const int i = net.i[c], j = node_j_[c];
+    const int i = end_i(net, c), j = node_j_[c];
     if (record) {
       if (all) op_.set(std::size_t(op_pos_[q]), i, j, b.C);
       else op_.set(std::size_t(op_pos_[q]), op_i_[q], op_j_[q], b.C);

@@ -1,5 +1,7 @@
 #include "assembly/contact_detection.hpp"
 
+#include <algorithm>
+
 namespace sinter {
 
 void ContactDetector::for_each_touching(
@@ -32,9 +34,47 @@ void ContactDetector::for_each_touching(
   }
 }
 
+namespace {
+/// A share's search: the pairs with an owned end and the plane contacts of its own particles, oriented
+/// and ordered by global node (pairs, then planes), so that two ranks holding one pair add it alike.
+int add_new_contacts_share(const Sample& s, ContactNetwork& net, ContactDetector& det,
+                           const std::function<double(const ContactGeometry&, bool)>& bond_radius2) {
+  const Share& sh = s.share;
+  const int n = int(s.p.size());
+  struct Fresh {
+    bool plane;
+    int gi, gj;
+    ContactKind k;
+    int i, j;
+    double a2, h;
+  };
+  std::vector<Fresh> fresh;
+  det.for_each_touching(s, [&](ContactKind k, int i, int j, const ContactGeometry& g) {
+    const bool plane = k != ContactKind::Pair;
+    if (i >= sh.n_owned && (plane || j >= sh.n_owned)) return;
+    if (net.has(k, i, j) || (!plane && net.has(k, j, i))) return;
+    int gi = sh.global_node(i, n), gj = plane ? -1 : sh.global_node(j, n);
+    if (!plane && gi > gj) {
+      std::swap(i, j);
+      std::swap(gi, gj);
+    }
+    fresh.push_back({plane, gi, gj, k, i, j, bond_radius2(g, plane), g.h});
+  });
+  std::sort(fresh.begin(), fresh.end(), [](const Fresh& a, const Fresh& b) {
+    if (a.plane != b.plane) return b.plane;
+    if (a.gi != b.gi) return a.gi < b.gi;
+    if (a.gj != b.gj) return a.gj < b.gj;
+    return a.k < b.k;
+  });
+  for (const Fresh& f : fresh) net.add(f.k, f.i, f.j, f.a2, f.h);
+  return int(fresh.size());
+}
+}  // namespace
+
 int add_new_contacts(const Sample& s, ContactNetwork& net, ContactDetector& det,
                      const std::function<double(const ContactGeometry&, bool)>& bond_radius2,
                      const ProcessGroup& group) {
+  if (s.share.active) return add_new_contacts_share(s, net, det, bond_radius2);
   int added = 0;
   // This rank's new pair and plane contacts (kind, i, j; a², h), shared in rank order: all the pairs,
   // then all the planes, as the serial enumeration has them (one process: its own, in that order).

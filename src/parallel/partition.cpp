@@ -33,9 +33,17 @@ double box_distance(const Vec3& p, const double* lo, const double* hi) {
 /// are the contacts' ends as global nodes (gj < 0 for planes). Fetches the ghosts from their
 /// owners and renumbers the contacts locally.
 void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, const std::vector<int>& gj,
-                    const ProcessGroup& group, double halo) {
+                    const ProcessGroup& group, double halo, const std::vector<Eigen::VectorXd*>& fields = {}) {
   Share& sh = s.share;
   const int n_own = sh.n_owned;
+  const int n_before = int(s.p.size());
+  std::vector<Eigen::VectorXd*> carried;  // the fields with values, 3 per local particle + 3 for the plate
+  for (Eigen::VectorXd* f : fields)
+    if (f && f->size() > 0) {
+      SINTER_VERIFY(f->size() == 3 * Eigen::Index(n_before + 1), std::logic_error, "refresh_ghosts: a field of the wrong size");
+      carried.push_back(f);
+    }
+  const std::size_t per = 3 * carried.size();  // values per particle
   Particles& p = s.p;
   p.id.resize(std::size_t(n_own));
   p.x.resize(std::size_t(n_own));
@@ -57,7 +65,7 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     }
   const std::vector<double> boxes = group.all_of(box);
   const int P = group.size();
-  std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
+  std::vector<std::vector<char>> send(static_cast<std::size_t>(P)), send_values(static_cast<std::size_t>(P));
   for (int q = 0; q < P; ++q) {
     if (q == group.rank()) continue;
     const double* lo = &boxes[std::size_t(6 * q)];
@@ -71,9 +79,16 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
       const std::size_t at = b.size();
       b.resize(at + sizeof g);
       std::memcpy(b.data() + at, &g, sizeof g);
+      for (Eigen::VectorXd* f : carried) {
+        std::vector<char>& v = send_values[std::size_t(q)];
+        const std::size_t w = v.size();
+        v.resize(w + 3 * sizeof(double));
+        std::memcpy(v.data() + w, f->data() + 3 * a, 3 * sizeof(double));
+      }
     }
   }
   const std::vector<char> recv = group.exchange(send);
+  const std::vector<char> recv_values = per ? group.exchange(send_values) : std::vector<char>();
   std::vector<GhostRecord> cand(recv.size() / sizeof(GhostRecord));
   if (!cand.empty()) std::memcpy(cand.data(), recv.data(), cand.size() * sizeof(GhostRecord));
 
@@ -106,6 +121,17 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     const GhostRecord& g = cand[k];
     p.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
     sh.ghost_node.push_back(g.node);
+  }
+  const int n_after = int(p.size());
+  for (std::size_t f = 0; f < carried.size(); ++f) {
+    Eigen::VectorXd& v = *carried[f];
+    Eigen::VectorXd w(3 * (n_after + 1));
+    w.head(3 * n_own) = v.head(3 * n_own);
+    for (std::size_t q = 0; q < order.size(); ++q)
+      std::memcpy(w.data() + 3 * (n_own + Eigen::Index(q)),
+                  recv_values.data() + (order[q] * per + 3 * f) * sizeof(double), 3 * sizeof(double));
+    w.tail(3) = v.tail(3);
+    v.swap(w);
   }
   for (int g : needed)
     SINTER_VERIFY(std::binary_search(sh.ghost_node.begin(), sh.ghost_node.end(), g), std::logic_error,
@@ -174,11 +200,12 @@ void make_share(const Sample& whole, const ContactNetwork& whole_net, const Proc
   rebuild_ghosts(local, net, gi, gj, group, halo);
 }
 
-void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo) {
+void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo,
+                    const std::vector<Eigen::VectorXd*>& fields) {
   if (!s.share.active) return;
   std::vector<int> gi, gj;
   global_ends(s, net, gi, gj);
-  rebuild_ghosts(s, net, gi, gj, group, halo);
+  rebuild_ghosts(s, net, gi, gj, group, halo, fields);
 }
 
 void sort_contacts_globally(const Sample& s, ContactNetwork& net) {

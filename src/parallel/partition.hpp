@@ -3,6 +3,7 @@
 /// consecutive range of the whole sample's spatial numbering, ProcessGroup::owned_particles) and
 /// ghosts, copies of other ranks' particles within a halo distance of its own, with the contacts
 /// that touch its own particles (Sample::share, docs/method.md "Distributed runs").
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -21,8 +22,11 @@ void make_share(const Sample& whole, const ContactNetwork& whole_net, const Proc
 
 /// Replaces the ghosts of a share by the owners' current copies of every particle within `halo` (m)
 /// of an owned one (collective): each rank sends its particles near another rank's bounding box to
-/// it, no rank holds the whole. The contacts keep their particles (renumbered).
-void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo);
+/// it, no rank holds the whole. The contacts keep their particles (renumbered). Each of `fields`
+/// (3 values per local particle, then 3 for the plate; empty ones are skipped) is renumbered alike,
+/// the ghosts' values coming from their owners.
+void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo,
+                    const std::vector<Eigen::VectorXd*>& fields = {});
 
 /// Puts the contacts of a share in a canonical order (by the global nodes of their ends, then kind),
 /// the same on every rank for the contacts two ranks hold, and independent of how the run got here

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "parallel/partition.hpp"
 
 namespace sinter {
 
@@ -23,7 +24,7 @@ NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault
   std::vector<std::int64_t> ids = g.all_of(unsupported_particles(s, K));
   if (f.dof >= 0) {
     os << " (unknown " << f.dof << ": " << describe_dof(s, f.dof) << ")";
-    if (f.dof / 3 < long(s.p.size())) ids.insert(ids.begin(), s.p.id[std::size_t(f.dof / 3)]);
+    if (const std::int64_t id = particle_id(s, f.dof / 3); id >= 0) ids.insert(ids.begin(), id);
   }
   return NumericalFault(f.kind, s.step + 1, ids, f.contact, os.str(), f.dof);
 }
@@ -40,13 +41,40 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepCon
 }
 
 int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
-  return form_new_bonds(s, net, det_, ctl_.initial_bond, group_);  // split over the ranks, shared
+  const std::size_t before = net.size();
+  const int added = form_new_bonds(s, net, det_, ctl_.initial_bond, group_);  // split over the ranks, shared
+  if (!s.share.active) return added;
+  long mine = 0;  // a share: the new contacts of the whole sample, each counted by one rank
+  for (std::size_t c = before; c < net.size(); ++c) mine += counts_here(s, net, c) ? 1 : 0;
+  return int(group_.sum(mine));
+}
+
+double QuasiStaticSinterer::ghost_halo(const Sample& s) const {
+  return 3.0 * s.max_radius() + std::max(0.0, ctl_.pattern_skin) * s.mean_radius();
+}
+
+void QuasiStaticSinterer::refresh_ghosts_if_moved(Sample& s, ContactNetwork& net) {
+  if (!s.share.active) return;
+  const std::size_t own = std::size_t(s.share.n_owned);
+  if (!fetched_) {  // the share's first step: its ghosts are as make_share fetched them
+    x_fetched_.assign(s.p.x.begin(), s.p.x.begin() + long(own));
+    fetched_ = true;
+    return;
+  }
+  double moved = 0.0;
+  for (std::size_t a = 0; a < own; ++a) moved = std::max(moved, (s.p.x[a] - x_fetched_[a]).norm());
+  if (group_.max(moved) <= 0.5 * s.max_radius()) return;
+  refresh_ghosts(s, net, group_, ghost_halo(s), {&V_});
+  ++ghost_refreshes_;
+  x_fetched_.assign(s.p.x.begin(), s.p.x.begin() + long(own));
 }
 
 StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,
                                          const std::vector<double>& a2, Eigen::VectorXd& V, double dt_bond) {
   StepRecord rec;
   const int n = int(s.p.size());
+  const bool share = s.share.active;
+  const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
   auto t0 = std::chrono::steady_clock::now();
   asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
   asm_.prepare(s, net, [this] { solver_->release(); });
@@ -64,11 +92,12 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   fmax = group_.max(fmax);
   CsrMatrix& K = asm_.matrix();
   F_unpinned_ = F_;
-  ns_ = analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
+  ns_ = share ? analyze_null_space(s, net, s.box.top == TopMode::Plate, law_.any_plane_shear(), group_)
+              : analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
   const double pinned_diag = apply_pinning(ns_, K, F_, &pinned_entries_, group_);
   ContactOperator& op = asm_.contact_operator();
   if (solver_->uses_operator()) op.set_pinning(ns_.pinned_dofs, pinned_diag);
-  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, n / 2, &F_);
+  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, N / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
   if (std::vector<std::int64_t> loose = group_.all_of(unsupported_particles(s, K)); !loose.empty()) {
@@ -83,36 +112,49 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   rec.t_assembly = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  xyz_.resize(3 * (n + 1));  // node coordinates, for backends that build rigid-body modes (before the matrix)
-  for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * a) = s.p.x[a];
-  xyz_.segment<3>(3 * n) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
+  xyz_.resize(3 * (N + 1));  // node coordinates, for backends that build rigid-body modes (before the matrix)
+  for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * (share ? s.share.global_node(a, n) : a)) = s.p.x[std::size_t(a)];
+  xyz_.segment<3>(3 * N) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
   if (solver_->uses_operator()) solver_->set_operator(&op);
   solver_->set_matrix(K);
   if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
     solver_->set_ordering_hint(
         [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
-  if (V.size() != K.n) V.setZero(K.n);
-  for (int d : ns_.pinned_dofs) V[d] = 0.0;
+  // The solver's vector is global: V itself for a whole sample; for a share, Vg_ with the owned
+  // rows of V as the initial guess (the solve gathers all of it to every rank).
+  if (V.size() != 3 * Eigen::Index(n + 1)) V.setZero(3 * (n + 1));
+  Eigen::VectorXd& Vs = share ? Vg_ : V;
+  if (share) {
+    Vg_.setZero(K.n);
+    Vg_.segment(3 * Eigen::Index(s.share.owned_begin), 3 * Eigen::Index(s.share.n_owned)) =
+        V.head(3 * Eigen::Index(s.share.n_owned));
+    Vg_.tail(3) = V.tail(3);
+  }
+  for (int d : ns_.pinned_dofs) Vs[d] = 0.0;
   SolveReport sr;
   try {
-    sr = solver_->solve(F_, V);
+    sr = solver_->solve(F_, Vs);
   } catch (const NumericalFault& f) {
     solver_->set_ordering_hint(nullptr);
     throw located(s, K, f, group_);
   }
   solver_->set_ordering_hint(nullptr);  // it refers to s
+  if (share)
+    for (int a = 0; a <= n; ++a) V.segment<3>(3 * a) = Vg_.segment<3>(3 * Eigen::Index(s.share.global_node(a, n)));
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::NanVelocity)
     V[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
-  check_finite(s, V, s.step + 1, "velocity");
+  check_on_every_rank(state_group(s), s.step + 1, [&] { check_finite(s, V, s.step + 1, "velocity"); });
   rec.iterations = sr.iterations;
   rec.factorizations = sr.factorized ? 1 : 0;
-  remove_null_modes(ns_, n, V);
+  if (share) remove_null_modes(ns_, s, V, group_);
+  else remove_null_modes(ns_, n, V);
   rec.t_solve = seconds_since(t0);
 
-  // Force equilibrium of the unpinned system: r = F − K V (of the rows held here).
+  // Force equilibrium of the unpinned system: r = F − K V (of the rows held here; a share's Vg_
+  // before the null modes are removed, which K does not see).
   swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
-  K.multiply(V, r_);
+  K.multiply(Vs, r_);
   swap_entries(K, pinned_entries_);
   r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
   long worst = 0;
@@ -125,7 +167,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
        << describe_dof(s, long(worst)) << "; solver " << solver_->name() << ", " << sr.iterations
        << " iterations, relative residual " << sr.residual;
     std::vector<std::int64_t> ids;
-    if (worst / 3 < n) ids.push_back(s.p.id[std::size_t(worst / 3)]);
+    if (const std::int64_t id = particle_id(s, worst / 3); id >= 0) ids.push_back(id);
     throw NumericalFault(FaultKind::Equilibrium, s.step + 1, ids, -1, os.str(), long(worst));
   }
   return rec;
@@ -152,7 +194,7 @@ double QuasiStaticSinterer::solve_with_retries(const Sample& s, const ContactNet
     solve(dt);
     if (ctl_.fixed_dt > 0) return dt;
     double bond_ratio = 0.0;
-    ratio = step_error_ratio(s, net, V, dt, law_, ctl_, &rec.displacement_ratio, &bond_ratio);
+    ratio = step_error_ratio(s, net, V, dt, law_, ctl_, &rec.displacement_ratio, &bond_ratio, group_);
     rec.error_ratio = ratio;
     // The displacement limit is a target for the step proposal; a step is redone only when it
     // overshoots it by more than displacement_slack (the bond-growth error must be <= 1).
@@ -177,6 +219,7 @@ StepRecord QuasiStaticSinterer::step(Sample& s, ContactNetwork& net, double dt_c
 StepRecord QuasiStaticSinterer::advance(Sample& s, ContactNetwork& net, double dt_cap) {
   auto t0 = std::chrono::steady_clock::now();
   StepRecord rec;
+  refresh_ghosts_if_moved(s, net);
   rec.new_contacts = update_contacts(s, net);
   rec.t_contacts = seconds_since(t0);
   const bool local = ctl_.bond_integration == BondIntegration::LocalExact;
@@ -207,14 +250,14 @@ StepRecord QuasiStaticSinterer::advance(Sample& s, ContactNetwork& net, double d
     dt = fixed ? ctl_.fixed_dt : dt_next_;
     if (dt <= 0) {
       accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
-      dt = accuracy_dt(s, net, V_, ctl_, 0.0);
+      dt = accuracy_dt(s, net, V_, ctl_, 0.0, group_);
     }
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
     dt = solve_with_retries(s, net, dt, V_, rec, ratio,
                             [&](double d) { accumulate(rec, solve_at(s, net, net.a2, V_, d)); });
   } else {
     accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
-    dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, V_, ctl_, dt_next_);
+    dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, V_, ctl_, dt_next_, group_);
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
   }
   const Eigen::VectorXd* Vuse = &V_;
@@ -246,8 +289,10 @@ StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, cons
           a2_new_[c] = -a2_new_[c];
           break;
         }
-    check_in_domain(s, nullptr, 0.0, stage_domain(s), step, &x_before_);
-    check_bond_radii(s, net, a2_new_, step);
+    check_on_every_rank(state_group(s), step, [&] {
+      check_in_domain(s, nullptr, 0.0, stage_domain(s), step, &x_before_);
+      check_bond_radii(s, net, a2_new_, step);
+    });
   } catch (const NumericalError&) {
     s.p.x.swap(x_before_);
     s.box.top_z = top_before;

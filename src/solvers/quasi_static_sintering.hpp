@@ -19,16 +19,22 @@ namespace sinter {
 class QuasiStaticSinterer final : public SinteringStepper {
  public:
   /// group: the processes the equilibrium systems are split over (default: this one alone); the
-  /// solver must work on the same group (make_linear_solver). Every rank holds the whole sample and
-  /// network and calls every member alike; each assembles its own rows, and the solve's velocities
-  /// reach every rank, so all ranks advance the same state.
+  /// solver must work on the same group (make_linear_solver). Every rank calls every member alike
+  /// and assembles its own rows. Each holds either the whole sample and network (all ranks then
+  /// advance the same state) or its share of them (Sample::share, parallel/partition.hpp: its own
+  /// particles, their ghosts and contacts; the velocities are local, the ghosts move as their
+  /// owners move them, and the ghosts are fetched anew when particles have moved far enough).
   QuasiStaticSinterer(const SinteringLaws& laws, const StepControl& ctl, std::unique_ptr<LinearSolver> solver,
                       const ProcessGroup& group = ProcessGroup());
   /// Adds contacts that touch now (used at start and after every step).
   int update_contacts(const Sample& s, ContactNetwork& net) override;
   /// One step; dt_cap (s, 0 = none) bounds the step (used to land on a stop).
   StepRecord step(Sample& s, ContactNetwork& net, double dt_cap = 0.0) override;
+  /// The halo (m) of the ghosts a share needs: the contact and pattern reach plus a margin of one
+  /// largest radius, half of which the particles may move before the ghosts are fetched anew.
+  double ghost_halo(const Sample& s) const;
   /// Solves the equilibrium velocities at the current state (no motion); returns the report.
+  /// V: 3 per particle of s (a share's local particles), then 3 for the plate.
   StepRecord solve_velocities(const Sample& s, const ContactNetwork& net, Eigen::VectorXd& V) {
     return solve_at(s, net, net.a2, V, 0.0);
   }
@@ -45,6 +51,8 @@ class QuasiStaticSinterer final : public SinteringStepper {
   const Eigen::VectorXd& velocities() const { return V_; }
   LinearSolver& solver() { return *solver_; }
   const ProcessGroup& group() const { return group_; }
+  /// Ghost fetches of a share so far (refresh_ghosts).
+  long ghost_refreshes() const { return ghost_refreshes_; }
   /// Forget reused factorizations (so a resumed run sees the same solver state as an uninterrupted one),
   /// and free the preconditioner and K until the next step (the analysis at a stop then has their memory).
   void reset_solver_state() override {
@@ -63,6 +71,11 @@ class QuasiStaticSinterer final : public SinteringStepper {
   template <class Solve>
   double solve_with_retries(const Sample& s, const ContactNetwork& net, double dt, const Eigen::VectorXd& V,
                             StepRecord& rec, double& ratio, Solve&& solve);
+  /// A share: fetches the ghosts anew (collective) when some particle moved more than half the
+  /// halo's margin since the last fetch; V_ is renumbered with them.
+  void refresh_ghosts_if_moved(Sample& s, ContactNetwork& net);
+  /// The group a check or a step-control limit of s runs over: group_ for a share, else none.
+  ProcessGroup state_group(const Sample& s) const { return s.share.active ? group_ : ProcessGroup(); }
   /// The step proper (step() adds the clean-up after a fault).
   StepRecord advance(Sample& s, ContactNetwork& net, double dt_cap);
   /// Moves s by dt·V, updates bonds, clock and the next step proposal; checks the new state and
@@ -77,6 +90,10 @@ class QuasiStaticSinterer final : public SinteringStepper {
   ContactDetector det_;
   NullSpaceInfo ns_;
   Eigen::VectorXd F_, F_unpinned_, V_, V_half_, r_, xyz_;
+  Eigen::VectorXd Vg_;            // a share: the solver's velocities, 3 per global node (all of them, gathered)
+  std::vector<Vec3> x_fetched_;   // a share: the owned positions at the last ghost fetch
+  bool fetched_ = false;          // a share: x_fetched_ holds the positions of a fetch
+  long ghost_refreshes_ = 0;
   SavedEntries pinned_entries_;  // K's entries replaced by the pinning, with their unpinned values
   Sample half_;
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;

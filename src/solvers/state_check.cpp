@@ -63,21 +63,36 @@ FaultInjection parse_fault_injection(const std::string& spec, const std::string&
   return f;
 }
 
+namespace {
+/// The local particle of global node `node` (−1: not held here; s.p.size(): the plate).
+long local_of(const Sample& s, long node) {
+  const Share& sh = s.share;
+  if (!sh.active) return node;
+  if (node >= sh.n_global) return long(s.p.size());
+  if (node >= sh.owned_begin && node < sh.owned_begin + sh.n_owned) return node - sh.owned_begin;
+  const auto it = std::lower_bound(sh.ghost_node.begin(), sh.ghost_node.end(), int(node));
+  return it != sh.ghost_node.end() && *it == node ? sh.n_owned + long(it - sh.ghost_node.begin()) : -1;
+}
+}  // namespace
+
 std::string describe_dof(const Sample& s, long dof) {
-  const long n = long(s.p.size());
   std::ostringstream os;
   if (dof < 0) return "an unknown unknown";
-  const long node = dof / 3;
+  const long node = dof / 3, local = local_of(s, node);
   const char axis = "xyz"[dof % 3];
-  if (node >= n) os << "the top plate (" << axis << ")";
-  else os << "particle " << s.p.id[std::size_t(node)] << " (index " << node << ", " << axis << ")";
+  if (local >= long(s.p.size())) os << "the top plate (" << axis << ")";
+  else if (local < 0) os << "node " << node << " (" << axis << ", held by another process)";
+  else os << "particle " << s.p.id[std::size_t(local)] << " (index " << node << ", " << axis << ")";
   return os.str();
 }
 
-namespace {
-std::int64_t id_of(const Sample& s, long node) {
-  return node < long(s.p.size()) ? s.p.id[std::size_t(node)] : -1;  // -1: the plate
+std::int64_t particle_id(const Sample& s, long node) {
+  const long local = local_of(s, node);
+  return local >= 0 && local < long(s.p.size()) ? s.p.id[std::size_t(local)] : -1;  // -1: the plate (or not here)
 }
+
+namespace {
+std::int64_t id_of(const Sample& s, long node) { return particle_id(s, node); }
 std::string position(const Vec3& x) {
   std::ostringstream os;
   os.precision(6);
@@ -90,11 +105,12 @@ void check_finite(const Sample& s, const Eigen::VectorXd& V, long step, const ch
   for (Eigen::Index d = 0; d < V.size(); ++d)
     if (!std::isfinite(V[d])) {
       std::ostringstream os;
-      os << stage << " " << step << ": the " << what << " of " << describe_dof(s, long(d)) << " is " << V[d];
-      const long node = long(d) / 3;
+      const long node = long(d) / 3;  // local; the same as global in a whole sample
+      const long gdof = s.share.active ? 3L * s.share.global_node(int(node), int(s.p.size())) + long(d) % 3 : long(d);
+      os << stage << " " << step << ": the " << what << " of " << describe_dof(s, gdof) << " is " << V[d];
       std::vector<std::int64_t> ids;
-      if (node < long(s.p.size())) ids.push_back(id_of(s, node));
-      throw NumericalFault(FaultKind::NotFinite, step, ids, -1, os.str(), long(d));
+      if (node < long(s.p.size())) ids.push_back(s.p.id[std::size_t(node)]);
+      throw NumericalFault(FaultKind::NotFinite, step, ids, -1, os.str(), gdof);
     }
 }
 
@@ -116,6 +132,20 @@ void check_in_domain(const Sample& s, const Eigen::VectorXd* V, double dt, const
        << position(d.lo) << " to " << position(d.hi);
     throw NumericalFault(FaultKind::OutsideDomain, step, {s.p.id[a]}, -1, os.str());
   }
+}
+
+void check_on_every_rank(const ProcessGroup& group, long step, const std::function<void()>& check) {
+  if (group.serial()) return check();
+  std::exception_ptr failure;
+  try {
+    check();
+  } catch (const NumericalError&) {
+    failure = std::current_exception();
+  }
+  if (group.all_true(!failure)) return;
+  if (failure) std::rethrow_exception(failure);
+  throw NumericalFault(FaultKind::NotFinite, step, {}, -1,
+                       "step " + std::to_string(step) + ": a state check failed on another process (see its message)");
 }
 
 void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vector<double>& a2, long step) {

@@ -4,6 +4,7 @@
 /// the tests that trigger each fault on purpose.
 #include <Eigen/Core>
 #include <string>
+#include <functional>
 #include <vector>
 
 #include "assembly/block_system.hpp"
@@ -46,11 +47,14 @@ void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs);
 FaultInjection parse_fault_injection(const std::string& spec, const std::string& source);
 
 /// "particle 12 (index 3)" or "the top plate" for unknown `dof` of a system with a node per
-/// particle and the plate node last.
+/// particle and the plate node last (global numbering when s is one rank's share).
 std::string describe_dof(const Sample& s, long dof);
 
+/// The id of the particle at global node `node` if this process holds it, else −1 (also for the plate).
+std::int64_t particle_id(const Sample& s, long node);
+
 /// Throws NumericalFault(NotFinite) naming the first particle (or the plate) whose entry of
-/// V (3 per particle, then the plate node) is NaN or infinite. `what`: "velocity", "displacement";
+/// V (3 per particle of s, then the plate node) is NaN or infinite; the fault's unknown is global. `what`: "velocity", "displacement";
 /// `stage`: how the report names `step` ("step", "reduction increment").
 void check_finite(const Sample& s, const Eigen::VectorXd& V, long step, const char* what, const char* stage = "step");
 
@@ -59,6 +63,11 @@ void check_finite(const Sample& s, const Eigen::VectorXd& V, long step, const ch
 /// else the current centre) and the bounds.
 void check_in_domain(const Sample& s, const Eigen::VectorXd* V, double dt, const DomainBounds& d, long step,
                      const std::vector<Vec3>* from = nullptr, const char* stage = "step");
+
+/// Runs check() on every process of a group that holds shares of one sample (collective): when it
+/// throws on any rank, every rank throws (its own error, or one saying another process failed), so
+/// that all take the failure path together. On a serial group it only calls check().
+void check_on_every_rank(const ProcessGroup& group, long step, const std::function<void()>& check);
 
 /// Throws NumericalFault(BondRadius) naming the first contact whose bond radius² a2[c] is negative
 /// or not finite, with both particles' ids and the value (a zero radius at first touch is allowed:

@@ -49,7 +49,7 @@ double max_speed(const Sample& s, const ContactNetwork& net, const Eigen::Vector
 
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
                         const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio,
-                        double* bond_ratio) {
+                        double* bond_ratio, const ProcessGroup& group) {
   const int n = int(s.p.size());
   double worst = 0.0;
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -64,14 +64,18 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
     const SinteringContactTerms mid = law.evaluate(net.a2[c] + 0.5 * du_act, g.r_star, plane);
     worst = std::max(worst, std::abs(used.c_n - mid.c_n) * std::abs(rate) / (ctl.max_dh * used.f_s));
   }
-  const double disp = max_speed(s, net, V, ctl.displacement) * dt / (ctl.max_displacement * s.mean_radius());
+  double disp = max_speed(s, net, V, ctl.displacement) * dt / (ctl.max_displacement * s.mean_radius());
+  if (s.share.active) {
+    worst = group.max(worst);
+    disp = group.max(disp);
+  }
   if (displacement_ratio) *displacement_ratio = disp;
   if (bond_ratio) *bond_ratio = worst;
   return std::max(worst, disp);
 }
 
 double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,
-                   double dt_cap_growth) {
+                   double dt_cap_growth, const ProcessGroup& group) {
   const int n = int(s.p.size());
   double dt = std::numeric_limits<double>::infinity();
   for (std::size_t c = 0; c < net.size(); ++c) {
@@ -82,7 +86,11 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
     const double scale = std::max(net.a2[c] / (4.0 * g.r_star), ctl.h_floor * g.r_star);
     if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
   }
-  const double vmax = max_speed(s, net, V, ctl.displacement);
+  double vmax = max_speed(s, net, V, ctl.displacement);
+  if (s.share.active) {
+    dt = group.min(dt);
+    vmax = group.max(vmax);
+  }
   if (vmax > 0) dt = std::min(dt, ctl.max_displacement * s.mean_radius() / vmax);
   if (ctl.dt_max > 0) dt = std::min(dt, ctl.dt_max);
   if (dt_cap_growth > 0) dt = std::min(dt, dt_cap_growth);

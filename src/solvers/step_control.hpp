@@ -78,17 +78,20 @@ double indentation_rate(const ContactNetwork& net, std::size_t c, const ContactG
 
 /// Largest step (s) that keeps |Δh| and particle displacements within ctl's limits for velocities V;
 /// also bounded by ctl.dt_max and by dt_cap_growth (> 0). Throws NumericalError if nothing moves.
+/// s may be one rank's share (Sample::share; V its local velocities): the limits are then taken over
+/// the group that holds the shares (collective).
 double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,
-                   double dt_cap_growth);
+                   double dt_cap_growth, const ProcessGroup& group = ProcessGroup());
 
 /// A-posteriori error ratio of a local-exact step of length dt with velocities V (accept if <= 1):
 /// the larger of max_c |c_eff − c_n(a²_mid)|·|dh/dt| / (max_dh · f_s) — the normal-force error of the
 /// step-averaged viscosity against the mid-step viscosity on the actual path, relative to the
 /// sintering force — and the displacement ratio: u dt / (max_displacement · mean radius), with u the
 /// largest relative velocity across a bond (Relative) or the largest particle speed (Absolute).
+/// For a share, the largest ratios over the group (collective).
 double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
                         const SinteringLaws& laws, const StepControl& ctl, double* displacement_ratio = nullptr,
-                        double* bond_ratio = nullptr);
+                        double* bond_ratio = nullptr, const ProcessGroup& group = ProcessGroup());
 
 /// Moves particles and plate of s by dt·V and returns the bond radii squared and indentations that
 /// E4 gives for the new geometry (s is modified; net is not).
@@ -97,7 +100,8 @@ void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& 
 
 /// Adds every touching contact not yet in net, with its initial bond radius from `rule`; returns
 /// how many were added (shared by the implicit and explicit steppers). Collective on a group of
-/// several processes: the search is split over them, the additions are the serial ones.
+/// several processes: the search is split over them, the additions are the serial ones. A share
+/// (Sample::share) searches its own particles and ghosts alone; the count is then its own.
 int form_new_bonds(const Sample& s, ContactNetwork& net, ContactDetector& det, InitialBond rule,
                    const ProcessGroup& group = ProcessGroup());
 
