@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <tuple>
+#include <vector>
 
 #include "io/snapshot.hpp"
 
@@ -56,10 +58,26 @@ int main(int argc, char** argv) {
     if (a.p.id[k] != b.p.id[k] || a.p.material[k] != b.p.material[k]) return differ("id or material", long(k));
   }
   if (na.size() != nb.size()) return differ("contact count", 0);
-  for (std::size_t c = 0; c < na.size(); ++c) {
-    if (na.i[c] != nb.i[c] || na.j[c] != nb.j[c] || na.kind[c] != nb.kind[c]) return differ("contact pair", long(c));
-    if (!same(na.a2[c], nb.a2[c])) return differ("bond radius", long(c));
-    if (!same_length(na.h[c], nb.h[c])) return differ("indentation", long(c));
+  // Bit for bit: the contacts in the same order. To a tolerance: the same set, in any order (a
+  // distributed run writes them sorted by particle, a serial run in the order they formed).
+  auto order = [rel](const ContactNetwork& n) {
+    std::vector<std::size_t> o(n.size());
+    for (std::size_t c = 0; c < o.size(); ++c) o[c] = c;
+    auto key = [&n](std::size_t c) {
+      const int lo = n.j[c] >= 0 ? std::min(n.i[c], n.j[c]) : n.i[c], hi = n.j[c] >= 0 ? std::max(n.i[c], n.j[c]) : -1;
+      return std::make_tuple(int(n.kind[c]), lo, hi);
+    };
+    if (rel > 0) std::sort(o.begin(), o.end(), [&](std::size_t x, std::size_t y) { return key(x) < key(y); });
+    return std::make_pair(o, key);
+  };
+  const auto [oa, ka] = order(na);
+  const auto [ob, kb] = order(nb);
+  for (std::size_t q = 0; q < na.size(); ++q) {
+    const std::size_t c = oa[q], d = ob[q];
+    if (rel > 0 ? ka(c) != kb(d) : (na.i[c] != nb.i[d] || na.j[c] != nb.j[d] || na.kind[c] != nb.kind[d]))
+      return differ("contact pair", long(q));
+    if (!same(na.a2[c], nb.a2[d])) return differ("bond radius", long(q));
+    if (!same_length(na.h[c], nb.h[d])) return differ("indentation", long(q));
   }
   if (xa.stage != xb.stage || xa.stops_done != xb.stops_done || !same(xa.porosity, xb.porosity) ||
       !same(xa.dt_next, xb.dt_next))

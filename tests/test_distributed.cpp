@@ -589,8 +589,9 @@ void expect_share_of(const Sample& whole, const ContactNetwork& wnet, const Samp
     const int gj = net.kind[c] == ContactKind::Pair ? sh.global_node(net.j[c], n) : -1;
     bool found = false;
     for (std::size_t w = 0; w < wnet.size() && !found; ++w)
-      found = wnet.i[w] == gi && wnet.kind[w] == net.kind[c] &&
-              (net.kind[c] != ContactKind::Pair || wnet.j[w] == gj) && wnet.a2[w] == net.a2[c];
+      found = wnet.kind[w] == net.kind[c] && wnet.a2[w] == net.a2[c] &&
+              (net.kind[c] != ContactKind::Pair ? wnet.i[w] == gi
+                                                : std::minmax(wnet.i[w], wnet.j[w]) == std::minmax(gi, gj));
     EXPECT_TRUE(found) << "local contact " << c << " (" << gi << ", " << gj << ") is not in the whole network";
   }
   EXPECT_EQ(whole_contacts(s, net, g), long(wnet.size()));

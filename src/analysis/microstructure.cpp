@@ -129,17 +129,17 @@ double e11_thickness_form(double eps, double thickness_ratio, double phi, double
   return 72.0 * (1.0 - eps) / (d * d) * phi * (1.0 - phi) * std::sqrt(std::max(0.0, 1.0 - thickness_ratio));
 }
 
-std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip) {
+namespace {
+/// The interfaces of centres (z, layer) (layer_interfaces).
+std::vector<double> interfaces_of(const std::vector<std::pair<double, int>>& zl) {
   int nl = 0;
-  for (std::size_t k = 0; k < s.p.size(); ++k)
-    if (!skip[k]) nl = std::max(nl, s.p.layer[k] + 1);
+  for (const auto& [z, layer] : zl) nl = std::max(nl, layer + 1);
   std::vector<double> out;
   for (int l = 0; l + 1 < nl; ++l) {
     // Candidates sorted by z; +1 for a layer-l centre, −1 for a layer-(l+1) centre.
     std::vector<std::pair<double, int>> c;
-    for (std::size_t k = 0; k < s.p.size(); ++k)
-      if (!skip[k] && (s.p.layer[k] == l || s.p.layer[k] == l + 1))
-        c.emplace_back(s.p.x[k].z(), s.p.layer[k] == l ? 1 : -1);
+    for (const auto& [z, layer] : zl)
+      if (layer == l || layer == l + 1) c.emplace_back(z, layer == l ? 1 : -1);
     std::sort(c.begin(), c.end());
     // Misclassified count for a cut after position p: (upper particles below) + (lower particles above).
     long lower_total = 0;
@@ -162,6 +162,23 @@ std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& s
   }
   return out;
 }
+}  // namespace
+
+std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
+  const bool share = s.share.active && !group.serial();
+  const std::size_t n = share ? std::size_t(s.share.n_owned) : s.p.size();
+  std::vector<std::pair<double, int>> zl;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!skip[k]) zl.emplace_back(s.p.x[k].z(), s.p.layer[k]);
+  if (share) {  // every rank's own centres (z and layer), in rank order
+    std::vector<double> mine;
+    for (const auto& [z, l] : zl) mine.insert(mine.end(), {z, double(l)});
+    const std::vector<double> all = group.all_of(mine);
+    zl.clear();
+    for (std::size_t k = 0; k + 1 < all.size(); k += 2) zl.emplace_back(all[k], int(all[k + 1]));
+  }
+  return interfaces_of(zl);
+}
 
 LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxel, int n_layers, double margin,
                                  PorosityMeter& meter, const std::vector<bool>& skip_in) {
@@ -172,7 +189,7 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
     return ext.x() > 0 && ext.y() > 0 && ext.z() > 0 ? meter.porosity(s, r, voxel, skip) : kNaN;
   };
   out.total = porosity_of(reg);
-  out.interfaces = layer_interfaces(s, skip);
+  out.interfaces = layer_interfaces(s, skip, meter.group());
   out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
   out.z_bounds = {reg.lo.z()};
   for (double z : out.interfaces) out.z_bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
@@ -182,7 +199,10 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
     r.lo.z() = out.z_bounds[std::size_t(l)];
     r.hi.z() = out.z_bounds[std::size_t(l) + 1];
     if (!s.box.periodic_xy) {
-      const Region b = surface_bounds(s, [&](std::size_t k) { return !skip[k] && s.p.layer[k] == l; });
+      const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+      const Region b = whole_bounds(
+          surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k] && s.p.layer[k] == l; }),
+          s.share.active ? meter.group() : ProcessGroup());
       r.lo.x() = b.lo.x() + margin;
       r.lo.y() = b.lo.y() + margin;
       r.hi.x() = b.hi.x() - margin;

@@ -139,6 +139,8 @@ double column_top_height(const Sample& s, const std::vector<bool>& skip, double 
 double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column);
 /// Interface heights between consecutive layers: for layers k and k+1, the z that minimizes the number of
 /// layer-k particle centres above it plus layer-(k+1) centres below it (midpoint of the best interval).
-std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip);
+/// A share's interfaces (Sample::share) are those of the whole sample (collective then).
+std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip,
+                                     const ProcessGroup& group = ProcessGroup());
 
 }  // namespace sinter

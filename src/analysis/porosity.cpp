@@ -2,19 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 
 namespace sinter {
 
-Region measuring_region(const Sample& s, double margin, double top_margin) {
+namespace {
+Region region_in(const Sample& s, const Region& b, double margin, double top_margin) {
   Region r;
-  if (s.box.periodic_xy) {
-    r.lo = Vec3(0, 0, 0);
-    r.hi = Vec3(s.box.lx, s.box.ly, s.box.top_z);
-    return r;
-  }
-  const Region b = surface_bounds(s);
   const Vec3& lo = b.lo;
   const Vec3& hi = b.hi;
   r.lo = Vec3(lo.x() + margin, lo.y() + margin, s.box.bottom_free ? lo.z() + top_margin : 0.0);
@@ -23,6 +19,34 @@ Region measuring_region(const Sample& s, double margin, double top_margin) {
   SINTER_VERIFY(r.hi.x() > r.lo.x() && r.hi.y() > r.lo.y() && r.hi.z() > r.lo.z(), InputError,
                 "measuring region is empty: the lateral margin " << margin << " m is too large for the sample");
   return r;
+}
+}  // namespace
+
+Region measuring_region(const Sample& s, double margin, double top_margin) {
+  if (s.box.periodic_xy) {
+    Region r;
+    r.lo = Vec3(0, 0, 0);
+    r.hi = Vec3(s.box.lx, s.box.ly, s.box.top_z);
+    return r;
+  }
+  return region_in(s, surface_bounds(s), margin, top_margin);
+}
+
+Region whole_bounds(const Region& local, const ProcessGroup& group) {
+  if (group.serial()) return local;
+  Region b;
+  for (int k = 0; k < 3; ++k) {
+    b.lo[k] = -group.max(-local.lo[k]);
+    b.hi[k] = group.max(local.hi[k]);
+  }
+  return b;
+}
+
+Region measuring_region(const Sample& s, double margin, double top_margin, const ProcessGroup& group) {
+  if (!s.share.active || s.box.periodic_xy) return measuring_region(s, margin, top_margin);
+  const int own = s.share.n_owned;
+  const Region b = whole_bounds(surface_bounds(s, [own](std::size_t k) { return int(k) < own; }), group);
+  return region_in(s, b, margin, top_margin);
 }
 
 double PorosityMeter::porosity(const Sample& s, const Region& reg, double voxel, const std::vector<bool>& skip) {
@@ -79,6 +103,30 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
       }
     }
   };
+  // The spheres to mark: the sample's, or for a share (Sample::share) those of every rank's own
+  // particles that reach this rank's layers, sent to it by their owners (collective).
+  const bool share = s.share.active && !group_.serial();
+  if (share) {
+    const int P = group_.size();
+    std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
+    for (int a = 0; a < s.share.n_owned; ++a) {
+      if (!skip.empty() && skip[std::size_t(a)]) continue;
+      const Vec3& c = s.p.x[std::size_t(a)];
+      const double r = s.p.radius[std::size_t(a)];
+      for (int q = 0; q < P; ++q) {
+        const int f = int(long(nz) * q / P), l = int(long(nz) * (q + 1) / P);
+        if (f >= l || c.z() + r < reg.lo.z() + f * dz - dz || c.z() - r > reg.lo.z() + l * dz + dz) continue;
+        const double v[4] = {c.x(), c.y(), c.z(), r};
+        std::vector<char>& b = send[std::size_t(q)];
+        const std::size_t at = b.size();
+        b.resize(at + sizeof v);
+        std::memcpy(b.data() + at, v, sizeof v);
+      }
+    }
+    const std::vector<char> got = group_.exchange(send);
+    spheres_.resize(got.size() / (4 * sizeof(double)));
+    if (!spheres_.empty()) std::memcpy(spheres_.data(), got.data(), spheres_.size() * 4 * sizeof(double));
+  }
   layer_counts_.assign(std::size_t(nz), 0);
   bits_.resize(per_layer * std::size_t(std::min(chunk, std::max(0, last - first))));  // zeroed per chunk
   for (l0 = first; l0 < last; l0 = l1) {
@@ -86,10 +134,11 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
     std::fill(bits_.begin(), bits_.end(), 0);
     // The layers of the chunk hold the centres z in [zlo, zhi): a sphere reaching none is skipped.
     const double zlo = reg.lo.z() + l0 * dz, zhi = reg.lo.z() + l1 * dz;
-    for (std::size_t a = 0; a < s.p.size(); ++a) {
-      if (!skip.empty() && skip[a]) continue;
-      const Vec3& c = s.p.x[a];
-      const double r = s.p.radius[a];
+    const std::size_t count = share ? spheres_.size() : s.p.size();
+    for (std::size_t a = 0; a < count; ++a) {
+      if (!share && !skip.empty() && skip[a]) continue;
+      const Vec3 c = share ? Vec3(spheres_[a][0], spheres_[a][1], spheres_[a][2]) : s.p.x[a];
+      const double r = share ? spheres_[a][3] : s.p.radius[a];
       if (c.z() + r < zlo - dz || c.z() - r > zhi + dz) continue;  // mark() clamps to the chunk anyway
       if (!s.box.periodic_xy) {
         mark(c, r);

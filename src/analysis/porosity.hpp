@@ -4,6 +4,7 @@
 /// covers row by row (exact in x within a row), so overlaps are never counted twice. The estimate is
 /// unbiased for random placement; its error shrinks as O(voxel^2) for smooth union surfaces
 /// (checked in tests/test_porosity.cpp against closed forms).
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -41,14 +42,21 @@ inline Region surface_bounds(const Sample& s) {
 /// surfaces use the bounding box of the particle surfaces shrunk by lateral_margin (m) on each side,
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
 Region measuring_region(const Sample& s, double lateral_margin, double top_margin);
+/// The same for a sample that may be one rank's share (Sample::share): the bounds of the whole sample
+/// (collective then).
+Region measuring_region(const Sample& s, double lateral_margin, double top_margin, const ProcessGroup& group);
+/// The box holding every rank's box (collective; serial: local itself).
+Region whole_bounds(const Region& local, const ProcessGroup& group);
 
 /// Reusable porosity evaluator (keeps its bit buffer, at most kChunkWords, between calls). On a
 /// process group of several ranks (set_group) each rank marks a slab of the z layers and the layer
 /// counts are summed: the same integers, hence the same porosity, as one process; every call is then
-/// collective.
+/// collective. The sample may be the whole one on every rank or each rank's share (Sample::share):
+/// each rank's own particles are then sent to the ranks whose layers they reach.
 class PorosityMeter {
  public:
   void set_group(const ProcessGroup& g) { group_ = g; }
+  const ProcessGroup& group() const { return group_; }
   /// Largest bit buffer in 64-bit words (default kChunkWords; a smaller one only makes more chunks).
   void set_chunk_words(std::size_t words) { chunk_words_ = words; }
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
@@ -67,6 +75,7 @@ class PorosityMeter {
   std::size_t chunk_words_ = kChunkWords;
   std::vector<std::uint64_t> bits_;
   std::vector<std::size_t> layer_counts_;
+  std::vector<std::array<double, 4>> spheres_;  // a share: the spheres (centre, radius) that reach this rank's layers
   ProcessGroup group_;
 };
 

@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "io/history.hpp"
 #include "io/snapshot.hpp"
+#include "parallel/partition.hpp"
 #include "solvers/explicit_sintering.hpp"
 #include "solvers/quasi_static_sintering.hpp"
 #include "solvers/reduction.hpp"
@@ -90,8 +91,9 @@ void update_collection(const OutputFolder& out) {
 void save(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
           const MaterialTable& mats, const SnapshotMeta& meta) {
   write_snapshot(file.string(), s, net, mats, meta, out.group);
+  const std::size_t particles = std::size_t(whole_particles(s, out.group));  // collective for a share
   if (out.writer) {
-    write_snapshot_xdmf(file.string(), s.p.size(), s.time);
+    write_snapshot_xdmf(file.string(), particles, s.time);
     update_collection(out);
   }
   out.group.barrier();  // the snapshot is there for every rank (a reduction reads its stop)
@@ -104,10 +106,12 @@ void save_checkpoint(const OutputFolder& out, const Sample& s, const ContactNetw
 }
 
 /// Writes the last good state after a failure: rank 0 alone, serially (the other ranks need not be
-/// at the same point of the run when one of them fails).
+/// at the same point of the run when one of them fails), or, for a distributed state (Sample::share),
+/// all ranks together (its failures are collective: every rank is here).
 void save_state(const OutputFolder& out, const fs::path& file, const Sample& s, const ContactNetwork& net,
                 const MaterialTable& mats, const SnapshotMeta& meta) {
-  if (out.writer) write_snapshot(file.string(), s, net, mats, meta);
+  if (s.share.active) write_snapshot(file.string(), s, net, mats, meta, out.group);
+  else if (out.writer) write_snapshot(file.string(), s, net, mats, meta);
 }
 
 /// Analyses a snapshot just written (if the run asks for it) and refreshes the run's analysis.csv.
@@ -167,10 +171,6 @@ const char* kHistoryHeader =
     "factorizations,solves,error_ratio,displacement_ratio,residual,isolated,floating_clusters,t_contacts_s,t_assembly_s,"
     "t_solve_s,t_porosity_s";
 
-std::size_t pair_contacts(const ContactNetwork& net) {
-  return std::size_t(std::count(net.kind.begin(), net.kind.end(), ContactKind::Pair));
-}
-
 /// Sinters s from its current state through the remaining stops; writes snapshots and history.
 int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
                  const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
@@ -187,6 +187,15 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   } else {
     stepper->set_dt_next(meta.dt_next);
   }
+  // On several processes the implicit stepper works on each rank's share of the state (its own
+  // particles, their ghosts and contacts); every rank read or packed the whole, which goes here.
+  if (auto* q = dynamic_cast<QuasiStaticSinterer*>(stepper.get()); q && !opt.group.serial()) {
+    Sample whole = std::move(s);
+    ContactNetwork whole_net = std::move(net);
+    s = Sample{};
+    net = ContactNetwork{};
+    make_share(whole, whole_net, opt.group, q->ghost_halo(whole), s, net);
+  }
   const double tau = cs.sintering.tau(s.mean_radius());
   meta.tau = tau;
   PorosityMeter meter;
@@ -198,7 +207,7 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   // Returns the porosity the stops refer to (the stop layer's, or the whole sample's).
   auto measure = [&](double* seconds) {
     auto t0 = std::chrono::steady_clock::now();
-    const Region reg = measuring_region(s, margin, margin);
+    const Region reg = measuring_region(s, margin, margin, opt.group);
     if (n_layers > 1) lp = layered_porosity(s, reg, voxel, n_layers, margin, meter);
     else lp.total = meter.porosity(s, reg, voxel);
     if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -216,11 +225,18 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   }
   std::unique_ptr<HistoryWriter> hist;
   if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), header, resume_step);
+  // The whole sample's counts (summed over the ranks for a share: collective).
+  auto coordination = [&] {
+    return mean_coordination(std::size_t(whole_particles(s, opt.group)),
+                             std::size_t(whole_pair_contacts(s, net, opt.group)));
+  };
   auto row = [&](const StepRecord& r) {
+    const double z = coordination();
+    const long contacts = whole_contacts(s, net, opt.group);
     std::ostringstream os;
     os.precision(10);
-    os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << lp.total << ","
-       << mean_coordination(s.p.size(), pair_contacts(net)) << "," << net.size() << "," << r.new_contacts << ","
+    os << s.step << "," << s.time << "," << s.time / tau << "," << r.dt << "," << lp.total << "," << z << ","
+       << contacts << "," << r.new_contacts << ","
        << s.box.top_z << "," << r.iterations << "," << r.factorizations << "," << r.solves << "," << r.error_ratio << ","
        << r.displacement_ratio << "," << r.residual << "," << r.isolated
        << "," << r.floating << "," << r.t_contacts << "," << r.t_assembly << "," << r.t_solve << "," << t_por;
@@ -233,7 +249,8 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   if (fresh) row(StepRecord{});
   const bool by_porosity = !cs.stop_porosities.empty();
   const std::size_t nstops = by_porosity ? cs.stop_porosities.size() : cs.stop_times.size();
-  say("sintering: " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) + " bonds, " +
+  const long particles_now = whole_particles(s, opt.group), bonds_now = whole_contacts(s, net, opt.group);
+  say("sintering: " + std::to_string(particles_now) + " particles, " + std::to_string(bonds_now) + " bonds, " +
       stepper->describe() + ", tau = " + fmt("%.4g", tau) + " s, " + what + " " + fmt("%.4f", eps) + ", " +
       std::to_string(nstops - std::size_t(meta.stops_done)) + " stops to go");
   Progress bar(opt.quiet, cs.progress_every);
@@ -250,7 +267,10 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     m.porosity = eps;
     m.eps_rate = eps_rate;
     m.label = "checkpoint at step " + std::to_string(s.step) + " (" + what + " " + fmt("%.4f", eps) + ")";
-    if (by_steps) stepper->reset_solver_state();  // first: it frees the solver's memory for the write
+    if (by_steps) {
+      stepper->reset_solver_state();  // first: it frees the solver's memory for the write
+      sort_contacts_globally(s, net);  // a share: the order a resumed run reads (as at stops)
+    }
     save_checkpoint(out, s, net, mats, m);
     last_checkpoint = std::chrono::steady_clock::now();
     say.note(m.label + " -> " + out.checkpoint().string());
@@ -273,9 +293,11 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
                    fmt("%.5g", s.time / tau) + ")";
       const fs::path file = out.snapshot(int(k + 1), "stop");
       stepper->reset_solver_state();  // first: it frees the solver's memory for the write and the analysis
+      sort_contacts_globally(s, net);  // a share: the contacts in the order a resumed run reads them
       save(out, file, s, net, mats, meta);
+      const double z = coordination();
       say(meta.label + ": step " + std::to_string(s.step) + ", time " + fmt("%.5g", s.time) + " s, coordination " +
-          fmt("%.3f", mean_coordination(s.p.size(), pair_contacts(net))) + " -> " + file.string());
+          fmt("%.3f", z) + " -> " + file.string());
       const std::string table = StopAnalysis{cs, opt, out, &figures}(file);
       if (!table.empty()) say.note(table);
       continue;

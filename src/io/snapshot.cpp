@@ -1,5 +1,7 @@
 #include "io/snapshot.hpp"
 
+#include "parallel/partition.hpp"
+
 #include <hdf5.h>
 
 #include <fcntl.h>
@@ -224,10 +226,22 @@ bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const Ma
                    const SnapshotMeta& meta, const std::string& tmp, const ProcessGroup& group) {
   H5Id transfer(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
   if (!group.serial()) H5Pset_dxpl_mpio(transfer, H5FD_MPIO_COLLECTIVE);
-  const std::size_t n = s.p.size(), m = net.size();
-  const NodeRange own = group.owned_particles(int(n));
-  const std::size_t c0 = m * std::size_t(group.rank()) / std::size_t(group.size()),
-                    c1 = m * std::size_t(group.rank() + 1) / std::size_t(group.size());
+  // A share (Sample::share) writes its own particles at their global rows and the contacts it
+  // counts (counts_here: each contact on one rank), after those of the lower ranks.
+  const bool share = s.share.active;
+  std::vector<std::size_t> mine;  // a share: the contacts written here, in the network's order
+  if (share)
+    for (std::size_t c = 0; c < net.size(); ++c)
+      if (counts_here(s, net, c)) mine.push_back(c);
+  const std::size_t n = share ? std::size_t(s.share.n_global) : s.p.size();
+  const std::size_t m = share ? std::size_t(group.sum(long(mine.size()))) : net.size();
+  const NodeRange own = share ? NodeRange{s.share.owned_begin, s.share.owned_begin + s.share.n_owned}
+                              : group.owned_particles(int(n));
+  const std::size_t c0 = share ? std::size_t(group.exclusive_sum(long(mine.size())))
+                               : m * std::size_t(group.rank()) / std::size_t(group.size()),
+                    c1 = share ? c0 + mine.size() : m * std::size_t(group.rank() + 1) / std::size_t(group.size());
+  const std::size_t b = share ? 0 : std::size_t(own.begin);  // first own particle in s.p
+  auto contact = [&](std::size_t q) { return share ? mine[q] : c0 + q; };  // the q-th contact written here
   auto rows = [&](std::size_t first, std::size_t end) {
     Rows r;
     r.all = group.serial();
@@ -258,7 +272,7 @@ bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const Ma
   attr_string(f, "top", s.box.top == TopMode::Plate ? "plate" : "free");
   attr_long(f, "bottom_free", s.box.bottom_free ? 1 : 0);
 
-  const std::size_t b = std::size_t(own.begin), nl = std::size_t(own.size());
+  const std::size_t nl = std::size_t(own.size());
   H5Id gp(H5Gcreate2(f, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   ok &= write_dataset(gp, "id", s.p.id.data() + b, n, 1, tmp, prow);
   std::vector<double> pos(3 * nl);
@@ -274,9 +288,11 @@ bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const Ma
   H5Id gc(H5Gcreate2(f, "contacts", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   std::vector<std::int64_t> pair(2 * ml);
   std::vector<int> kind(ml);
-  std::vector<double> a(ml);
+  std::vector<double> a(ml), a2(ml), h(ml);
   for (std::size_t q = 0; q < ml; ++q) {
-    const std::size_t c = c0 + q;
+    const std::size_t c = contact(q);
+    a2[q] = net.a2[c];
+    h[q] = net.h[c];
     pair[2 * q] = s.p.id[std::size_t(net.i[c])];
     pair[2 * q + 1] = net.kind[c] == ContactKind::Pair ? s.p.id[std::size_t(net.j[c])]
                       : net.kind[c] == ContactKind::Bottom ? -1 : -2;
@@ -286,8 +302,8 @@ bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const Ma
   ok &= write_dataset(gc, "pair", pair.data(), m, 2, tmp, crow);
   ok &= write_dataset(gc, "kind", kind.data(), m, 1, tmp, crow);
   ok &= write_dataset(gc, "bond_radius", a.data(), m, 1, tmp, crow);
-  ok &= write_dataset(gc, "bond_radius_squared", net.a2.data() + c0, m, 1, tmp, crow);
-  ok &= write_dataset(gc, "indentation", net.h.data() + c0, m, 1, tmp, crow);
+  ok &= write_dataset(gc, "bond_radius_squared", a2.data(), m, 1, tmp, crow);
+  ok &= write_dataset(gc, "indentation", h.data(), m, 1, tmp, crow);
 
   H5Id gm(H5Gcreate2(f, "materials", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
   std::string names, phases;
@@ -315,7 +331,9 @@ void write_snapshot_collective(const std::string& path, const Sample& s, const C
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // The datasets' bytes (particles: id, position, radius, material, species, layer; contacts: pair,
   // kind, three doubles), plus room for the metadata.
-  const double bytes = double(s.p.size()) * 52.0 + double(net.size()) * 44.0 + 1e6;
+  const double particles = s.share.active ? double(s.share.n_global) : double(s.p.size());
+  const double contacts = s.share.active ? double(whole_contacts(s, net, group)) : double(net.size());
+  const double bytes = particles * 52.0 + contacts * 44.0 + 1e6;
   std::string why;
   if (group.writer()) try {
       require_free_space(fs::path(path).parent_path().string(), 1.05 * bytes, "the snapshot " + path);
@@ -369,6 +387,7 @@ void write_snapshot_collective(const std::string& path, const Sample& s, const C
 void write_snapshot(const std::string& path, const Sample& s, const ContactNetwork& net,
                     const MaterialTable& mats, const SnapshotMeta& meta, const ProcessGroup& group) {
   if (!group.serial()) return write_snapshot_collective(path, s, net, mats, meta, group);
+  SINTER_VERIFY(!s.share.active, std::logic_error, "write_snapshot: a share of a sample needs its group to write it");
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   // The file is built in memory (HDF5's core driver, no backing store) and then written by plain

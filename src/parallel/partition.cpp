@@ -145,6 +145,7 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
   for (std::size_t c = 0; c < gi.size(); ++c) {
     net.i[c] = local(gi[c]);
     net.j[c] = gj[c] >= 0 ? local(gj[c]) : -1;
+    if (net.j[c] >= 0 && net.j[c] < net.i[c]) std::swap(net.i[c], net.j[c]);  // as ContactNetwork::add orders a pair
   }
   net.rebuild_keys();
   ++net.topology_version;
@@ -198,6 +199,7 @@ void make_share(const Sample& whole, const ContactNetwork& whole_net, const Proc
     net.h.push_back(whole_net.h[c]);
   }
   rebuild_ghosts(local, net, gi, gj, group, halo);
+  sort_contacts_globally(local, net);  // the order a share has after every stop
 }
 
 void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo,

@@ -4,6 +4,7 @@
 /// ghosts, copies of other ranks' particles within a halo distance of its own, with the contacts
 /// that touch its own particles (Sample::share, docs/method.md "Distributed runs").
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -33,10 +34,15 @@ void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, d
 /// (a resumed run then continues exactly like an uninterrupted one).
 void sort_contacts_globally(const Sample& s, ContactNetwork& net);
 
-/// True for a contact whose first particle is owned here: each contact of a distributed sample
-/// counts on exactly one rank.
+/// True on the one rank where contact c of a distributed sample counts (for sums, and for the
+/// snapshot): the owner of its particle of lowest global node (of its particle, for a plane contact).
 inline bool counts_here(const Sample& s, const ContactNetwork& net, std::size_t c) {
-  return !s.share.active || net.i[c] < s.share.n_owned;
+  const Share& sh = s.share;
+  if (!sh.active) return true;
+  if (net.kind[c] != ContactKind::Pair) return net.i[c] < sh.n_owned;
+  const int n = int(s.p.size());
+  const int lo = std::min(sh.global_node(net.i[c], n), sh.global_node(net.j[c], n));
+  return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
 }
 
 /// Particles owned here (all of them in a whole sample).
