@@ -22,6 +22,7 @@
 #include "core/error.hpp"
 #include "io/case_file.hpp"
 #include "io/snapshot.hpp"
+#include "parallel/partition.hpp"
 #include "solvers/cholmod_solver.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
   std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
   bool assembled = false;
+  bool replicated = false;
   double dt = 0.0;
   std::vector<std::string> petsc_args;
   app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
@@ -85,6 +87,8 @@ int main(int argc, char** argv) {
   app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
   app.add_option("--numbering", numbering, "particle numbering of a green state: morton (as sinter) | slabs (experiment)");
   app.add_flag("--assembled", assembled, "PETSc: K·x from the assembled matrix (solver.matrix_free = false)");
+  app.add_flag("--replicated", replicated,
+               "several processes: the steps keep the whole state on every rank (as before the distributed state)");
   app.add_option("--repeat", repeat, "repetitions; the minimum time is reported")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps,
                  "then run this many sintering steps as a run would (step control, warm starts, the case's "
@@ -226,6 +230,18 @@ int main(int argc, char** argv) {
       QuasiStaticSinterer runner(make_sintering_laws(run_cs), run_cs.control, make_linear_solver(run_cs.solver, group),
                                  group);
       runner.set_dt_next(dt);  // --dt, or the snapshot's proposal
+      if (!group.serial() && !replicated) {  // each rank keeps its share of the state, as sinter run does
+        Sample whole = std::move(s);
+        ContactNetwork whole_net = std::move(net);
+        s = Sample{};
+        net = ContactNetwork{};
+        make_share(whole, whole_net, group, runner.ghost_halo(whole), s, net);
+      }
+      if (!group.serial() && !replicated) {  // the whole state is gone: its memory does not count
+        reset_peak_rss();
+        out["rss_steps_start_mb"] = current_rss_mb();
+      }
+      out["distributed_state"] = s.share.active;
       std::vector<double> wall;
       long its = 0, solves = 0, setups = 0;
       double t_contacts = 0, t_assembly = 0, t_solve = 0;

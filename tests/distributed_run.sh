@@ -24,6 +24,12 @@ run() {  # run NP OUT [sinter arguments...]
   else "${mpi[@]}" -n "$np" "$sinter" "$@" --output "$out" --quiet --no-figures; fi
 }
 for np in 1 2 3; do run "$np" "$tmp/np$np" run "$tmp/case"; done
+# On several processes each rank held its share of the state, and the ghosts were fetched anew as
+# the sample shrank (particles cross from one rank's region into another's).
+for np in 2 3; do
+  grep -Eq "distributed state: [1-9][0-9]* ghost fetches" "$tmp/np$np/log.txt" ||
+    { echo "no ghost fetch on $np processes"; exit 1; }
+done
 
 # Porosity (column 5) and normalized time (column 3) at every step, against the serial run.
 python3 - "$tmp" <<'PY'

@@ -714,6 +714,47 @@ TEST(Distributed, StepsOfSharesFollowTheSerialSteps) {
   EXPECT_EQ(g.sum(differ), 0L);
 }
 
+// A share with no particle of its own (3 processes, 2 particles) takes part in the steps of a
+// distributed state, and the two particles move as in a serial step.
+TEST(Distributed, AShareWithNoParticleTakesPartInTheSteps) {
+  const ProcessGroup g = world();
+  Sample whole;
+  whole.box.lx = whole.box.ly = 2e-6;
+  whole.box.top_z = 3e-6;
+  whole.box.periodic_xy = false;
+  whole.box.top = TopMode::Free;
+  whole.p.add(0, Vec3(1.0e-6, 1.0e-6, 0.24e-6), 0.25e-6, 0, 0, 0);
+  whole.p.add(1, Vec3(1.1e-6, 1.0e-6, 0.70e-6), 0.25e-6, 0, 0, 0);
+  ContactNetwork wnet;
+  wnet.add(ContactKind::Bottom, 0, -1, 1e-16, 0.01e-6);
+  wnet.add(ContactKind::Pair, 0, 1, 1e-16, 0.02e-6);
+  wnet.add(ContactKind::Bottom, 1, -1, 1e-16, 0.0);
+  SinteringLaw law{SinteringParams{}};
+  StepControl ctl;
+  ctl.fixed_dt = 1e-3;
+  Sample ref = whole;
+  ContactNetwork rnet = wnet;
+  QuasiStaticSinterer serial{law, ctl, make_linear_solver(SolverOptions{})};
+  SolverOptions so;
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  QuasiStaticSinterer dist{law, ctl, make_linear_solver(so, g), g};
+  Sample s;
+  ContactNetwork net;
+  make_share(whole, wnet, g, dist.ghost_halo(whole), s, net);
+  if (g.size() >= 3) EXPECT_EQ(g.sum(long(s.share.n_owned == 0 ? 1 : 0)), long(g.size() - 2));
+  for (int k = 0; k < 3; ++k) {
+    serial.step(ref, rnet, 0.0);
+    dist.step(s, net, 0.0);
+  }
+  double dx = 0.0;
+  for (int a = 0; a < s.share.n_owned; ++a)
+    dx = std::max(dx, (s.p.x[std::size_t(a)] - ref.p.x[std::size_t(s.share.owned_begin + a)]).norm());
+  EXPECT_LT(g.max(dx), 1e-9 * ref.mean_radius());
+  EXPECT_GT((ref.p.x[1] - whole.p.x[1]).norm(), 1e-6 * ref.mean_radius()) << "the particles should have moved";
+  EXPECT_EQ(whole_contacts(s, net, g), long(rnet.size()));
+}
+
 int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   PetscInitialize(&argc, &argv, nullptr, nullptr);

@@ -49,6 +49,13 @@ int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
   return int(group_.sum(mine));
 }
 
+std::string QuasiStaticSinterer::solver_summary() const {
+  std::string s = solver_->summary();
+  if (fetched_) s += (s.empty() ? "" : "; ") + std::string("distributed state: ") + std::to_string(ghost_refreshes_) +
+                     " ghost fetches after the first";
+  return s;
+}
+
 double QuasiStaticSinterer::ghost_halo(const Sample& s) const {
   return 3.0 * s.max_radius() + std::max(0.0, ctl_.pattern_skin) * s.mean_radius();
 }

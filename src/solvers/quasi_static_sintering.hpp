@@ -63,7 +63,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   }
   void inject_fault(const FaultInjection& f) override { fault_ = f; }
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
-  std::string solver_summary() const override { return solver_->summary(); }
+  std::string solver_summary() const override;
 
  private:
   /// Calls solve(dt) (which fills V) and shrinks dt until the a-posteriori error ratio of V at the
