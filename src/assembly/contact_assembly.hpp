@@ -59,7 +59,8 @@ class ContactAssembler {
   /// Number of pattern rebuilds so far.
   long rebuilds() const { return rebuilds_; }
   /// Zeros K and F, then adds eval(c) for every contact c that touches an owned node (every contact
-  /// in a serial run); F gets the owned nodes' entries only (the others stay zero).
+  /// in a serial run); F gets the owned nodes' entries only (the others stay zero). From a share
+  /// (Sample::share), F holds K's rows only (F[k] is row K.row0 + k).
   template <class Eval>
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
   CsrMatrix& matrix() { return K_; }
@@ -108,7 +109,8 @@ class ContactAssembler {
 template <class Eval>
 void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F) {
   std::fill(K_.val.begin(), K_.val.end(), 0.0);
-  F.setZero(K_.n);
+  const int f0 = share_ ? K_.row0 : 0;  // a share: F holds the owned rows only
+  F.setZero(share_ ? K_.rows() : K_.n);
   double* v = K_.val.data();
   const bool all = group_.serial();
   const std::size_t count = all ? net.size() : local_.size();
@@ -134,8 +136,8 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
           v[o.ji + r * o.sj + s] -= b.C(r, s);
         }
       }
-    if (o.ii >= 0) F.segment<3>(3 * i) += b.f;
-    if (o.jj >= 0) F.segment<3>(3 * j) -= b.f;
+    if (o.ii >= 0) F.segment<3>(3 * i - f0) += b.f;
+    if (o.jj >= 0) F.segment<3>(3 * j - f0) -= b.f;
   }
 }
 

@@ -50,7 +50,7 @@ void ContactOperator::set_pinning(const std::vector<int>& pinned_dofs, double di
   }
 }
 
-void ContactOperator::multiply(const double* x, double* y) const {
+void ContactOperator::multiply(const double* x, double* y, bool pinned) const {
   std::fill(y, y + n_, 0.0);
   double d[3], f[3];
   for (const Entry& e : entries_) {
@@ -76,7 +76,7 @@ void ContactOperator::multiply(const double* x, double* y) const {
     yi[1] += f[1];
     yi[2] += f[2];
   }
-  if (touching_.empty() && pinned_.empty()) return;
+  if (!pinned || (touching_.empty() && pinned_.empty())) return;
   // The pinned columns are zero: take back what the pinned unknowns of x contributed...
   for (std::size_t c : touching_) {
     const Entry& e = entries_[c];

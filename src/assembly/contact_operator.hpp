@@ -38,8 +38,9 @@ class ContactOperator {
   }
   /// The unknowns pinned by the null-space handling (global dofs) and the diagonal value they get.
   void set_pinning(const std::vector<int>& pinned_dofs, double diag);
-  /// y = K x on local vectors of n_dofs() entries (y is overwritten; see the class comment).
-  void multiply(const double* x, double* y) const;
+  /// y = K x on local vectors of n_dofs() entries (y is overwritten; see the class comment);
+  /// pinned = false: K as assembled, before the null-space handling pinned it.
+  void multiply(const double* x, double* y, bool pinned = true) const;
   /// Local unknowns: 3 per owned node, then 3 per ghost.
   int n_dofs() const { return n_; }
   /// Owned unknowns (the first rows of a local vector).

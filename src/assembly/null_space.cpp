@@ -1,6 +1,7 @@
 #include "assembly/null_space.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <numeric>
 
 namespace sinter {
@@ -116,8 +117,11 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
 double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved,
                    const ProcessGroup& group) {
   if (saved) saved->clear();
-  std::vector<char> pinned(std::size_t(K.n), 0);
-  for (int d : info.pinned_dofs) pinned[std::size_t(d)] = 1;
+  // F holds every unknown, or (a distributed state) only K's rows. The pinned unknowns as bits.
+  const bool rows_only = F.size() == K.rows() && !K.all_rows();
+  std::vector<std::uint64_t> bits((std::size_t(K.n) + 63) / 64, 0);
+  for (int d : info.pinned_dofs) bits[std::size_t(d) >> 6] |= std::uint64_t(1) << (d & 63);
+  auto pinned = [&bits](int d) { return (bits[std::size_t(d) >> 6] >> (d & 63)) & 1u; };
   double diag = 0.0;
   long count = 0;
   for (int k = 0; k < K.rows(); ++k)
@@ -135,12 +139,12 @@ double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F
     const int r = K.row0 + k;
     for (int e = K.rowptr[k]; e < K.rowptr[k + 1]; ++e) {
       const int c = K.col[e];
-      if (pinned[std::size_t(r)] || pinned[std::size_t(c)]) {
+      if (pinned(r) || pinned(c)) {
         if (saved) saved->emplace_back(e, K.val[e]);
         K.val[e] = (r == c) ? diag : 0.0;
       }
     }
-    if (pinned[std::size_t(r)]) F[r] = 0.0;
+    if (pinned(r)) F[rows_only ? k : r] = 0.0;
   }
   return diag;
 }

@@ -56,7 +56,8 @@ using SavedEntries = std::vector<std::pair<int, double>>;
 
 /// Replaces pinned rows/columns of K by the mean diagonal and zeros F there. If saved is given, it
 /// receives every replaced entry with its former value (a handful, not a copy of K). K may hold
-/// some rows only (a distributed run): the mean diagonal is then taken over the group's rows.
+/// some rows only (a distributed run): the mean diagonal is then taken over the group's rows, and F
+/// may hold those rows only.
 /// Returns the value the pinned diagonal entries got.
 double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved = nullptr,
                    const ProcessGroup& group = ProcessGroup());

@@ -235,6 +235,63 @@ void sort_contacts_globally(const Sample& s, ContactNetwork& net) {
   ++net.topology_version;
 }
 
+void GhostExchange::prepare(const Sample& s, const ProcessGroup& group) {
+  const Share& sh = s.share;
+  const int n = int(s.p.size());
+  const bool same = n == n_local_ && sh.ghost_node == ghosts_;
+  if (group.all_true(same)) return;
+  ghosts_ = sh.ghost_node;
+  n_local_ = n;
+  const int P = group.size(), last = P - 1;
+  // The owner of each ghost (ranks own increasing ranges: the ghosts go out grouped by owner, in
+  // order), then the plate from the last rank.
+  std::vector<int> first(std::size_t(P) + 1);
+  for (int q = 0; q < P; ++q) first[std::size_t(q)] = group.owned_nodes(sh.n_global + 1, q).begin;
+  first[std::size_t(P)] = sh.n_global;
+  std::vector<std::vector<char>> ask(static_cast<std::size_t>(P));
+  recv_local_.clear();
+  for (std::size_t k = 0; k < ghosts_.size(); ++k) {
+    const int g = ghosts_[k];
+    const int q = int(std::upper_bound(first.begin(), first.end() - 1, g) - first.begin()) - 1;
+    std::vector<char>& b = ask[std::size_t(q)];
+    const std::size_t at = b.size();
+    b.resize(at + sizeof g);
+    std::memcpy(b.data() + at, &g, sizeof g);
+    recv_local_.push_back(sh.n_owned + int(k));
+  }
+  if (group.rank() != last) {
+    const int g = sh.n_global;  // the plate
+    std::vector<char>& b = ask[std::size_t(last)];
+    const std::size_t at = b.size();
+    b.resize(at + sizeof g);
+    std::memcpy(b.data() + at, &g, sizeof g);
+    recv_local_.push_back(n);
+  }
+  std::vector<int> from;
+  const std::vector<char> asked = group.exchange(ask, &from);
+  send_.assign(std::size_t(P), {});
+  std::size_t at = 0;
+  for (int q = 0; q < P; ++q)
+    for (int b = 0; b < from[std::size_t(q)]; b += int(sizeof(int))) {
+      int g;
+      std::memcpy(&g, asked.data() + at, sizeof g);
+      at += sizeof g;
+      send_[std::size_t(q)].push_back(g == sh.n_global ? n : g - sh.owned_begin);
+    }
+}
+
+void GhostExchange::fill(Eigen::VectorXd& v, const ProcessGroup& group) const {
+  std::vector<std::vector<char>> out(send_.size());
+  for (std::size_t q = 0; q < send_.size(); ++q) {
+    out[q].resize(send_[q].size() * 3 * sizeof(double));
+    for (std::size_t k = 0; k < send_[q].size(); ++k)
+      std::memcpy(out[q].data() + k * 3 * sizeof(double), v.data() + 3 * Eigen::Index(send_[q][k]), 3 * sizeof(double));
+  }
+  const std::vector<char> got = group.exchange(out);
+  for (std::size_t k = 0; k < recv_local_.size(); ++k)
+    std::memcpy(v.data() + 3 * Eigen::Index(recv_local_[k]), got.data() + k * 3 * sizeof(double), 3 * sizeof(double));
+}
+
 long whole_particles(const Sample& s, const ProcessGroup& group) {
   return s.share.active ? group.sum(long(s.share.n_owned)) : long(s.p.size());
 }

@@ -29,6 +29,27 @@ void make_share(const Sample& whole, const ContactNetwork& whole_net, const Proc
 void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo,
                     const std::vector<Eigen::VectorXd*>& fields = {});
 
+/// Sends the values of each rank's own particles to the ranks that hold them as ghosts, and the
+/// plate's from the rank that owns it (the last) to the others: 3 values per node, each rank
+/// receiving only what its share needs (its ghosts), not the whole vector.
+class GhostExchange {
+ public:
+  /// Makes the plan for the share's ghosts, unless they are those of the last plan on every rank
+  /// (collective).
+  void prepare(const Sample& s, const ProcessGroup& group);
+  /// v: 3 per local particle, then 3 for the plate; sets the ghosts' entries (and, except on the
+  /// plate's owner, the plate's) to their owners' (collective).
+  void fill(Eigen::VectorXd& v, const ProcessGroup& group) const;
+  /// Nodes whose values this rank receives per fill (its ghosts, and the plate's copy).
+  long received() const { return long(recv_local_.size()); }
+
+ private:
+  std::vector<int> ghosts_;                 // the ghost nodes the plan is for
+  int n_local_ = -1;                        // the share's particle count then
+  std::vector<std::vector<int>> send_;      // per rank: the local nodes whose values go there, in order
+  std::vector<int> recv_local_;             // the local node of each value received, in arrival order
+};
+
 /// Puts the contacts of a share in a canonical order (by the global nodes of their ends, then kind),
 /// the same on every rank for the contacts two ranks hold, and independent of how the run got here
 /// (a resumed run then continues exactly like an uninterrupted one).

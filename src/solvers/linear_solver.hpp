@@ -69,7 +69,9 @@ class LinearSolver {
   /// Takes the matrix; the solver may keep a reference, or (PETSc) use its arrays in place, until the
   /// next call: the caller keeps K alive and changes it only before calling set_matrix again.
   virtual void set_matrix(const CsrMatrix& K) = 0;
-  /// Solves K x = b; x holds the initial guess on entry for iterative methods.
+  /// Solves K x = b; x holds the initial guess on entry for iterative methods. b and x hold all
+  /// K.n unknowns (x then reaches every rank of a distributed solve), or, for a distributed PETSc
+  /// solve, only the rows of K this rank holds (x stays on it).
   virtual SolveReport solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) = 0;
   /// Relative residual target of the next solves (iterative backends and lagged CHOLMOD; a direct
   /// solve is exact anyway). Replaces SolverOptions::rtol until called again.
@@ -84,8 +86,8 @@ class LinearSolver {
   /// fill-reducing ordering computed with them survives new contacts. Called only when needed.
   using NodePairs = std::function<void(std::vector<std::pair<int, int>>&)>;
   virtual void set_ordering_hint(NodePairs /*pairs*/) {}
-  /// Near-null-space hint: node coordinates (3 per node) for rigid-body modes; used from the next
-  /// set_matrix on (call it before set_matrix).
+  /// Near-null-space hint: node coordinates (3 per node: all nodes, or a distributed solve's own
+  /// rows) for rigid-body modes; used from the next set_matrix on (call it before set_matrix).
   virtual void set_coordinates(const Eigen::VectorXd& /*xyz*/) {}
   /// Whether this backend applies K from its contacts' blocks (see set_operator).
   virtual bool uses_operator() const { return false; }

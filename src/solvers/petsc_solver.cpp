@@ -158,13 +158,14 @@ struct PetscSolver::Impl {
   /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
   void create_ksp();
   void attach_near_null_space() {
-    if (coords.size() != n || opts.near_null_space != "rigid") return;
+    if ((coords.size() != n && coords.size() != rows) || opts.near_null_space != "rigid") return;
+    const Eigen::Index off = coords.size() == n ? row0 : 0;  // all nodes' coordinates, or the rank's
     Vec c;
     create_vector(group, rows, n, &c);
     check(VecSetBlockSize(c, 3), "VecSetBlockSize");
     PetscScalar* pc;
     VecGetArray(c, &pc);
-    copy_doubles(pc, coords.data() + row0, rows);
+    copy_doubles(pc, coords.data() + off, rows);
     VecRestoreArray(c, &pc);
     MatNullSpace ns;
     // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
@@ -386,13 +387,17 @@ long PetscSolver::operator_products() const { return impl_->shell.products; }
 
 SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Impl& m = *impl_;
+  // b and x hold every unknown (x is then gathered to every rank), or, on several processes, only
+  // this rank's rows (x stays here).
+  const bool local = !m.group.serial() && b.size() == m.rows && m.rows != m.n;
+  const Eigen::Index off = local ? 0 : m.row0;
   PetscScalar* p;
   VecGetArray(m.b, &p);
-  copy_doubles(p, b.data() + m.row0, m.rows);
+  copy_doubles(p, b.data() + off, m.rows);
   VecRestoreArray(m.b, &p);
-  if (x.size() != m.n) x.setZero(m.n);
+  if (x.size() != (local ? m.rows : m.n)) x.setZero(local ? m.rows : m.n);
   VecGetArray(m.x, &p);
-  copy_doubles(p, x.data() + m.row0, m.rows);
+  copy_doubles(p, x.data() + off, m.rows);
   VecRestoreArray(m.x, &p);
   KSPConvergedReason reason;
   PetscInt its = 0;
@@ -438,9 +443,9 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   m.iterations += its;
   const PetscScalar* q;
   VecGetArrayRead(m.x, &q);
-  copy_doubles(x.data() + m.row0, q, m.rows);
+  copy_doubles(x.data() + off, q, m.rows);
   VecRestoreArrayRead(m.x, &q);
-  m.group.share_node_segments(x, m.n / 3);  // every rank gets all of x
+  if (!local) m.group.share_node_segments(x, m.n / 3);  // every rank gets all of x
   SolveReport rep;
   rep.iterations = int(its);
   rep.factorized = fresh;

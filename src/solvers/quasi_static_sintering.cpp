@@ -35,7 +35,8 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepCon
     : law_(law), ctl_(ctl), group_(group), solver_(std::move(solver)) {
   if (ctl_.pattern_skin < 0) ctl_.pattern_skin = solver_->preferred_pattern_skin();
   asm_.set_group(group_);
-  asm_.set_record_operator(solver_->uses_operator());
+  // The contacts' blocks also give a share its residual check (K V on its rows from local vectors).
+  asm_.set_record_operator(solver_->uses_operator() || !group_.serial());
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
                 InputError, "time-step control: max_dh, max_displacement, h_floor must be > 0 and growth >= 1");
 }
@@ -119,26 +120,32 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   rec.t_assembly = seconds_since(t0);
 
   t0 = std::chrono::steady_clock::now();
-  xyz_.resize(3 * (N + 1));  // node coordinates, for backends that build rigid-body modes (before the matrix)
-  for (int a = 0; a < n; ++a) xyz_.segment<3>(3 * (share ? s.share.global_node(a, n) : a)) = s.p.x[std::size_t(a)];
-  xyz_.segment<3>(3 * N) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
+  // Node coordinates, for backends that build rigid-body modes (before the matrix): all nodes, or
+  // a share's rows (its own particles, and the plate on the last rank).
+  const int own = share ? s.share.n_owned : n;
+  const bool plate_here = !share || K.rows() > 3 * own;
+  xyz_.resize(share ? K.rows() : 3 * (N + 1));
+  for (int a = 0; a < own; ++a) xyz_.segment<3>(3 * a) = s.p.x[std::size_t(a)];
+  if (plate_here) xyz_.tail(3) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
   if (solver_->uses_operator()) solver_->set_operator(&op);
   solver_->set_matrix(K);
   if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
     solver_->set_ordering_hint(
         [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
-  // The solver's vector is global: V itself for a whole sample; for a share, Vg_ with the owned
-  // rows of V as the initial guess (the solve gathers all of it to every rank).
+  // The solver's vector: V itself for a whole sample; for a share, Vown_, the rows of K held here
+  // (its own particles, and the plate on the last rank), taken from V as the initial guess.
   if (V.size() != 3 * Eigen::Index(n + 1)) V.setZero(3 * (n + 1));
-  Eigen::VectorXd& Vs = share ? Vg_ : V;
+  Eigen::VectorXd& Vs = share ? Vown_ : V;
   if (share) {
-    Vg_.setZero(K.n);
-    Vg_.segment(3 * Eigen::Index(s.share.owned_begin), 3 * Eigen::Index(s.share.n_owned)) =
-        V.head(3 * Eigen::Index(s.share.n_owned));
-    Vg_.tail(3) = V.tail(3);
+    Vown_.resize(K.rows());
+    Vown_.head(3 * own) = V.head(3 * own);
+    if (plate_here) Vown_.tail(3) = V.tail(3);
+    for (int d : ns_.pinned_dofs)
+      if (d >= K.row0 && d < K.row0 + K.rows()) Vown_[d - K.row0] = 0.0;
+  } else {
+    for (int d : ns_.pinned_dofs) V[d] = 0.0;
   }
-  for (int d : ns_.pinned_dofs) Vs[d] = 0.0;
   SolveReport sr;
   try {
     sr = solver_->solve(F_, Vs);
@@ -147,8 +154,12 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     throw located(s, K, f, group_);
   }
   solver_->set_ordering_hint(nullptr);  // it refers to s
-  if (share)
-    for (int a = 0; a <= n; ++a) V.segment<3>(3 * a) = Vg_.segment<3>(3 * Eigen::Index(s.share.global_node(a, n)));
+  if (share) {  // the rank's own velocities, then its ghosts' (and the plate's) from their owners
+    V.head(3 * own) = Vown_.head(3 * own);
+    if (plate_here) V.tail(3) = Vown_.tail(3);
+    ghosts_.prepare(s, group_);
+    ghosts_.fill(V, group_);
+  }
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::NanVelocity)
     V[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
   check_on_every_rank(state_group(s), s.step + 1, [&] { check_finite(s, V, s.step + 1, "velocity"); });
@@ -158,12 +169,28 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   else remove_null_modes(ns_, n, V);
   rec.t_solve = seconds_since(t0);
 
-  // Force equilibrium of the unpinned system: r = F − K V (of the rows held here; a share's Vg_
-  // before the null modes are removed, which K does not see).
-  swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
-  K.multiply(Vs, r_);
-  swap_entries(K, pinned_entries_);
-  r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
+  // Force equilibrium of the unpinned system: r = F − K V (of the rows held here).
+  if (share) {  // from the contacts' blocks, on the operator's local vector of V
+    const ContactOperator& op = asm_.contact_operator();
+    const int op_own = op.owned_dofs() / 3;
+    xo_.resize(op.n_dofs());
+    yo_.resize(op.n_dofs());
+    for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = V.segment<3>(3 * (k < own ? k : n));
+    const std::vector<int>& ghost_node = s.share.ghost_node;
+    for (std::size_t k = 0; k < op.ghosts().size(); ++k) {
+      const int g = op.ghosts()[k];
+      const int a = g == N ? n
+                           : own + int(std::lower_bound(ghost_node.begin(), ghost_node.end(), g) - ghost_node.begin());
+      xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * a);
+    }
+    op.multiply(xo_.data(), yo_.data(), false);
+    r_ = F_unpinned_ - yo_.head(K.rows());
+  } else {
+    swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
+    K.multiply(V, r_);
+    swap_entries(K, pinned_entries_);
+    r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
+  }
   long worst = 0;
   const double rmax = group_.max_abs(r_, K.row0, worst);
   rec.residual = fmax > 0 ? rmax / fmax : rmax;

@@ -9,6 +9,7 @@
 #include "assembly/contact_detection.hpp"
 #include "assembly/null_space.hpp"
 #include "models/sintering_law.hpp"
+#include "parallel/partition.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/sintering_stepper.hpp"
 #include "solvers/state_check.hpp"
@@ -90,7 +91,9 @@ class QuasiStaticSinterer final : public SinteringStepper {
   ContactDetector det_;
   NullSpaceInfo ns_;
   Eigen::VectorXd F_, F_unpinned_, V_, V_half_, r_, xyz_;
-  Eigen::VectorXd Vg_;            // a share: the solver's velocities, 3 per global node (all of them, gathered)
+  Eigen::VectorXd Vown_;          // a share: the solver's velocities, the rows of K held here
+  Eigen::VectorXd xo_, yo_;       // a share: V on the operator's local numbering, and K V (residual check)
+  GhostExchange ghosts_;          // a share: the ghosts' velocities from their owners
   std::vector<Vec3> x_fetched_;   // a share: the owned positions at the last ghost fetch
   bool fetched_ = false;          // a share: x_fetched_ holds the positions of a fetch
   long ghost_refreshes_ = 0;

@@ -35,7 +35,12 @@ void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs) {
   for (int q = 0; q < K.rows(); ++q)
     for (int k = K.rowptr[std::size_t(q)]; k < K.rowptr[std::size_t(q) + 1]; ++k)
       if ((K.row0 + q) / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
-  if (rhs) rhs->segment<3>(3 * a).setZero();
+  if (!rhs) return;
+  if (rhs->size() == K.rows() && !K.all_rows()) {  // the rows held here only
+    if (3 * a >= K.row0 && 3 * a < K.row0 + K.rows()) rhs->segment<3>(3 * a - K.row0).setZero();
+  } else {
+    rhs->segment<3>(3 * a).setZero();
+  }
 }
 
 FaultInjection parse_fault_injection(const std::string& spec, const std::string& source) {
