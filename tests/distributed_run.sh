@@ -4,7 +4,8 @@
 # 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
 # processes recomputes its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
 # options on 2 processes reach the serial last stop; a full disk fails a collective snapshot write
-# cleanly and the run resumes once there is room; the reduction on
+# cleanly and the run resumes once there is room; a numerical failure writes the last good state
+# from the ranks' shares; the reduction on
 # 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
@@ -110,6 +111,18 @@ grep -q "cannot write .*\.tmp (disk full?)" "$tmp/full_err" || { echo "full disk
 "$equal" "$tmp/green_before.h5" "$tmp/full/snapshots/000_green.h5"
 run 2 "$tmp/full" run "$tmp/case" --resume
 "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/full/snapshots/003_stop.h5"
+
+# A numerical failure on 2 processes (a NaN velocity injected at step 5 on every rank's share): exit
+# code 3, and the last good state (step 4) written by the ranks together from their shares.
+set +e
+SINTER_INJECT_FAULT=nan-velocity@5 "${mpi[@]}" -x SINTER_INJECT_FAULT -n 2 "$sinter" run "$tmp/case" \
+  --output "$tmp/fault" --quiet --no-figures > /dev/null 2> "$tmp/fault_err"
+rc=$?
+set -e
+[ "$rc" -eq 3 ] || { echo "numerical failure on 2 processes: exit code $rc, expected 3"; exit 1; }
+grep -q "velocity of particle" "$tmp/fault_err" || { echo "numerical failure on 2 processes: no clear message"; exit 1; }
+"$equal" "$tmp/fault/snapshots/failed_last_good.h5" "$tmp/fault/snapshots/failed_last_good.h5" | grep -q "step 4," ||
+  { echo "numerical failure on 2 processes: no last good state of step 4"; exit 1; }
 
 # Only rank 0 writes: one log header, one history.
 [ "$(grep -c '^sinter small' "$tmp/np2/log.txt")" -eq 1 ] || { echo "log.txt written by more than one rank"; exit 1; }
