@@ -29,6 +29,15 @@ namespace {
 
 ProcessGroup world() { return ProcessGroup(MPI_COMM_WORLD); }
 
+/// PETSc (CG + GAMG, the defaults) to a relative residual of 1e-12: distributed runs then differ
+/// from the serial direct solve by little more than round-off.
+SolverOptions tight_petsc() {
+  SolverOptions so;
+  so.backend = "petsc";
+  so.rtol = 1e-12;
+  return so;
+}
+
 /// K and F of the sintering system of (s, net), assembled on the group's rows, pinned.
 struct System {
   ContactAssembler a;
@@ -248,10 +257,7 @@ TEST(Distributed, SinteringStepsFollowTheSerialSteps) {
   Start a(400, 3.0e-6), b(400, 3.0e-6);
   StepControl ctl;
   QuasiStaticSinterer serial{a.law, ctl, make_linear_solver(SolverOptions{})};
-  SolverOptions so;
-  so.backend = "petsc";
-  so.rtol = 1e-12;
-  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(so, g), g};
+  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(tight_petsc(), g), g};
   for (int k = 0; k < 5; ++k) {
     serial.step(a.s, a.net, 0.0);
     dist.step(b.s, b.net, 0.0);
@@ -679,10 +685,7 @@ TEST(Distributed, StepsOfSharesFollowTheSerialSteps) {
   Start a(400, 3.0e-6), b(400, 3.0e-6);
   StepControl ctl;
   QuasiStaticSinterer serial{a.law, ctl, make_linear_solver(SolverOptions{})};
-  SolverOptions so;
-  so.backend = "petsc";
-  so.rtol = 1e-12;
-  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(so, g), g};
+  QuasiStaticSinterer dist{b.law, ctl, make_linear_solver(tight_petsc(), g), g};
   Sample s;
   ContactNetwork net;
   make_share(b.s, b.net, g, dist.ghost_halo(b.s), s, net);
@@ -735,10 +738,7 @@ TEST(Distributed, AShareWithNoParticleTakesPartInTheSteps) {
   Sample ref = whole;
   ContactNetwork rnet = wnet;
   QuasiStaticSinterer serial{law, ctl, make_linear_solver(SolverOptions{})};
-  SolverOptions so;
-  so.backend = "petsc";
-  so.rtol = 1e-12;
-  QuasiStaticSinterer dist{law, ctl, make_linear_solver(so, g), g};
+  QuasiStaticSinterer dist{law, ctl, make_linear_solver(tight_petsc(), g), g};
   Sample s;
   ContactNetwork net;
   make_share(whole, wnet, g, dist.ghost_halo(whole), s, net);

@@ -4,23 +4,9 @@
 #include <cstdint>
 #include <numeric>
 
-namespace sinter {
+#include "core/union_find.hpp"
 
-namespace {
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-}  // namespace
+namespace sinter {
 
 namespace {
 // Labels the union-find roots of nodes [0, n) that have a bond; returns the anchors (smallest index).

@@ -8,26 +8,13 @@
 #include <numeric>
 
 #include "assembly/null_space.hpp"
+#include "core/union_find.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
 
 namespace {
 constexpr long kNone = std::numeric_limits<long>::max();
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(std::size_t(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-  }
-};
 
 /// The rank that owns each global particle node, from the split of ProcessGroup::owned_nodes.
 struct Owners {
@@ -95,6 +82,24 @@ std::vector<std::array<double, K>> total_by_owner(const std::vector<long>& keys,
   return out;
 }
 
+/// Every ghost's global node, followed by what extra(buffer, ghost) appends, into the buffer of the
+/// ghost's owner; sent[q] lists the ghosts (local indices) in the order they go to rank q.
+template <class Extra>
+void to_owners(const Sample& s, const Owners& own, std::size_t P, std::vector<std::vector<char>>& send,
+               std::vector<std::vector<int>>& sent, Extra&& extra) {
+  const Share& sh = s.share;
+  const int n = int(s.p.size());
+  send.assign(P, {});
+  sent.assign(P, {});
+  for (int a = sh.n_owned; a < n; ++a) {
+    const long node = sh.global_node(a, n);
+    const std::size_t q = std::size_t(own.of(node));
+    put(send[q], node);
+    extra(send[q], a);
+    sent[q].push_back(a);
+  }
+}
+
 /// Agrees on a label for every local component of uf: the smallest global particle node in the
 /// whole cluster (kNone for none). Nodes [0, n) are the local particles (global nodes from the
 /// share), `shared` the extra nodes every rank holds (plate, ground). Returns the label per node.
@@ -111,15 +116,9 @@ std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector
   for (;;) {
     bool changed = false;
     // Each ghost's label goes to its owner, which lowers its cluster's and answers with its own.
-    std::vector<std::vector<char>> send(P);
-    std::vector<std::vector<int>> sent(P);
-    for (int a = sh.n_owned; a < n; ++a) {
-      const long node = sh.global_node(a, n);
-      const std::size_t q = std::size_t(own.of(node));
-      put(send[q], node);
-      put(send[q], lab[std::size_t(uf.find(a))]);
-      sent[q].push_back(a);
-    }
+    std::vector<std::vector<char>> send;
+    std::vector<std::vector<int>> sent;
+    to_owners(s, own, P, send, sent, [&](std::vector<char>& b, int a) { put(b, lab[std::size_t(uf.find(a))]); });
     std::vector<int> from;
     const std::vector<char> recv = g.exchange(send, &from);
     std::vector<int> asked;
@@ -170,14 +169,9 @@ std::vector<long> ghost_values(const Sample& s, const std::vector<long>& owned_v
   const Share& sh = s.share;
   const int n = int(s.p.size());
   const std::size_t P = std::size_t(g.size());
-  std::vector<std::vector<char>> send(P);
-  std::vector<std::vector<int>> sent(P);
-  for (int a = sh.n_owned; a < n; ++a) {
-    const long node = sh.global_node(a, n);
-    const std::size_t q = std::size_t(own.of(node));
-    put(send[q], node);
-    sent[q].push_back(a);
-  }
+  std::vector<std::vector<char>> send;
+  std::vector<std::vector<int>> sent;
+  to_owners(s, own, P, send, sent, [](std::vector<char>&, int) {});
   std::vector<int> from;
   const std::vector<char> recv = g.exchange(send, &from);
   std::vector<std::vector<char>> reply(P);

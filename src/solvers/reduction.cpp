@@ -8,6 +8,7 @@
 
 #include "assembly/cell_list.hpp"
 #include "assembly/null_space.hpp"
+#include "core/union_find.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
@@ -17,20 +18,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// Union-find with path halving, for the bonded clusters.
-struct Clusters {
-  std::vector<int> parent;
-  explicit Clusters(int n) : parent(std::size_t(n)) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int a) {
-    while (parent[std::size_t(a)] != a) a = parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
-    return a;
-  }
-  void join(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
-  }
-};
+/// The bonded clusters (core/union_find.hpp).
+using Clusters = UnionFind;
 }  // namespace
 
 ElasticParams bond_params(const Material& a, const Material& b) {
@@ -163,7 +152,7 @@ void Reducer::update_pins() {
   std::vector<int> degree(std::size_t(n), 0);
   for (const Bond& b : bonds_)
     if (!b.broken) {
-      cl.join(b.i, b.j);
+      cl.unite(b.i, b.j);
       ++degree[std::size_t(b.i)];
       ++degree[std::size_t(b.j)];
     }
