@@ -5,7 +5,8 @@
 # processes recomputes its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
 # options on 2 processes reach the serial last stop; a full disk fails a collective snapshot write
 # cleanly and the run resumes once there is room; a numerical failure writes the last good state
-# from the ranks' shares; the reduction on
+# from the ranks' shares; the pore-former bilayer on 3 processes has the serial per-layer history;
+# the reduction on
 # 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
@@ -111,6 +112,28 @@ grep -q "cannot write .*\.tmp (disk full?)" "$tmp/full_err" || { echo "full disk
 "$equal" "$tmp/green_before.h5" "$tmp/full/snapshots/000_green.h5"
 run 2 "$tmp/full" run "$tmp/case" --resume
 "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/full/snapshots/003_stop.h5"
+
+# The pore-former bilayer (cases/lsm-ysz-pf-small, 2,810 particles after burn-out) on 3 processes:
+# the per-layer porosities and the interface at every step, and the stops, are the serial ones.
+mkdir -p "$tmp/bilayer"
+sed -e 's/^backend = .*//' "$src/cases/lsm-ysz-pf-small/case.toml" > "$tmp/bilayer/case.toml"
+printf '\n[solver]\nbackend = "petsc"\nrtol = 1e-12\n' >> "$tmp/bilayer/case.toml"
+"$sinter" pack "$tmp/bilayer" --output "$tmp/bilayer/green" --quiet --no-figures
+for np in 1 3; do
+  run "$np" "$tmp/bilayer/np$np" sinter "$tmp/bilayer" --from "$tmp/bilayer/green/snapshots/000_green.h5"
+done
+python3 - "$tmp/bilayer" <<'PY'
+import csv, sys
+t = sys.argv[1]
+a, b = (list(csv.DictReader(open(f"{t}/np{np}/history.csv"))) for np in (1, 3))
+assert len(a) == len(b) > 10, f"bilayer: {len(a)} and {len(b)} history rows"
+cols = [k for k in a[0] if k.startswith(("porosity", "interface_"))] + ["contacts", "isolated"]
+assert "porosity_active" in cols and "interface_0_m" in cols, cols
+d = max(abs(float(x[k]) - float(y[k])) for x, y in zip(a, b) for k in cols)
+print(f"bilayer on 3 processes: {len(b)} steps, layer porosities, interface and contacts within {d:.2g}")
+assert d < 1e-6, "the bilayer's history differs from the serial run"
+PY
+"$equal" "$tmp/bilayer/np1/snapshots/001_stop.h5" "$tmp/bilayer/np3/snapshots/001_stop.h5" 1e-8
 
 # A numerical failure on 2 processes (a NaN velocity injected at step 5 on every rank's share): exit
 # code 3, and the last good state (step 4) written by the ranks together from their shares.
