@@ -116,11 +116,7 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
       for (int q = 0; q < P; ++q) {
         const int f = int(long(nz) * q / P), l = int(long(nz) * (q + 1) / P);
         if (f >= l || c.z() + r < reg.lo.z() + f * dz - dz || c.z() - r > reg.lo.z() + l * dz + dz) continue;
-        const double v[4] = {c.x(), c.y(), c.z(), r};
-        std::vector<char>& b = send[std::size_t(q)];
-        const std::size_t at = b.size();
-        b.resize(at + sizeof v);
-        std::memcpy(b.data() + at, v, sizeof v);
+        put_bytes(send[std::size_t(q)], std::array<double, 4>{c.x(), c.y(), c.z(), r});
       }
     }
     const std::vector<char> got = group_.exchange(send);

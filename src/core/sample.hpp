@@ -1,6 +1,7 @@
 #pragma once
 /// The state of a sample: particles (structure of arrays), the box and its planes, time.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -62,6 +63,13 @@ struct Share {
   int global_node(int a, int n_local) const {
     if (a < n_owned) return owned_begin + a;
     return a == n_local ? n_global : ghost_node[std::size_t(a - n_owned)];
+  }
+  /// Local particle of global node g (n_local for the plate node), or −1 if it is not held here.
+  int local_of(int g, int n_local) const {
+    if (g >= n_global) return n_local;
+    if (g >= owned_begin && g < owned_begin + n_owned) return g - owned_begin;
+    const auto it = std::lower_bound(ghost_node.begin(), ghost_node.end(), g);
+    return it != ghost_node.end() && *it == g ? n_owned + int(it - ghost_node.begin()) : -1;
   }
 };
 

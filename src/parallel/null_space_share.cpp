@@ -16,31 +16,12 @@ namespace sinter {
 namespace {
 constexpr long kNone = std::numeric_limits<long>::max();
 
-/// The rank that owns each global particle node, from the split of ProcessGroup::owned_nodes.
+/// The rank that owns each global particle node (ProcessGroup::owned_nodes).
 struct Owners {
-  std::vector<int> first;  // first node of each rank, then N
-  Owners(const ProcessGroup& g, int N) {
-    for (int q = 0; q < g.size(); ++q) first.push_back(g.owned_nodes(N + 1, q).begin);
-    first.push_back(N);
-  }
-  int of(long node) const {
-    return int(std::upper_bound(first.begin(), first.end() - 1, int(node)) - first.begin()) - 1;
-  }
+  const ProcessGroup& g;
+  int nodes;  // particles + the plate
+  int of(long node) const { return g.owner_of_node(int(node), nodes); }
 };
-
-template <class T>
-void put(std::vector<char>& b, const T& v) {
-  const std::size_t at = b.size();
-  b.resize(at + sizeof v);
-  std::memcpy(b.data() + at, &v, sizeof v);
-}
-template <class T>
-T get(const std::vector<char>& b, std::size_t& at) {
-  T v;
-  std::memcpy(&v, b.data() + at, sizeof v);
-  at += sizeof v;
-  return v;
-}
 
 /// Sends each (key, values) entry to the owner of key; the owner sums the values of equal keys in
 /// rank order and every entry gets its key's totals back (collective). K values per entry.
@@ -53,8 +34,8 @@ std::vector<std::array<double, K>> total_by_owner(const std::vector<long>& keys,
   std::vector<std::vector<std::size_t>> sent(P);  // which entry went where, in order
   for (std::size_t e = 0; e < keys.size(); ++e) {
     const std::size_t q = std::size_t(own.of(keys[e]));
-    put(send[q], keys[e]);
-    put(send[q], values[e]);
+    put_bytes(send[q], keys[e]);
+    put_bytes(send[q], values[e]);
     sent[q].push_back(e);
   }
   std::vector<int> from;
@@ -63,8 +44,8 @@ std::vector<std::array<double, K>> total_by_owner(const std::vector<long>& keys,
   std::map<long, std::array<double, K>> total;
   std::vector<long> got;
   for (std::size_t at = 0; at < recv.size();) {
-    const long key = get<long>(recv, at);
-    const auto v = get<std::array<double, K>>(recv, at);
+    const long key = get_bytes<long>(recv, at);
+    const auto v = get_bytes<std::array<double, K>>(recv, at);
     auto [it, fresh] = total.try_emplace(key, v);
     if (!fresh)
       for (int k = 0; k < K; ++k) it->second[std::size_t(k)] += v[std::size_t(k)];
@@ -73,12 +54,12 @@ std::vector<std::array<double, K>> total_by_owner(const std::vector<long>& keys,
   std::vector<std::vector<char>> reply(P);
   std::size_t e = 0;
   for (std::size_t q = 0; q < P; ++q)
-    for (int b = 0; b < from[q]; b += int(sizeof(long) + sizeof(std::array<double, K>))) put(reply[q], total[got[e++]]);
+    for (int b = 0; b < from[q]; b += int(sizeof(long) + sizeof(std::array<double, K>))) put_bytes(reply[q], total[got[e++]]);
   const std::vector<char> back = g.exchange(reply);
   std::vector<std::array<double, K>> out(keys.size());
   std::size_t at = 0;
   for (std::size_t q = 0; q < P; ++q)
-    for (std::size_t k : sent[q]) out[k] = get<std::array<double, K>>(back, at);
+    for (std::size_t k : sent[q]) out[k] = get_bytes<std::array<double, K>>(back, at);
   return out;
 }
 
@@ -94,7 +75,7 @@ void to_owners(const Sample& s, const Owners& own, std::size_t P, std::vector<st
   for (int a = sh.n_owned; a < n; ++a) {
     const long node = sh.global_node(a, n);
     const std::size_t q = std::size_t(own.of(node));
-    put(send[q], node);
+    put_bytes(send[q], node);
     extra(send[q], a);
     sent[q].push_back(a);
   }
@@ -118,13 +99,13 @@ std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector
     // Each ghost's label goes to its owner, which lowers its cluster's and answers with its own.
     std::vector<std::vector<char>> send;
     std::vector<std::vector<int>> sent;
-    to_owners(s, own, P, send, sent, [&](std::vector<char>& b, int a) { put(b, lab[std::size_t(uf.find(a))]); });
+    to_owners(s, own, P, send, sent, [&](std::vector<char>& b, int a) { put_bytes(b, lab[std::size_t(uf.find(a))]); });
     std::vector<int> from;
     const std::vector<char> recv = g.exchange(send, &from);
     std::vector<int> asked;
     for (std::size_t at = 0; at < recv.size();) {
-      const int a = int(get<long>(recv, at) - sh.owned_begin);
-      const long l = get<long>(recv, at);
+      const int a = int(get_bytes<long>(recv, at) - sh.owned_begin);
+      const long l = get_bytes<long>(recv, at);
       long& mine = lab[std::size_t(uf.find(a))];
       if (l < mine) {
         mine = l;
@@ -135,12 +116,12 @@ std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector
     std::vector<std::vector<char>> reply(P);
     std::size_t e = 0;
     for (std::size_t q = 0; q < P; ++q)
-      for (int b = 0; b < from[q]; b += int(2 * sizeof(long))) put(reply[q], lab[std::size_t(uf.find(asked[e++]))]);
+      for (int b = 0; b < from[q]; b += int(2 * sizeof(long))) put_bytes(reply[q], lab[std::size_t(uf.find(asked[e++]))]);
     const std::vector<char> back = g.exchange(reply);
     std::size_t at = 0;
     for (std::size_t q = 0; q < P; ++q)
       for (int a : sent[q]) {
-        const long l = get<long>(back, at);
+        const long l = get_bytes<long>(back, at);
         long& mine = lab[std::size_t(uf.find(a))];
         if (l < mine) {
           mine = l;
@@ -178,12 +159,12 @@ std::vector<long> ghost_values(const Sample& s, const std::vector<long>& owned_v
   std::size_t at = 0;
   for (std::size_t q = 0; q < P; ++q)
     for (int b = 0; b < from[q]; b += int(sizeof(long)))
-      put(reply[q], owned_value[std::size_t(get<long>(recv, at) - sh.owned_begin)]);
+      put_bytes(reply[q], owned_value[std::size_t(get_bytes<long>(recv, at) - sh.owned_begin)]);
   const std::vector<char> back = g.exchange(reply);
   std::vector<long> out(std::size_t(n - sh.n_owned));
   at = 0;
   for (std::size_t q = 0; q < P; ++q)
-    for (int a : sent[q]) out[std::size_t(a - sh.n_owned)] = get<long>(back, at);
+    for (int a : sent[q]) out[std::size_t(a - sh.n_owned)] = get_bytes<long>(back, at);
   return out;
 }
 }  // namespace
@@ -221,7 +202,7 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
     }
   }
   plate_bonded = g.max(plate_bonded ? 1.0 : 0.0) > 0.0;
-  const Owners own(g, N);
+  const Owners own{g, N + 1};
   const std::vector<long> lxy = agree_labels(uxy, s, {}, own, g);
   const std::vector<long> lz = agree_labels(uz, s, {plate, ground}, own, g);
 
@@ -322,7 +303,7 @@ void remove_null_modes(const NullSpaceInfo& info, const Sample& s, Eigen::Vector
   const Share& sh = s.share;
   const int n = int(s.p.size());
   if (!sh.active) return remove_null_modes(info, n, V);
-  const Owners own(g, sh.n_global);
+  const Owners own{g, sh.n_global + 1};
   std::vector<std::array<double, 2>> sxy(info.xy_label.size(), {0.0, 0.0});
   std::vector<std::array<double, 1>> sz(info.z_label.size(), {0.0});
   for (int a = 0; a < sh.n_owned; ++a) {

@@ -1,6 +1,7 @@
 #include "parallel/partition.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -75,16 +76,9 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
       if (box_distance(p.x[k], lo, hi) > halo) continue;
       const GhostRecord g{p.id[k], p.x[k].x(), p.x[k].y(), p.x[k].z(), p.radius[k], sh.owned_begin + a, p.material[k],
                           p.species[k], p.layer[k]};
-      std::vector<char>& b = send[std::size_t(q)];
-      const std::size_t at = b.size();
-      b.resize(at + sizeof g);
-      std::memcpy(b.data() + at, &g, sizeof g);
-      for (Eigen::VectorXd* f : carried) {
-        std::vector<char>& v = send_values[std::size_t(q)];
-        const std::size_t w = v.size();
-        v.resize(w + 3 * sizeof(double));
-        std::memcpy(v.data() + w, f->data() + 3 * a, 3 * sizeof(double));
-      }
+      put_bytes(send[std::size_t(q)], g);
+      for (Eigen::VectorXd* f : carried)
+        put_bytes(send_values[std::size_t(q)], std::array<double, 3>{(*f)[3 * a], (*f)[3 * a + 1], (*f)[3 * a + 2]});
     }
   }
   const std::vector<char> recv = group.exchange(send);
@@ -138,13 +132,9 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
                   "distributed state: particle node " << g << " of a contact was not sent by its owner (halo " << halo
                                                       << " m too small?)");
   // The contacts in local indices.
-  auto local = [&](int g) {
-    if (g >= sh.owned_begin && g < sh.owned_begin + n_own) return g - sh.owned_begin;
-    return n_own + int(std::lower_bound(sh.ghost_node.begin(), sh.ghost_node.end(), g) - sh.ghost_node.begin());
-  };
   for (std::size_t c = 0; c < gi.size(); ++c) {
-    net.i[c] = local(gi[c]);
-    net.j[c] = gj[c] >= 0 ? local(gj[c]) : -1;
+    net.i[c] = sh.local_of(gi[c], n_after);
+    net.j[c] = gj[c] >= 0 ? sh.local_of(gj[c], n_after) : -1;
     if (net.j[c] >= 0 && net.j[c] < net.i[c]) std::swap(net.i[c], net.j[c]);  // as ContactNetwork::add orders a pair
   }
   net.rebuild_keys();
@@ -243,28 +233,16 @@ void GhostExchange::prepare(const Sample& s, const ProcessGroup& group) {
   ghosts_ = sh.ghost_node;
   n_local_ = n;
   const int P = group.size(), last = P - 1;
-  // The owner of each ghost (ranks own increasing ranges: the ghosts go out grouped by owner, in
+  // Each ghost from its owner (ranks own increasing ranges: the ghosts go out grouped by owner, in
   // order), then the plate from the last rank.
-  std::vector<int> first(std::size_t(P) + 1);
-  for (int q = 0; q < P; ++q) first[std::size_t(q)] = group.owned_nodes(sh.n_global + 1, q).begin;
-  first[std::size_t(P)] = sh.n_global;
   std::vector<std::vector<char>> ask(static_cast<std::size_t>(P));
   recv_local_.clear();
   for (std::size_t k = 0; k < ghosts_.size(); ++k) {
-    const int g = ghosts_[k];
-    const int q = int(std::upper_bound(first.begin(), first.end() - 1, g) - first.begin()) - 1;
-    std::vector<char>& b = ask[std::size_t(q)];
-    const std::size_t at = b.size();
-    b.resize(at + sizeof g);
-    std::memcpy(b.data() + at, &g, sizeof g);
+    put_bytes(ask[std::size_t(group.owner_of_node(ghosts_[k], sh.n_global + 1))], ghosts_[k]);
     recv_local_.push_back(sh.n_owned + int(k));
   }
   if (group.rank() != last) {
-    const int g = sh.n_global;  // the plate
-    std::vector<char>& b = ask[std::size_t(last)];
-    const std::size_t at = b.size();
-    b.resize(at + sizeof g);
-    std::memcpy(b.data() + at, &g, sizeof g);
+    put_bytes(ask[std::size_t(last)], sh.n_global);  // the plate
     recv_local_.push_back(n);
   }
   std::vector<int> from;
@@ -273,9 +251,7 @@ void GhostExchange::prepare(const Sample& s, const ProcessGroup& group) {
   std::size_t at = 0;
   for (int q = 0; q < P; ++q)
     for (int b = 0; b < from[std::size_t(q)]; b += int(sizeof(int))) {
-      int g;
-      std::memcpy(&g, asked.data() + at, sizeof g);
-      at += sizeof g;
+      const int g = get_bytes<int>(asked, at);
       send_[std::size_t(q)].push_back(g == sh.n_global ? n : g - sh.owned_begin);
     }
 }

@@ -24,23 +24,30 @@ NodeRange ProcessGroup::owned_nodes(int n_nodes, int rank) const {
   return range;
 }
 
+int ProcessGroup::owner_of_node(int a, int n_nodes) const {
+  int lo = 0, hi = size_ - 1;  // the last rank whose range begins at or before a (empty ranges skipped)
+  while (lo < hi) {
+    const int mid = (lo + hi + 1) / 2;
+    if (owned_nodes(n_nodes, mid).begin <= a) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
+double ProcessGroup::reduce(double v, MPI_Op op) const {
+  if (size_ == 1) return v;
+  double out = v;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, op, comm_);
+  return out;
+}
+
 void ProcessGroup::barrier() const {
   if (size_ > 1) MPI_Barrier(comm_);
 }
 
-double ProcessGroup::max(double v) const {
-  if (size_ == 1) return v;
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm_);
-  return out;
-}
+double ProcessGroup::max(double v) const { return reduce(v, MPI_MAX); }
 
-double ProcessGroup::min(double v) const {
-  if (size_ == 1) return v;
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MIN, comm_);
-  return out;
-}
+double ProcessGroup::min(double v) const { return reduce(v, MPI_MIN); }
 
 long ProcessGroup::exclusive_sum(long v) const {
   if (size_ == 1) return 0;
@@ -86,12 +93,7 @@ bool ProcessGroup::all_true(bool v) const {
   return all == 1;
 }
 
-double ProcessGroup::sum(double v) const {
-  if (size_ == 1) return v;
-  double out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm_);
-  return out;
-}
+double ProcessGroup::sum(double v) const { return reduce(v, MPI_SUM); }
 
 long ProcessGroup::sum(long v) const {
   if (size_ == 1) return v;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace sinter {
@@ -18,6 +19,22 @@ struct NodeRange {
   int size() const { return end - begin; }
   bool contains(int a) const { return a >= begin && a < end; }
 };
+
+/// Appends the bytes of v to a message buffer (ProcessGroup::exchange).
+template <class T>
+void put_bytes(std::vector<char>& b, const T& v) {
+  const std::size_t at = b.size();
+  b.resize(at + sizeof v);
+  std::memcpy(b.data() + at, &v, sizeof v);
+}
+/// Reads a T from a message buffer at `at`, and moves `at` past it.
+template <class T>
+T get_bytes(const std::vector<char>& b, std::size_t& at) {
+  T v;
+  std::memcpy(&v, b.data() + at, sizeof v);
+  at += sizeof v;
+  return v;
+}
 
 /// The processes of a run and this one's rank in them; the reductions the solver layer needs.
 class ProcessGroup {
@@ -37,6 +54,8 @@ class ProcessGroup {
   /// last rank. A rank may own none when there are fewer nodes than ranks.
   NodeRange owned_nodes(int n_nodes) const { return owned_nodes(n_nodes, rank_); }
   NodeRange owned_nodes(int n_nodes, int rank) const;
+  /// The rank whose owned_nodes(n_nodes) holds node a (0 <= a < n_nodes).
+  int owner_of_node(int a, int n_nodes) const;
 
   /// True on the process that writes a run's files (rank 0).
   bool writer() const { return rank_ == 0; }
@@ -85,6 +104,7 @@ class ProcessGroup {
   void share_node_segments(Eigen::VectorXd& x, int n_nodes) const;
 
  private:
+  double reduce(double v, MPI_Op op) const;  // allreduce of one double (v itself on one process)
   MPI_Comm comm_ = MPI_COMM_SELF;
   int rank_ = 0;
   int size_ = 1;

@@ -176,13 +176,8 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     xo_.resize(op.n_dofs());
     yo_.resize(op.n_dofs());
     for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = V.segment<3>(3 * (k < own ? k : n));
-    const std::vector<int>& ghost_node = s.share.ghost_node;
-    for (std::size_t k = 0; k < op.ghosts().size(); ++k) {
-      const int g = op.ghosts()[k];
-      const int a = g == N ? n
-                           : own + int(std::lower_bound(ghost_node.begin(), ghost_node.end(), g) - ghost_node.begin());
-      xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * a);
-    }
+    for (std::size_t k = 0; k < op.ghosts().size(); ++k)
+      xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * s.share.local_of(op.ghosts()[k], n));
     op.multiply(xo_.data(), yo_.data(), false);
     r_ = F_unpinned_ - yo_.head(K.rows());
   } else {

@@ -71,12 +71,7 @@ FaultInjection parse_fault_injection(const std::string& spec, const std::string&
 namespace {
 /// The local particle of global node `node` (−1: not held here; s.p.size(): the plate).
 long local_of(const Sample& s, long node) {
-  const Share& sh = s.share;
-  if (!sh.active) return node;
-  if (node >= sh.n_global) return long(s.p.size());
-  if (node >= sh.owned_begin && node < sh.owned_begin + sh.n_owned) return node - sh.owned_begin;
-  const auto it = std::lower_bound(sh.ghost_node.begin(), sh.ghost_node.end(), int(node));
-  return it != sh.ghost_node.end() && *it == node ? sh.n_owned + long(it - sh.ghost_node.begin()) : -1;
+  return s.share.active ? s.share.local_of(int(node), int(s.p.size())) : node;
 }
 }  // namespace
 
