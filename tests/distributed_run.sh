@@ -1,8 +1,9 @@
 #!/bin/bash
 # Distributed runs (issue 6): cases/small with the PETSc backend on 1, 2 and 3 processes gives the
 # same porosity history and the same final state to the solver tolerance; a stop written by the
-# 2-process run restarts on 1 and on 3 processes and reaches the same final stop; a resumed run on 2
-# processes recomputes its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
+# 2-process run restarts on 1 and on 3 processes (these reading their parts of it) and reaches the
+# same final stop; a resumed run on 2 processes (each reading its part of the last stop) recomputes
+# its lost last stop bit for bit; MUMPS, SuperLU_DIST and hypre from PETSc
 # options on 2 processes reach the serial last stop; a full disk fails a collective snapshot write
 # cleanly and the run resumes once there is room; a numerical failure writes the last good state
 # from the ranks' shares; the pore-former bilayer on 3 processes has the serial per-layer history;
@@ -68,6 +69,8 @@ for np in 1 3; do
   run "$np" "$tmp/restart$np" sinter "$tmp/case" --from "$tmp/np2/snapshots/001_stop.h5"
   "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/restart$np/snapshots/003_stop.h5" 1e-8
 done
+# On 3 processes each rank read only its part of the snapshot (its rows, the contacts of its particles).
+grep -q "each process reading its part" "$tmp/restart3/log.txt" || { echo "the restart on 3 read the whole snapshot"; exit 1; }
 
 # `run --resume` on 2 processes, after the last stop is lost: the recomputed stop is bit for bit the
 # first one. (Measured so on 2 processes; two runs on 3 differ by about 4e-11 R, likely because PETSc adds
@@ -76,6 +79,7 @@ cp -r "$tmp/np2" "$tmp/resumed"
 rm "$tmp/resumed/snapshots/003_stop."*
 run 2 "$tmp/resumed" run "$tmp/case" --resume
 "$equal" "$tmp/np2/snapshots/003_stop.h5" "$tmp/resumed/snapshots/003_stop.h5"
+grep -q "each process reading its part" "$tmp/resumed/log.txt" || { echo "the resumed run read the whole snapshot"; exit 1; }
 
 # The reduction of the last stop (cases/small's [reduction]) on 1 and on 2 processes: the same
 # porosity at every increment, the same reduced state to the Newton tolerance.

@@ -3,6 +3,7 @@
 // the distributed result with an independent serial one computed on each rank: the serial
 // assembler (all rows), CHOLMOD (a direct solve), the serial porosity meter and reduction.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <petscsys.h>
 
 #include <cmath>
@@ -429,6 +430,109 @@ TEST(Distributed, CollectiveSnapshotHoldsTheWholeState) {
   g.barrier();
   EXPECT_FALSE(fs::exists(bad));
   EXPECT_FALSE(fs::exists(bad + ".tmp"));
+}
+
+namespace {
+/// Overwrites the first value of row `row` of an int64 dataset of an HDF5 file (a deliberately broken
+/// snapshot).
+void poke_int64(const std::string& file, const char* dataset, hsize_t row, std::int64_t value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(ds);
+  hsize_t start[2] = {row, 0}, count[2] = {1, 1};
+  H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  const hid_t mem = H5Screate_simple(1, count, nullptr);
+  ASSERT_GE(H5Dwrite(ds, H5T_NATIVE_INT64, mem, space, H5P_DEFAULT, &value), 0);
+  H5Sclose(mem);
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+}  // namespace
+
+// A snapshot read by ranges (each rank its own rows, the contacts routed to the owners of their
+// ends, no rank reading the whole) gives, once its ghosts are fetched, the share made from the
+// whole state read by every rank, bit for bit: particles, ghosts, contacts in order, the whole's
+// mean and largest radius; also for a sample with fewer particles than ranks. A contact naming an
+// unknown particle, or an id given twice, throws InputError on every rank.
+TEST(Distributed, ASnapshotReadByRangesIsTheShareOfTheWholeState) {
+  const ProcessGroup g = world();
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(SINTER_TEST_TMP) / ("ranges_np" + std::to_string(g.size()));
+  if (g.writer()) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  g.barrier();
+  Start st(400, 3.0e-6);
+  st.s.box.periodic_xy = false;
+  const MaterialTable mats = test::two_materials();
+  SnapshotMeta meta;
+  meta.stage = "sintering";
+  meta.porosity = 0.4321;
+  Sample one;
+  one.box = st.s.box;
+  one.p.add(7, Vec3(1e-6, 1e-6, 0.2e-6), 0.25e-6, 1, 1, 0);
+  ContactNetwork one_net;
+  one_net.add(ContactKind::Bottom, 0, -1, 1e-16, 1e-9);
+  bool permuted = false;
+  for (std::size_t k = 0; k < st.s.p.size(); ++k) permuted |= st.s.p.id[k] != std::int64_t(k);
+  ASSERT_TRUE(permuted) << "ids should not be the rows (the directory is then exercised)";
+  const std::string a = (dir / "a.h5").string(), b = (dir / "b.h5").string();
+  write_snapshot(a, st.s, st.net, mats, meta, g);
+  write_snapshot(b, one, one_net, mats, meta, g);
+  g.barrier();
+  for (const std::string& file : {a, b}) {
+    Sample whole, ref, got;
+    ContactNetwork wnet, rnet, gnet;
+    MaterialTable m1, m2;
+    SnapshotMeta meta1, meta2;
+    read_snapshot(file, whole, wnet, m1, meta1);
+    const double halo = 3.0 * whole.max_radius();
+    make_share(whole, wnet, g, halo, ref, rnet);
+    read_snapshot_part(file, g, got, gnet, m2, meta2);
+    EXPECT_EQ(int(got.p.size()), got.share.n_owned);
+    complete_share(got, gnet, g, halo);
+    EXPECT_EQ(meta2.porosity, meta.porosity);
+    EXPECT_EQ(m2.size(), mats.size());
+    EXPECT_EQ(got.step, whole.step);
+    EXPECT_EQ(got.box.top_z, whole.box.top_z);
+    EXPECT_EQ(got.share.n_global, int(whole.p.size()));
+    EXPECT_EQ(got.share.owned_begin, ref.share.owned_begin);
+    EXPECT_EQ(got.share.n_owned, ref.share.n_owned);
+    EXPECT_EQ(got.share.ghost_node, ref.share.ghost_node);
+    EXPECT_EQ(got.share.mean_radius, ref.share.mean_radius);
+    EXPECT_NEAR(got.share.mean_radius, whole.mean_radius(), 1e-14 * whole.mean_radius());
+    EXPECT_EQ(got.share.max_radius, whole.max_radius());
+    EXPECT_EQ(got.p.id, ref.p.id);
+    EXPECT_EQ(got.p.x, ref.p.x);
+    EXPECT_EQ(got.p.radius, ref.p.radius);
+    EXPECT_EQ(got.p.material, ref.p.material);
+    EXPECT_EQ(got.p.species, ref.p.species);
+    EXPECT_EQ(got.p.layer, ref.p.layer);
+    EXPECT_EQ(gnet.i, rnet.i);
+    EXPECT_EQ(gnet.j, rnet.j);
+    EXPECT_EQ(gnet.kind, rnet.kind);
+    EXPECT_EQ(gnet.a2, rnet.a2);
+    EXPECT_EQ(gnet.h, rnet.h);
+    EXPECT_EQ(whole_contacts(got, gnet, g), long(wnet.size()));
+  }
+  // Broken copies: the last contact names particle 999999; the last particle has the first one's id.
+  const std::string c = (dir / "c.h5").string(), d = (dir / "d.h5").string();
+  if (g.writer()) {
+    fs::copy_file(a, c);
+    fs::copy_file(a, d);
+    poke_int64(c, "contacts/pair", st.net.size() - 1, 999999);
+    poke_int64(d, "particles/id", st.s.p.size() - 1, st.s.p.id[0]);
+  }
+  g.barrier();
+  for (const std::string& file : {c, d}) {
+    Sample s;
+    ContactNetwork net;
+    MaterialTable m;
+    SnapshotMeta mt;
+    EXPECT_THROW(read_snapshot_part(file, g, s, net, m, mt), InputError) << file;
+  }
 }
 
 // The packing relaxation split over the ranks (each moves a slab of the particles, sums each

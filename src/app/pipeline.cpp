@@ -188,14 +188,19 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     stepper->set_dt_next(meta.dt_next);
   }
   // On several processes the implicit stepper works on each rank's share of the state (its own
-  // particles, their ghosts and contacts); every rank read or packed the whole, which goes here.
+  // particles, their ghosts and contacts): made here from the whole state every rank packed or read,
+  // or from the owned part each rank read of a snapshot (read_state).
   if (auto* q = dynamic_cast<QuasiStaticSinterer*>(stepper.get()); q && !opt.group.serial()) {
-    Sample whole = std::move(s);
-    ContactNetwork whole_net = std::move(net);
-    s = Sample{};
-    net = ContactNetwork{};
-    make_share(whole, whole_net, opt.group, q->ghost_halo(whole), s, net);
+    if (!s.share.active) {
+      Sample whole = std::move(s);
+      ContactNetwork whole_net = std::move(net);
+      s = Sample{};
+      net = ContactNetwork{};
+      owned_part(whole, whole_net, opt.group, s, net);
+    }
+    complete_share(s, net, opt.group, q->ghost_halo(s));
   }
+  SINTER_VERIFY(!s.share.active || !opt.group.serial(), std::logic_error, "a share of a state on one process");
   const double tau = cs.sintering.tau(s.mean_radius());
   meta.tau = tau;
   PorosityMeter meter;
@@ -627,6 +632,25 @@ std::unique_ptr<SinteringStepper> make_stepper(const CaseSettings& cs, const Pro
 }
 
 namespace {
+/// True when sintering works on each rank's share of the state (several processes, the implicit
+/// stepper; see sinter_stops).
+bool shares_state(const CaseSettings& cs, const ProcessGroup& group) {
+  return !group.serial() && cs.method != SinteringMethod::Explicit;
+}
+
+/// Reads a snapshot to sinter from (collective on a group): a sintering state that will be sintered
+/// on shares is read by ranges, each rank its owned part (read_snapshot_part), so that no rank
+/// holds the whole; a green state (prepared whole first) or a run on one process reads it whole.
+void read_state(const std::string& path, const CaseSettings& cs, const ProcessGroup& group, Sample& s,
+                ContactNetwork& net, MaterialTable& mats, SnapshotMeta& meta) {
+  std::size_t n = 0;
+  double time = 0.0;
+  std::string stage;
+  if (shares_state(cs, group)) read_snapshot_header(path, n, time, &stage);
+  if (stage == "sintering") read_snapshot_part(path, group, s, net, mats, meta);
+  else read_snapshot(path, s, net, mats, meta);
+}
+
 /// The memory estimate of a run from a snapshot of n particles, checked against the limit.
 MemoryEstimate checked_estimate(const CaseSettings& cs, const RunOptions& opt, const std::string& snapshot) {
   std::size_t n = 0;
@@ -661,7 +685,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   FigureJobs figures;  // stop figures are drawn while sintering goes on
   if (resuming) {
     fs::path last = snaps.back();
-    read_snapshot(last.string(), s, net, mats, meta);
+    read_state(last.string(), cs, opt.group, s, net, mats, meta);
     // A checkpoint later than the newest snapshot is where the run got to; an unreadable one (a
     // crash cannot leave a partial one: it is renamed into place) is reported and passed over.
     if (fs::exists(out.checkpoint())) {
@@ -670,7 +694,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
       MaterialTable cs_mats;
       SnapshotMeta cs_meta;
       try {
-        read_snapshot(out.checkpoint().string(), cs_s, cs_net, cs_mats, cs_meta);
+        read_state(out.checkpoint().string(), cs, opt.group, cs_s, cs_net, cs_mats, cs_meta);
         if (cs_meta.stage == "sintering" && cs_s.step > s.step) {
           s = std::move(cs_s);
           net = std::move(cs_net);
@@ -685,7 +709,8 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     SINTER_VERIFY(meta.case_hash == hash, InputError,
                   "cannot resume from " << last.string() << ": it was written for a different case file (hash "
                                         << meta.case_hash << ", case.toml now " << hash << ")");
-    say("resuming from " + last.string() + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
+    say("resuming from " + last.string() + " (" + meta.stage + ", step " + std::to_string(s.step) + ")" +
+        (s.share.active ? ", each process reading its part" : ""));
   } else if (out.writer) {
     for (const auto& p : snaps) fs::remove(p);
     fs::remove(out.root / "snapshots" / "failed_last_good.h5");
@@ -732,9 +757,10 @@ int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   ContactNetwork net;
   SnapshotMeta meta;
   MaterialTable mats;
-  read_snapshot(from, s, net, mats, meta);
+  read_state(from, cs, opt.group, s, net, mats, meta);
   meta.case_hash = case_hash(cs.file);
-  say("sintering from " + from + " (" + meta.stage + ", step " + std::to_string(s.step) + ")");
+  say("sintering from " + from + " (" + meta.stage + ", step " + std::to_string(s.step) + ")" +
+      (s.share.active ? ", each process reading its part" : ""));
   FigureJobs figures;
   return sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
 }

@@ -34,8 +34,19 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
 void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, MaterialTable& mats,
                    SnapshotMeta& meta);
 
-/// Reads only what a listing needs: particle count and physical time (s).
-void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time);
+/// Reads one rank's part of a snapshot for a distributed run, no rank reading the whole (collective):
+/// `owned`, the particles of the rows group.owned_particles(N) as a share (Sample::share) without
+/// ghosts, with the whole sample's mean and largest radius; `ends`, the contacts with an end among
+/// them, in the file's order, with i and j the ends' rows in the file (j = −1 for the planes, i < j
+/// for a pair). partition.hpp's complete_share makes the share whole. A bad file throws InputError
+/// on every rank, the one that found the fault naming it.
+void read_snapshot_part(const std::string& path, const ProcessGroup& group, Sample& owned, ContactNetwork& ends,
+                        MaterialTable& mats, SnapshotMeta& meta);
+
+/// Reads only what a listing needs: particle count and physical time (s); and the stage ("green",
+/// "sintering") when asked for.
+void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time,
+                          std::string* stage = nullptr);
 
 /// Writes the XDMF file for one snapshot (points with radius, material, id) next to it.
 void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, double time);

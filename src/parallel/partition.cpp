@@ -153,6 +153,50 @@ void global_ends(const Sample& s, const ContactNetwork& net, std::vector<int>& g
 }
 }  // namespace
 
+double whole_mean_radius(double own_sum, long n_global, const ProcessGroup& group) {
+  if (n_global <= 0) return 0.0;
+  double sum = 0.0;
+  for (double v : group.all_of(std::vector<double>{own_sum})) sum += v;
+  return sum / double(n_global);
+}
+
+void owned_part(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, Sample& owned,
+                ContactNetwork& ends) {
+  const int N = int(whole.p.size());
+  const NodeRange own = group.owned_particles(N);
+  owned.box = whole.box;
+  owned.time = whole.time;
+  owned.step = whole.step;
+  owned.p = Particles{};
+  double sum = 0.0;
+  for (int a = own.begin; a < own.end; ++a) {
+    const std::size_t k = std::size_t(a);
+    owned.p.add(whole.p.id[k], whole.p.x[k], whole.p.radius[k], whole.p.material[k], whole.p.species[k],
+                whole.p.layer[k]);
+    sum += whole.p.radius[k];
+  }
+  owned.share = Share{true, N, own.begin, own.size(), {}, whole_mean_radius(sum, N, group), whole.max_radius()};
+  ends.clear();
+  for (std::size_t c = 0; c < whole_net.size(); ++c) {
+    const int i = whole_net.i[c], j = whole_net.kind[c] == ContactKind::Pair ? whole_net.j[c] : -1;
+    if (!own.contains(i) && !(j >= 0 && own.contains(j))) continue;
+    ends.i.push_back(i);
+    ends.j.push_back(j);
+    ends.kind.push_back(whole_net.kind[c]);
+    ends.a2.push_back(whole_net.a2[c]);
+    ends.h.push_back(whole_net.h[c]);
+  }
+}
+
+void complete_share(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo) {
+  SINTER_VERIFY(s.share.active && int(s.p.size()) == s.share.n_owned, std::logic_error,
+                "complete_share: a share of owned particles only expected");
+  SINTER_VERIFY(!s.box.periodic_xy, std::logic_error, "a distributed sample must not be periodic");
+  const std::vector<int> gi = net.i, gj = net.j;
+  rebuild_ghosts(s, net, gi, gj, group, halo);
+  sort_contacts_globally(s, net);  // the order a share has after every stop
+}
+
 void make_share(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, double halo,
                 Sample& local, ContactNetwork& net) {
   if (group.serial()) {
@@ -161,35 +205,8 @@ void make_share(const Sample& whole, const ContactNetwork& whole_net, const Proc
     net = whole_net;
     return;
   }
-  SINTER_VERIFY(!whole.box.periodic_xy, std::logic_error, "a distributed sample must not be periodic");
-  const int N = int(whole.p.size());
-  const NodeRange own = group.owned_particles(N);
-  local.box = whole.box;
-  local.time = whole.time;
-  local.step = whole.step;
-  local.p = Particles{};
-  for (int a = own.begin; a < own.end; ++a) {
-    const std::size_t k = std::size_t(a);
-    local.p.add(whole.p.id[k], whole.p.x[k], whole.p.radius[k], whole.p.material[k], whole.p.species[k],
-                whole.p.layer[k]);
-  }
-  local.share = Share{true, N, own.begin, own.size(), {}, whole.mean_radius(), whole.max_radius()};
-  net.clear();
-  std::vector<int> gi, gj;
-  for (std::size_t c = 0; c < whole_net.size(); ++c) {
-    const int i = whole_net.i[c], j = whole_net.kind[c] == ContactKind::Pair ? whole_net.j[c] : -1;
-    if (!own.contains(i) && !(j >= 0 && own.contains(j))) continue;
-    gi.push_back(i);
-    gj.push_back(j);
-    // Placeholder ends (renumbered below); add() keeps the bond state.
-    net.i.push_back(0);
-    net.j.push_back(j >= 0 ? 0 : -1);
-    net.kind.push_back(whole_net.kind[c]);
-    net.a2.push_back(whole_net.a2[c]);
-    net.h.push_back(whole_net.h[c]);
-  }
-  rebuild_ghosts(local, net, gi, gj, group, halo);
-  sort_contacts_globally(local, net);  // the order a share has after every stop
+  owned_part(whole, whole_net, group, local, net);
+  complete_share(local, net, group, halo);
 }
 
 void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo,

@@ -14,10 +14,27 @@
 
 namespace sinter {
 
+/// The whole sample's mean radius (m) from this rank's sum of its own particles' radii (collective):
+/// the ranks' sums added in rank order, so that a share made from the whole state and one read by
+/// ranges (io/snapshot.hpp, read_snapshot_part) have the same bits.
+double whole_mean_radius(double own_sum, long n_global, const ProcessGroup& group);
+
+/// This rank's owned part of a whole sample (every rank holds the whole): `owned`, a share without
+/// ghosts (the particles of group.owned_particles(N), the whole's mean and largest radius); `ends`,
+/// the contacts with an owned end, in the network's order, with i and j global nodes (j = −1 for a
+/// plane). complete_share makes a share of it.
+void owned_part(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, Sample& owned,
+                ContactNetwork& ends);
+
+/// Makes a share of an owned part (owned_part, or read_snapshot_part; collective): fetches the ghosts
+/// within `halo` (m) of the owned particles from their owners, and the other ends of the contacts,
+/// renumbers the contacts locally and puts them in the canonical order (sort_contacts_globally).
+void complete_share(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo);
+
 /// This rank's share of a whole sample and its network (every rank holds the whole; collective):
 /// the owned particles of group.owned_particles(N), the ghosts within `halo` (m) of them, and the
-/// contacts with an owned end, in the network's order, in local indices. On a serial group the
-/// share is the whole sample, inactive.
+/// contacts with an owned end, in local indices, in the canonical order (owned_part, then
+/// complete_share). On a serial group the share is the whole sample, inactive.
 void make_share(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, double halo,
                 Sample& local, ContactNetwork& net);
 
