@@ -77,6 +77,7 @@ add_library(sinter_core
   src/parallel/process_group.cpp
   src/parallel/partition.cpp
   src/parallel/null_space_share.cpp
+  src/parallel/share_clusters.cpp
 )
 target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
 # The C interface of MPI only (Open MPI would otherwise pull in its C++ bindings and libmpi_cxx).

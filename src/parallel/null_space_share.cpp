@@ -9,165 +9,10 @@
 
 #include "assembly/null_space.hpp"
 #include "core/union_find.hpp"
+#include "parallel/share_clusters.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
-
-namespace {
-constexpr long kNone = std::numeric_limits<long>::max();
-
-/// The rank that owns each global particle node (ProcessGroup::owned_nodes).
-struct Owners {
-  const ProcessGroup& g;
-  int nodes;  // particles + the plate
-  int of(long node) const { return g.owner_of_node(int(node), nodes); }
-};
-
-/// Sends each (key, values) entry to the owner of key; the owner sums the values of equal keys in
-/// rank order and every entry gets its key's totals back (collective). K values per entry.
-template <int K>
-std::vector<std::array<double, K>> total_by_owner(const std::vector<long>& keys,
-                                                  const std::vector<std::array<double, K>>& values,
-                                                  const Owners& own, const ProcessGroup& g) {
-  const std::size_t P = std::size_t(g.size());
-  std::vector<std::vector<char>> send(P);
-  std::vector<std::vector<std::size_t>> sent(P);  // which entry went where, in order
-  for (std::size_t e = 0; e < keys.size(); ++e) {
-    const std::size_t q = std::size_t(own.of(keys[e]));
-    put_bytes(send[q], keys[e]);
-    put_bytes(send[q], values[e]);
-    sent[q].push_back(e);
-  }
-  std::vector<int> from;
-  const std::vector<char> recv = g.exchange(send, &from);
-  // The owner's side: totals per key, summed in the order received (rank order).
-  std::map<long, std::array<double, K>> total;
-  std::vector<long> got;
-  for (std::size_t at = 0; at < recv.size();) {
-    const long key = get_bytes<long>(recv, at);
-    const auto v = get_bytes<std::array<double, K>>(recv, at);
-    auto [it, fresh] = total.try_emplace(key, v);
-    if (!fresh)
-      for (int k = 0; k < K; ++k) it->second[std::size_t(k)] += v[std::size_t(k)];
-    got.push_back(key);
-  }
-  std::vector<std::vector<char>> reply(P);
-  std::size_t e = 0;
-  for (std::size_t q = 0; q < P; ++q)
-    for (int b = 0; b < from[q]; b += int(sizeof(long) + sizeof(std::array<double, K>))) put_bytes(reply[q], total[got[e++]]);
-  const std::vector<char> back = g.exchange(reply);
-  std::vector<std::array<double, K>> out(keys.size());
-  std::size_t at = 0;
-  for (std::size_t q = 0; q < P; ++q)
-    for (std::size_t k : sent[q]) out[k] = get_bytes<std::array<double, K>>(back, at);
-  return out;
-}
-
-/// Every ghost's global node, followed by what extra(buffer, ghost) appends, into the buffer of the
-/// ghost's owner; sent[q] lists the ghosts (local indices) in the order they go to rank q.
-template <class Extra>
-void to_owners(const Sample& s, const Owners& own, std::size_t P, std::vector<std::vector<char>>& send,
-               std::vector<std::vector<int>>& sent, Extra&& extra) {
-  const Share& sh = s.share;
-  const int n = int(s.p.size());
-  send.assign(P, {});
-  sent.assign(P, {});
-  for (int a = sh.n_owned; a < n; ++a) {
-    const long node = sh.global_node(a, n);
-    const std::size_t q = std::size_t(own.of(node));
-    put_bytes(send[q], node);
-    extra(send[q], a);
-    sent[q].push_back(a);
-  }
-}
-
-/// Agrees on a label for every local component of uf: the smallest global particle node in the
-/// whole cluster (kNone for none). Nodes [0, n) are the local particles (global nodes from the
-/// share), `shared` the extra nodes every rank holds (plate, ground). Returns the label per node.
-std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector<int>& shared, const Owners& own,
-                               const ProcessGroup& g) {
-  const Share& sh = s.share;
-  const int n = int(s.p.size());
-  std::vector<long> lab(uf.parent.size(), kNone);
-  for (int a = 0; a < n; ++a) {
-    long& l = lab[std::size_t(uf.find(a))];
-    l = std::min(l, long(sh.global_node(a, n)));
-  }
-  const std::size_t P = std::size_t(g.size());
-  for (;;) {
-    bool changed = false;
-    // Each ghost's label goes to its owner, which lowers its cluster's and answers with its own.
-    std::vector<std::vector<char>> send;
-    std::vector<std::vector<int>> sent;
-    to_owners(s, own, P, send, sent, [&](std::vector<char>& b, int a) { put_bytes(b, lab[std::size_t(uf.find(a))]); });
-    std::vector<int> from;
-    const std::vector<char> recv = g.exchange(send, &from);
-    std::vector<int> asked;
-    for (std::size_t at = 0; at < recv.size();) {
-      const int a = int(get_bytes<long>(recv, at) - sh.owned_begin);
-      const long l = get_bytes<long>(recv, at);
-      long& mine = lab[std::size_t(uf.find(a))];
-      if (l < mine) {
-        mine = l;
-        changed = true;
-      }
-      asked.push_back(a);
-    }
-    std::vector<std::vector<char>> reply(P);
-    std::size_t e = 0;
-    for (std::size_t q = 0; q < P; ++q)
-      for (int b = 0; b < from[q]; b += int(2 * sizeof(long))) put_bytes(reply[q], lab[std::size_t(uf.find(asked[e++]))]);
-    const std::vector<char> back = g.exchange(reply);
-    std::size_t at = 0;
-    for (std::size_t q = 0; q < P; ++q)
-      for (int a : sent[q]) {
-        const long l = get_bytes<long>(back, at);
-        long& mine = lab[std::size_t(uf.find(a))];
-        if (l < mine) {
-          mine = l;
-          changed = true;
-        }
-      }
-    for (int x : shared) {
-      long& mine = lab[std::size_t(uf.find(x))];
-      const double m = g.min(mine == kNone ? 1e300 : double(mine));
-      const long l = m >= 1e300 ? kNone : long(m);
-      if (l < mine) {
-        mine = l;
-        changed = true;
-      }
-    }
-    if (g.all_true(!changed)) break;
-  }
-  std::vector<long> out(uf.parent.size());
-  for (std::size_t a = 0; a < out.size(); ++a) out[a] = lab[std::size_t(uf.find(int(a)))];
-  return out;
-}
-
-/// The owners' values of a per-owned-particle quantity for every ghost (collective).
-std::vector<long> ghost_values(const Sample& s, const std::vector<long>& owned_value, const Owners& own,
-                               const ProcessGroup& g) {
-  const Share& sh = s.share;
-  const int n = int(s.p.size());
-  const std::size_t P = std::size_t(g.size());
-  std::vector<std::vector<char>> send;
-  std::vector<std::vector<int>> sent;
-  to_owners(s, own, P, send, sent, [](std::vector<char>&, int) {});
-  std::vector<int> from;
-  const std::vector<char> recv = g.exchange(send, &from);
-  std::vector<std::vector<char>> reply(P);
-  std::size_t at = 0;
-  for (std::size_t q = 0; q < P; ++q)
-    for (int b = 0; b < from[q]; b += int(sizeof(long)))
-      put_bytes(reply[q], owned_value[std::size_t(get_bytes<long>(recv, at) - sh.owned_begin)]);
-  const std::vector<char> back = g.exchange(reply);
-  std::vector<long> out(std::size_t(n - sh.n_owned));
-  at = 0;
-  for (std::size_t q = 0; q < P; ++q)
-    for (int a : sent[q]) out[std::size_t(a - sh.n_owned)] = get_bytes<long>(back, at);
-  return out;
-}
-}  // namespace
 
 NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, bool plate_present,
                                  bool tangential_planes, const ProcessGroup& g) {
@@ -231,7 +76,7 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
     labels.clear();
     for (long l : per)
       if (l >= 0) labels.push_back(l);
-    if (extra >= 0 && extra != kNone) labels.push_back(extra);
+    if (extra >= 0 && extra != kNoLabel) labels.push_back(extra);
     std::sort(labels.begin(), labels.end());
     labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
     cl.assign(std::size_t(n), -1);
