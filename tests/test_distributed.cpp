@@ -296,6 +296,60 @@ TEST(Distributed, PorosityOfASlabPerRankIsTheSerialOne) {
   EXPECT_EQ(layers, serial.solid_per_layer(st.s, whole, 30, 30, 7));
 }
 
+namespace {
+/// Expects report b (of a distributed analysis) to be a (of the serial one): counts and porosities
+/// exactly, sums to 1e-12.
+void expect_report_is(const MicrostructureReport& b, const MicrostructureReport& a) {
+  ASSERT_GT(a.pair_contacts, 100);
+  EXPECT_EQ(b.particles, a.particles);
+  EXPECT_EQ(b.particles_in_region, a.particles_in_region);
+  EXPECT_EQ(b.porosity, a.porosity);
+  EXPECT_EQ(b.porosity_error, a.porosity_error);
+  ASSERT_EQ(b.profile.size(), a.profile.size());
+  for (std::size_t k = 0; k < a.profile.size(); ++k) EXPECT_EQ(b.profile[k].porosity, a.profile[k].porosity);
+  ASSERT_EQ(b.layers.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(b.layers[k].porosity, a.layers[k].porosity);
+    EXPECT_EQ(b.layers[k].particles, a.layers[k].particles);
+  }
+  EXPECT_EQ(b.pair_contacts, a.pair_contacts);
+  EXPECT_EQ(b.plane_contacts, a.plane_contacts);
+  EXPECT_EQ(b.coordination_histogram, a.coordination_histogram);
+  EXPECT_EQ(b.mean_coordination, a.mean_coordination);
+  EXPECT_EQ(b.mean_coordination_all, a.mean_coordination_all);
+  auto near = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::abs(y); };
+  EXPECT_GT(a.tpb_total, 0.0);
+  EXPECT_GT(a.tpb_active, 0.0);
+  EXPECT_PRED2(near, b.pore_surface, a.pore_surface);
+  EXPECT_PRED2(near, b.tpb_total, a.tpb_total);
+  EXPECT_PRED2(near, b.tpb_active, a.tpb_active);
+  EXPECT_PRED2(near, b.electronic_fraction, a.electronic_fraction);
+  EXPECT_PRED2(near, b.e11_coordination, a.e11_coordination);
+  EXPECT_PRED2(near, b.mean_bond_radius, a.mean_bond_radius);
+  EXPECT_PRED2(near, b.std_bond_radius, a.std_bond_radius);
+  EXPECT_PRED2(near, b.mean_a_over_r, a.mean_a_over_r);
+  ASSERT_EQ(b.pairs.size(), a.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+    EXPECT_EQ(b.pairs[k].contacts, a.pairs[k].contacts);
+    EXPECT_PRED2(near, b.pairs[k].mean_bond_radius, a.pairs[k].mean_bond_radius);
+    if (a.pairs[k].electronic_ionic) EXPECT_PRED2(near, b.pairs[k].tpb_density, a.pairs[k].tpb_density);
+  }
+  ASSERT_EQ(b.percolation.size(), a.percolation.size());
+  for (std::size_t k = 0; k < a.percolation.size(); ++k) {
+    const PhasePercolation &x = b.percolation[k], &y = a.percolation[k];
+    EXPECT_EQ(x.particles, y.particles);
+    EXPECT_EQ(x.clusters, y.clusters);
+    EXPECT_EQ(x.largest_cluster, y.largest_cluster);
+    EXPECT_EQ(x.spanning_clusters, y.spanning_clusters);
+    EXPECT_PRED2(near, x.volume, y.volume);
+    EXPECT_PRED2(near, x.largest_fraction, y.largest_fraction);
+    EXPECT_NEAR(x.spanning_fraction, y.spanning_fraction, 1e-12);
+    EXPECT_NEAR(x.bottom_fraction, y.bottom_fraction, 1e-12);
+    EXPECT_NEAR(x.top_fraction, y.top_fraction, 1e-12);
+  }
+}
+}  // namespace
+
 // The analysis split over the ranks (voxel layers by slabs, particle and bond sums by owner) gives
 // every rank the serial report: the same counts and porosities exactly, the summed metrics to
 // rounding; on a sintered two-layer sample with a pore former, both with and without its network
@@ -318,41 +372,48 @@ TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
     const ContactNetwork& n = net ? *net : none;
     const MicrostructureReport a = analyze_microstructure(s, n, mats, set, &green);
     const MicrostructureReport b = analyze_microstructure(s, n, mats, set, &green, g);
-    ASSERT_GT(a.pair_contacts, 100);
-    EXPECT_EQ(b.particles, a.particles);
-    EXPECT_EQ(b.particles_in_region, a.particles_in_region);
-    EXPECT_EQ(b.porosity, a.porosity);
-    EXPECT_EQ(b.porosity_error, a.porosity_error);
-    ASSERT_EQ(b.profile.size(), a.profile.size());
-    for (std::size_t k = 0; k < a.profile.size(); ++k) EXPECT_EQ(b.profile[k].porosity, a.profile[k].porosity);
-    ASSERT_EQ(b.layers.size(), 2u);
-    for (std::size_t k = 0; k < 2; ++k) EXPECT_EQ(b.layers[k].porosity, a.layers[k].porosity);
-    EXPECT_EQ(b.pair_contacts, a.pair_contacts);
-    EXPECT_EQ(b.plane_contacts, a.plane_contacts);
-    EXPECT_EQ(b.coordination_histogram, a.coordination_histogram);
-    EXPECT_EQ(b.mean_coordination, a.mean_coordination);
-    EXPECT_EQ(b.mean_coordination_all, a.mean_coordination_all);
-    auto near = [](double x, double y) { return std::abs(x - y) <= 1e-12 * std::abs(y); };
-    EXPECT_GT(a.tpb_total, 0.0);
-    EXPECT_GT(a.tpb_active, 0.0);
-    EXPECT_PRED2(near, b.pore_surface, a.pore_surface);
-    EXPECT_PRED2(near, b.tpb_total, a.tpb_total);
-    EXPECT_PRED2(near, b.tpb_active, a.tpb_active);
-    EXPECT_PRED2(near, b.electronic_fraction, a.electronic_fraction);
-    EXPECT_PRED2(near, b.e11_coordination, a.e11_coordination);
-    EXPECT_PRED2(near, b.mean_bond_radius, a.mean_bond_radius);
-    EXPECT_PRED2(near, b.std_bond_radius, a.std_bond_radius);
-    EXPECT_PRED2(near, b.mean_a_over_r, a.mean_a_over_r);
-    ASSERT_EQ(b.pairs.size(), a.pairs.size());
-    for (std::size_t k = 0; k < a.pairs.size(); ++k) {
-      EXPECT_EQ(b.pairs[k].contacts, a.pairs[k].contacts);
-      EXPECT_PRED2(near, b.pairs[k].mean_bond_radius, a.pairs[k].mean_bond_radius);
-      if (a.pairs[k].electronic_ionic) EXPECT_PRED2(near, b.pairs[k].tpb_density, a.pairs[k].tpb_density);
-    }
-    ASSERT_EQ(b.percolation.size(), a.percolation.size());
-    for (std::size_t k = 0; k < a.percolation.size(); ++k) {
-      EXPECT_EQ(b.percolation[k].clusters, a.percolation[k].clusters);
-      EXPECT_EQ(b.percolation[k].spanning_fraction, a.percolation[k].spanning_fraction);
+    expect_report_is(b, a);
+  }
+}
+
+// The analysis of shares of a distributed sample (each rank its own particles, their ghosts and
+// contacts; no rank holds the whole) gives every rank the serial report of the whole sample: the
+// counts and porosities exactly, the clusters (joined across the ranks) with the serial sizes and
+// flags, the sums to rounding; with and without the network, under a plate and free at the top and
+// bottom (the column surfaces, merged across the ranks).
+TEST(Distributed, AnalysisOfSharesIsTheSerialAnalysis) {
+  const ProcessGroup g = world();
+  Start st(400, 3.0e-6);
+  Sample& s = st.s;
+  s.box.periodic_xy = false;
+  const MaterialTable mats = test::materials_with_pore_former();
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
+    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
+    s.p.species[k] = int(k % 3 == 0);
+  }
+  AnalysisSettings set;
+  set.lateral_margin = 0.5;
+  for (const bool free : {false, true}) {
+    s.box.top = free ? TopMode::Free : TopMode::Plate;
+    s.box.bottom_free = free;
+    for (const ContactNetwork* net : {static_cast<const ContactNetwork*>(&st.net), static_cast<const ContactNetwork*>(nullptr)}) {
+      const ContactNetwork none;
+      const ContactNetwork& n = net ? *net : none;
+      const GreenReference green = green_reference(s, mats, set);
+      const MicrostructureReport a = analyze_microstructure(s, n, mats, set, &green);
+      Sample sh;
+      ContactNetwork shn;
+      make_share(s, n, g, 3.0 * s.max_radius(), sh, shn);
+      const MicrostructureReport b = analyze_microstructure(sh, shn, mats, set, &green, g);
+      expect_report_is(b, a);
+      EXPECT_NEAR(b.height, a.height, 1e-13 * a.height) << "free " << free;
+      EXPECT_EQ(b.extent_x, a.extent_x);
+      EXPECT_NEAR(b.mean_diameter, a.mean_diameter, 1e-14 * a.mean_diameter);
+      EXPECT_NEAR(b.small_diameter, a.small_diameter, 1e-14 * a.small_diameter);
+      const GreenReference gb = green_reference(sh, mats, set, g);
+      EXPECT_EQ(gb.porosity, green.porosity);
+      EXPECT_NEAR(gb.column_height, green.column_height, 1e-13 * green.column_height);
     }
   }
 }

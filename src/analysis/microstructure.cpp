@@ -43,10 +43,21 @@ struct Size {
   double height, ex, ey;
 };
 
-Size sample_size(const Sample& s, const std::vector<bool>& skip) {
-  const Region b = surface_bounds(s, [&](std::size_t k) { return !skip[k]; });
-  double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius());
-  if (s.box.bottom_free) h -= column_bottom_height(s, skip, 2.0 * s.mean_radius());
+/// The processes the whole-sample quantities of s are reduced over: the group for a share of a
+/// distributed sample, none for a whole sample (every rank holds all of it).
+ProcessGroup whole_over(const Sample& s, const ProcessGroup& group) {
+  return s.share.active && !group.serial() ? group : ProcessGroup();
+}
+
+/// The particles of s that are the sample's own here: all of a whole sample, a share's owned ones.
+std::size_t own_count(const Sample& s) { return s.share.active ? std::size_t(s.share.n_owned) : s.p.size(); }
+
+Size sample_size(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
+  const ProcessGroup over = whole_over(s, group);
+  const std::size_t own = own_count(s);
+  const Region b = whole_bounds(surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k]; }), over);
+  double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius(), over);
+  if (s.box.bottom_free) h -= column_bottom_height(s, skip, 2.0 * s.mean_radius(), over);
   return {h, b.hi.x() - b.lo.x(), b.hi.y() - b.lo.y()};
 }
 
@@ -55,11 +66,12 @@ struct Diameters {
   double mean = 0.0, sauter = 0.0, small = 0.0;
 };
 
-Diameters diameters(const Sample& s, const std::vector<bool>& skip) {
+Diameters diameters(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
+  const ProcessGroup over = whole_over(s, group);
   double s1 = 0, s2 = 0, s3 = 0;
   long n = 0;
   std::map<int, std::pair<double, long>> per_species;
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
+  for (std::size_t k = 0; k < own_count(s); ++k) {
     if (skip[k]) continue;
     const double d = 2.0 * s.p.radius[k];
     s1 += d;
@@ -69,6 +81,25 @@ Diameters diameters(const Sample& s, const std::vector<bool>& skip) {
     auto& e = per_species[s.p.species[k]];
     e.first += d;
     ++e.second;
+  }
+  if (!over.serial()) {  // a share: the sums of every rank, per species on the dense range of species
+    int species = 0;
+    for (const auto& [sp, e] : per_species) species = std::max(species, sp + 1);
+    species = int(over.max(double(species)));
+    std::vector<double> sums{s1, s2, s3, double(n)};
+    for (int sp = 0; sp < species; ++sp) {
+      const auto it = per_species.find(sp);
+      sums.push_back(it == per_species.end() ? 0.0 : it->second.first);
+      sums.push_back(it == per_species.end() ? 0.0 : double(it->second.second));
+    }
+    over.sum_in_place(sums);
+    s1 = sums[0];
+    s2 = sums[1];
+    s3 = sums[2];
+    n = long(sums[3]);
+    per_species.clear();
+    for (int sp = 0; sp < species; ++sp)
+      if (sums[std::size_t(5 + 2 * sp)] > 0) per_species[sp] = {sums[std::size_t(4 + 2 * sp)], long(sums[std::size_t(5 + 2 * sp)])};
   }
   Diameters out;
   SINTER_VERIFY(n > 0, InputError, "nothing to analyse: the state has no (non-fugitive) particles");
@@ -93,9 +124,46 @@ struct Stats {
 }  // namespace
 
 namespace {
-/// Mean over lateral columns of the highest (top) or lowest particle surface in each column.
-double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top) {
+/// A column's extreme surface height as it travels to the rank that merges the column.
+struct ColumnRecord {
+  long kx, ky;
+  double z;
+};
+
+/// Mean over lateral columns of the highest (top) or lowest particle surface in each column. For a
+/// share (over not serial) each column's extremes go to one rank (by the column's key), which merges
+/// them; the means of the ranks' columns are then summed.
+double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top,
+                      const ProcessGroup& over = ProcessGroup()) {
   std::map<std::pair<long, long>, double> ext;
+  auto merge = [&](const std::pair<long, long>& key, double z) {
+    auto it = ext.find(key);
+    if (it == ext.end()) ext.emplace(key, z);
+    else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
+  };
+  if (!over.serial()) {
+    const int P = over.size();
+    std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
+    for (std::size_t k = 0; k < std::size_t(s.share.n_owned); ++k) {
+      if (!skip.empty() && skip[k]) continue;
+      merge({long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column))},
+            top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k]);
+    }
+    for (const auto& [key, z] : ext) {
+      const unsigned long h = (unsigned long)(key.first) * 73856093UL ^ (unsigned long)(key.second) * 19349663UL;
+      put_bytes(send[std::size_t(h % unsigned(P))], ColumnRecord{key.first, key.second, z});
+    }
+    const std::vector<char> got = over.exchange(send);
+    ext.clear();
+    for (std::size_t at = 0; at < got.size();) {
+      const auto c = get_bytes<ColumnRecord>(got, at);
+      merge({c.kx, c.ky}, c.z);
+    }
+    double sum = 0.0;
+    for (const auto& [key, z] : ext) sum += z;
+    const double columns = over.sum(double(ext.size()));
+    return columns > 0 ? over.sum(sum) / columns : 0.0;
+  }
   for (std::size_t k = 0; k < s.p.size(); ++k) {
     if (!skip.empty() && skip[k]) continue;
     const auto key = std::make_pair(long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column)));
@@ -110,12 +178,12 @@ double column_surface(const Sample& s, const std::vector<bool>& skip, double col
 }
 }  // namespace
 
-double column_top_height(const Sample& s, const std::vector<bool>& skip, double column) {
-  return column_surface(s, skip, column, true);
+double column_top_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
+  return column_surface(s, skip, column, true, whole_over(s, group));
 }
 
-double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column) {
-  return column_surface(s, skip, column, false);
+double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
+  return column_surface(s, skip, column, false, whole_over(s, group));
 }
 
 double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }
@@ -216,15 +284,15 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
 GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set,
                                const ProcessGroup& group) {
   const std::vector<bool> skip = fugitive_mask(green, mats);
-  const Size sz = sample_size(green, skip);
-  const Diameters dia = diameters(green, skip);
+  const Size sz = sample_size(green, skip, group);
+  const Diameters dia = diameters(green, skip, group);
   GreenReference g;
   g.height = sz.height;
-  g.column_height = column_top_height(green, skip, 2.0 * green.mean_radius());
+  g.column_height = column_top_height(green, skip, 2.0 * green.mean_radius(), group);
   g.extent_x = sz.ex;
   g.extent_y = sz.ey;
   const double margin = set.lateral_margin * 2.0 * green.max_radius();
-  const Region reg = measuring_region(green, margin, margin);
+  const Region reg = measuring_region(green, margin, margin, group);
   PorosityMeter meter;
   meter.set_group(group);
   g.porosity = meter.porosity(green, reg, dia.mean / set.voxels_per_diameter, skip);
@@ -237,17 +305,23 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   MicrostructureReport rep;
   const std::size_t n = s.p.size();
   // Split over the ranks: the voxel layers by slabs (exact counts), the particle and bond sums by the
-  // owner of the particle (of a bond's first particle). The clusters are found on every rank.
-  const NodeRange own = group.owned_particles(int(n));
+  // owner of the particle (of a bond's first particle). Of a whole sample (every rank holds it) the
+  // clusters are found on every rank; of a share (Sample::share) each rank sums over its own
+  // particles and the contacts it counts (counts_here), and the clusters are joined across ranks.
+  const bool share = s.share.active && !group.serial();
+  const ProcessGroup over = whole_over(s, group);  // what whole-sample counts are summed over
+  const NodeRange own = share ? NodeRange{0, s.share.n_owned} : group.owned_particles(int(n));
+  const std::size_t n_own = own_count(s);
   const std::vector<bool> skip = fugitive_mask(s, mats);
-  const Diameters dia = diameters(s, skip);
+  const Diameters dia = diameters(s, skip, group);
   rep.mean_diameter = dia.mean;
   rep.sauter_diameter = dia.sauter;
   rep.small_diameter = dia.small;
-  for (std::size_t k = 0; k < n; ++k) rep.particles += !skip[k];
+  for (std::size_t k = 0; k < n_own; ++k) rep.particles += !skip[k];
+  rep.particles = over.sum(rep.particles);
 
   // Sample size and shrinkage.
-  const Size sz = sample_size(s, skip);
+  const Size sz = sample_size(s, skip, group);
   rep.height = sz.height;
   rep.extent_x = sz.ex;
   rep.extent_y = sz.ey;
@@ -263,7 +337,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
 
   // Porosity on one grid that also tiles the z-profile slabs exactly.
   const double margin = set.lateral_margin * 2.0 * s.max_radius();
-  rep.region = measuring_region(s, margin, margin);
+  rep.region = measuring_region(s, margin, margin, group);
   const Region& reg = rep.region;
   const Vec3 ext = reg.hi - reg.lo;
   rep.voxel = dia.mean / set.voxels_per_diameter;
@@ -294,8 +368,9 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
                            1.0 - double(f) / (per_layer_voxels * per_slab)});
   }
   int n_layers = 0;
-  for (std::size_t k = 0; k < n; ++k)
+  for (std::size_t k = 0; k < n_own; ++k)
     if (!skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
+  n_layers = int(over.max(double(n_layers)));
   if (n_layers > 1) {
     const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, skip);
     const std::vector<double>& bounds = lp.z_bounds;
@@ -305,7 +380,8 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
       lay.z_lo = bounds[std::size_t(l)];
       lay.z_hi = bounds[std::size_t(l) + 1];
       lay.porosity = lp.layer[std::size_t(l)];
-      for (std::size_t k = 0; k < n; ++k) lay.particles += !skip[k] && s.p.layer[k] == l;
+      for (std::size_t k = 0; k < n_own; ++k) lay.particles += !skip[k] && s.p.layer[k] == l;
+      lay.particles = over.sum(lay.particles);
       rep.layers.push_back(lay);
     }
     for (auto& slab : rep.profile) {
@@ -322,9 +398,10 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   for (std::size_t k = 0; k < n; ++k) {
     in_region[k] = !skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
                                                    : inside(reg, s.p.x[k]));
-    rep.particles_in_region += in_region[k];
+    if (k < n_own) rep.particles_in_region += in_region[k];
     phase_of[k] = mats.items[std::size_t(s.p.material[k])].phase;
   }
+  rep.particles_in_region = over.sum(rep.particles_in_region);
   auto is_ei = [&](int i, int j) {
     const Phase a = phase_of[std::size_t(i)], b = phase_of[std::size_t(j)];
     return (a == Phase::Electronic && b == Phase::Ionic) || (a == Phase::Ionic && b == Phase::Electronic);
@@ -337,7 +414,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   const double near = set.plane_distance * dia.mean;
   const double top_depth = s.box.top == TopMode::Plate ? near : set.free_top_depth * dia.mean;
   // A free bottom (reduction: no substrate) is treated like a free top: its mean column surface.
-  const double bottom_z = s.box.bottom_free ? column_bottom_height(s, skip, 2.0 * s.mean_radius()) : 0.0;
+  const double bottom_z = s.box.bottom_free ? column_bottom_height(s, skip, 2.0 * s.mean_radius(), group) : 0.0;
   const double bottom_depth = s.box.bottom_free ? set.free_top_depth * dia.mean : near;
   const double top_z = bottom_z + sz.height;
   for (std::size_t k = 0; k < n; ++k) {
@@ -345,11 +422,21 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= bottom_z + bottom_depth;
     touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= top_z - top_depth;
   }
-  const PhaseClusters pc = find_clusters(n, phase_of, bonds, touch, skip);
+  const PhaseClusters pc =
+      share ? find_clusters(s, phase_of, bonds, touch, skip, group) : find_clusters(n, phase_of, bonds, touch, skip);
   for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
-    const PhasePercolation pp = phase_percolation(ph, phase_of, s.p.radius, pc, skip);
+    const PhasePercolation pp =
+        share ? phase_percolation(ph, s, pc, group) : phase_percolation(ph, phase_of, s.p.radius, pc, skip);
     if (pp.particles > 0) rep.percolation.push_back(pp);
   }
+  // The rank where a bond's sums count: the owner of its first particle (whole sample), or of its
+  // particle with the lowest global node (share; a plane bond's particle).
+  auto counted = [&](const Bond& b) {
+    if (!share) return own.contains(b.i);
+    if (b.kind != ContactKind::Pair) return b.i < s.share.n_owned;
+    const int lo = std::min(s.share.global_node(b.i, int(n)), s.share.global_node(b.j, int(n)));
+    return lo >= s.share.owned_begin && lo < s.share.owned_begin + s.share.n_owned;
+  };
 
   // Surface (E9), TPB, contact statistics.
   double area = 0.0, volume = 0.0, elec_v = 0.0, ion_v = 0.0;
@@ -373,7 +460,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
       ++coord[i];
       ++coord[std::size_t(b.j)];
     }
-    if (!own.contains(b.i)) continue;
+    if (!counted(b)) continue;
     if (b.kind != ContactKind::Pair) {
       const double dist = b.kind == ContactKind::Bottom ? s.p.x[i].z() : s.box.top_z - s.p.x[i].z();
       if (!in_region[i]) continue;
@@ -458,8 +545,9 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   rep.electronic_fraction = elec_v + ion_v > 0 ? elec_v / (elec_v + ion_v) : 0.0;
 
   long coord_sum = 0, coord_all = 0, coord_max = -1;
-  for (std::size_t k = 0; k < n; ++k)
+  for (std::size_t k = 0; k < n_own; ++k)
     if (in_region[k]) coord_max = std::max(coord_max, coord[k]);  // the same histogram length on every rank
+  coord_max = long(over.max(double(coord_max)));
   rep.coordination_histogram.assign(std::size_t(coord_max + 1), 0);
   for (std::size_t k = std::size_t(own.begin); k < std::size_t(own.end); ++k) {
     if (skip[k]) continue;

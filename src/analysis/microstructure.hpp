@@ -132,11 +132,14 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& r, double voxel,
 /// Mean height of the top surface: the highest particle surface in each lateral column of one mean
 /// diameter, averaged over the columns that hold particles (m). The height of a free-top sample; a
 /// single high particle moves it by 1/columns only.
-double column_top_height(const Sample& s, const std::vector<bool>& skip, double column);
+/// For a share of a distributed sample (Sample::share), the whole sample's, over the group (collective).
+double column_top_height(const Sample& s, const std::vector<bool>& skip, double column,
+                         const ProcessGroup& group = ProcessGroup());
 
 /// Mean height of the bottom surface: the lowest particle surface in each lateral column, averaged
 /// over the columns (m); the counterpart of column_top_height for a sample free at the bottom.
-double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column);
+double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column,
+                            const ProcessGroup& group = ProcessGroup());
 /// Interface heights between consecutive layers: for layers k and k+1, the z that minimizes the number of
 /// layer-k particle centres above it plus layer-(k+1) centres below it (midpoint of the best interval).
 /// A share's interfaces (Sample::share) are those of the whole sample (collective then).

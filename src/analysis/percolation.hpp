@@ -5,6 +5,7 @@
 
 #include "analysis/bonds.hpp"
 #include "models/materials.hpp"
+#include "parallel/process_group.hpp"
 
 namespace sinter {
 
@@ -13,6 +14,12 @@ struct PhaseClusters {
   std::vector<int> cluster;        ///< cluster id of each particle (−1 for skipped particles)
   std::vector<char> reaches_bottom, reaches_top;  ///< per cluster id
   int count = 0;                   ///< number of clusters
+  // A share's clusters (find_clusters on a group), per local cluster: its label (the smallest global
+  // particle node in it), and the whole cluster's particles, volume (m^3) and phase.
+  std::vector<long> label;
+  std::vector<long> size;
+  std::vector<double> volume;
+  std::vector<Phase> phase;
 };
 
 /// Per-particle flags saying whether a particle touches the bottom plane / the top of the sample.
@@ -23,6 +30,13 @@ struct BoundaryContact {
 /// Finds the clusters. phase_of[i] is the phase of particle i; skip[i] leaves a particle out.
 PhaseClusters find_clusters(std::size_t n, const std::vector<Phase>& phase_of, const std::vector<Bond>& bonds,
                             const BoundaryContact& touch, const std::vector<bool>& skip = {});
+
+/// find_clusters for a share of a distributed sample (Sample::share; collective): the bonds and flags
+/// of the share's particles (the flags of its own particles count), clusters joined across the ranks
+/// by their smallest global node; cluster ids for every local particle, ghosts included, with the
+/// whole clusters' flags.
+PhaseClusters find_clusters(const Sample& s, const std::vector<Phase>& phase_of, const std::vector<Bond>& bonds,
+                            const BoundaryContact& touch, const std::vector<bool>& skip, const ProcessGroup& group);
 
 /// Percolation figures of one phase.
 struct PhasePercolation {
@@ -41,5 +55,9 @@ struct PhasePercolation {
 /// Percolation figures of `phase` given the clusters.
 PhasePercolation phase_percolation(Phase phase, const std::vector<Phase>& phase_of, const std::vector<double>& radius,
                                    const PhaseClusters& pc, const std::vector<bool>& skip = {});
+
+/// Percolation figures of `phase` for the clusters of a share (find_clusters on a group; collective):
+/// each cluster counted by the rank that owns its label.
+PhasePercolation phase_percolation(Phase phase, const Sample& s, const PhaseClusters& pc, const ProcessGroup& group);
 
 }  // namespace sinter

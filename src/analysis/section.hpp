@@ -19,6 +19,7 @@ struct SectionDisk {
 
 /// Cuts the sample with the plane {axis = position} (axis 0 = x, 1 = y, 2 = z). In-plane axes:
 /// (x, y) for a z section, (x, z) for a y section, (y, z) for an x section. Pore formers are left out.
+/// Of a share of a distributed sample (Sample::share), the disks of its own particles only.
 std::vector<SectionDisk> section_disks(const Sample& s, const MaterialTable& mats, const std::vector<Bond>& bonds,
                                        int axis, double position);
 

@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "io/snapshot.hpp"
 #include "io/voxel_io.hpp"
+#include "parallel/partition.hpp"
 
 namespace fs = std::filesystem;
 
@@ -32,6 +33,53 @@ std::string quoted(const std::string& s) {
   return q + "'";
 }
 
+/// Reads a snapshot to analyse: on several processes a state with free lateral surfaces (sintered,
+/// reduced) by ranges into shares (each rank its own particles, their ghosts and contacts: no rank
+/// holds the whole), a periodic (green) one whole on every rank; on one process whole.
+void read_analysed_state(const std::string& path, const ProcessGroup& group, Sample& s, ContactNetwork& net,
+                         MaterialTable& mats, SnapshotMeta& meta) {
+  bool periodic = true;
+  std::size_t n = 0;
+  double time = 0.0;
+  if (!group.serial()) read_snapshot_header(path, n, time, nullptr, &periodic);
+  if (group.serial() || periodic) return read_snapshot(path, s, net, mats, meta);
+  read_snapshot_part(path, group, s, net, mats, meta);
+  complete_share(s, net, group, 3.0 * s.max_radius());  // the contact reach of the overlaps, and a margin
+}
+
+/// The elements of every rank's v, in rank order, on rank 0 (empty elsewhere; collective).
+template <class T>
+std::vector<T> gather_to_writer(const std::vector<T>& v, const ProcessGroup& group) {
+  std::vector<std::vector<char>> send(static_cast<std::size_t>(group.size()));
+  for (const T& e : v) put_bytes(send[0], e);
+  const std::vector<char> got = group.exchange(send);
+  std::vector<T> out(got.size() / sizeof(T));
+  std::size_t at = 0;
+  for (T& e : out) e = get_bytes<T>(got, at);
+  return out;
+}
+
+/// A particle as it travels to rank 0 for the voxel image.
+struct ImageParticle {
+  double x, y, z, r;
+  int material;
+};
+
+/// The whole sample's particles (position, radius, material; box and clock) of a share, on rank 0.
+Sample gather_particles_to_writer(const Sample& s, const ProcessGroup& group) {
+  std::vector<ImageParticle> mine;
+  for (int a = 0; a < s.share.n_owned; ++a) {
+    const Vec3& x = s.p.x[std::size_t(a)];
+    mine.push_back({x.x(), x.y(), x.z(), s.p.radius[std::size_t(a)], s.p.material[std::size_t(a)]});
+  }
+  Sample whole;
+  whole.box = s.box;
+  whole.time = s.time;
+  whole.step = s.step;
+  long id = 0;
+  for (const ImageParticle& q : gather_to_writer(mine, group)) whole.p.add(id++, Vec3(q.x, q.y, q.z), q.r, q.material, 0, 0);
+  return whole;
+}
 }  // namespace
 
 std::string find_green(const std::string& snapshot) {
@@ -114,7 +162,8 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   ContactNetwork net;
   MaterialTable mats;
   SnapshotMeta meta;
-  read_snapshot(snapshot, s, net, mats, meta);
+  read_analysed_state(snapshot, opt.group, s, net, mats, meta);
+  const bool share = s.share.active;
 
   RecordSource src;
   src.snapshot = fs::path(snapshot).filename().string();
@@ -136,7 +185,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
       ContactNetwork gn;
       MaterialTable gm;
       SnapshotMeta gmeta;
-      read_snapshot(gpath, g, gn, gm, gmeta);
+      read_analysed_state(gpath, opt.group, g, gn, gm, gmeta);
       green = green_reference(g, gm, opt.settings, opt.group);
       have_green = true;
       src.green = fs::path(gpath).filename().string();
@@ -146,16 +195,22 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
       analyze_microstructure(s, net, mats, opt.settings, have_green ? &green : nullptr, opt.group);
   const std::string stem = stem_of(snapshot);
   std::vector<std::string> files;
-  if (!opt.group.writer()) return summary_table(rep, mats);  // rank 0 writes the files
 
-  // Section through the sample.
+  // Section through the sample (a share's disks gathered on rank 0, in the order of the particles).
   const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
-  const Region bounds = surface_bounds(s);
+  const std::size_t own = share ? std::size_t(s.share.n_owned) : s.p.size();
+  const Region bounds =
+      whole_bounds(surface_bounds(s, [own](std::size_t k) { return k < own; }), share ? opt.group : ProcessGroup());
   const double lo = axis == 2 ? 0.0 : bounds.lo[axis], hi = axis == 2 ? rep.height : bounds.hi[axis];
   const double position = lo + opt.exports.section_position * (hi - lo);
-  const std::vector<Bond> bonds = analysis_bonds(s, net);
-  write_section_csv(stem + ".section.csv", section_disks(s, mats, bonds, axis, position), mats,
-                    opt.exports.section_axis, position);
+  std::vector<SectionDisk> disks = section_disks(s, mats, analysis_bonds(s, net), axis, position);
+  if (share) disks = gather_to_writer(disks, opt.group);
+  // The voxel image is drawn by rank 0 from the whole sample's particles: a share's are gathered there.
+  Sample whole_particles;
+  if (share && opt.exports.image) whole_particles = gather_particles_to_writer(s, opt.group);
+  if (!opt.group.writer()) return summary_table(rep, mats);  // rank 0 writes the files
+  const Sample& whole = share ? whole_particles : s;
+  write_section_csv(stem + ".section.csv", disks, mats, opt.exports.section_axis, position);
   files.push_back(stem + ".section.csv");
   const double t_analysis = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -188,7 +243,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
                   "voxel image needs " << bytes / 1e9 << " GB but only " << double(space.available) / 1e9
                                        << " GB are free next to " << stem);
     VoxelImageWriter writer(stem + ".labels", g, mats, opt.exports.formats, opt.exports.level_set);
-    image = build_voxel_image(s, mats, g, opt.exports.level_set, &writer);
+    image = build_voxel_image(whole, mats, g, opt.exports.level_set, &writer);
     const VoxelImageSummary& sum = *image;
     writer.finish(sum);
     for (const auto& f : writer.files()) files.push_back(f);

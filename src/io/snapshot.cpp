@@ -739,13 +739,15 @@ void read_snapshot_part(const std::string& path, const ProcessGroup& group, Samp
   owned.share = Share{true, n, own.begin, own.size(), {}, whole_mean_radius(sum, n, group), group.max(largest)};
 }
 
-void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time, std::string* stage) {
+void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time, std::string* stage,
+                          bool* periodic) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   SINTER_VERIFY(H5Fis_hdf5(path.c_str()) > 0, InputError, path << ": not an HDF5 file (truncated or corrupted?)");
   H5Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   SINTER_VERIFY(f.ok(), InputError, path << ": cannot open as HDF5");
   time = read_attr_double(f, "time", path);
   if (stage) *stage = read_attr_string(f, "stage", path);
+  if (periodic) *periodic = read_attr_long(f, "periodic_xy", path) != 0;
   SINTER_VERIFY(H5Lexists(f, "particles", H5P_DEFAULT) > 0, InputError, path << ": group /particles missing");
   H5Id ds(H5Dopen2(f, "particles/id", H5P_DEFAULT), H5Dclose);
   SINTER_VERIFY(ds.ok(), InputError, path << ": dataset /particles/id missing");

@@ -44,9 +44,9 @@ void read_snapshot_part(const std::string& path, const ProcessGroup& group, Samp
                         MaterialTable& mats, SnapshotMeta& meta);
 
 /// Reads only what a listing needs: particle count and physical time (s); and the stage ("green",
-/// "sintering") when asked for.
+/// "sintering", "reduction") and whether the box is periodic when asked for.
 void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time,
-                          std::string* stage = nullptr);
+                          std::string* stage = nullptr, bool* periodic = nullptr);
 
 /// Writes the XDMF file for one snapshot (points with radius, material, id) next to it.
 void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, double time);
