@@ -161,11 +161,16 @@ rc=$?
 set -e
 echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
 [ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
-# `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes equal the serial run's
-# records (written as the run went) on the same snapshots, to the 9 digits written; rank 0 alone writes.
+# `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes (on shares of the sintered
+# states, the green state whole) equal the serial run's records (written as the run went) on the same
+# snapshots, to the 9 digits written; rank 0 alone writes.
 cp "$tmp/np1/analysis.csv" "$tmp/analysis_serial.csv"
+cp "$tmp/np1/snapshots/003_stop.section.csv" "$tmp/section_serial.csv"
 for np in 2 3; do
   "${mpi[@]}" -n "$np" "$sinter" analyze "$tmp/np1" --case "$tmp/case" --quiet --no-figures
+  # Each rank analysed its share of the sintered states (no rank held the whole); the section's
+  # disks, gathered on rank 0, are the serial ones.
+  cmp "$tmp/section_serial.csv" "$tmp/np1/snapshots/003_stop.section.csv"
   python3 - "$tmp/analysis_serial.csv" "$tmp/np1/analysis.csv" "$np" <<'PY'
 import csv, math, sys
 a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
@@ -189,4 +194,11 @@ for x, y in zip(a, b):
 print(f"analyze on {sys.argv[3]} processes: {len(b)} records, every metric within {worst:.2g} (relative) of serial")
 PY
 done
+# The voxel image of a stop analysed on shares (the particles gathered on rank 0) is the serial one.
+mkdir -p "$tmp/image"
+cp "$tmp/np1/snapshots/003_stop.h5" "$tmp/image/stop.h5"
+"$sinter" analyze "$tmp/image/stop.h5" --image --image-format raw --quiet --no-figures
+mv "$tmp/image/stop.labels.raw" "$tmp/image/serial.raw"
+"${mpi[@]}" -n 2 "$sinter" analyze "$tmp/image/stop.h5" --image --image-format raw --quiet --no-figures
+cmp "$tmp/image/serial.raw" "$tmp/image/stop.labels.raw"
 echo "distributed runs agree"
