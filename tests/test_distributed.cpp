@@ -707,6 +707,60 @@ TEST(Distributed, ReductionReachesTheSerialEquilibrium) {
   EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
 }
 
+// The reduction of a distributed sample, each rank holding its share (own particles, ghosts, the
+// bonds and contacts of its own particles; clusters joined across ranks and anchored at their
+// lowest id, ghosts' displacements from their owners), reaches the serial equilibrium and counts:
+// with unbreakable bonds, and with bonds that break (loose particles, new contacts).
+TEST(Distributed, ReductionOfSharesReachesTheSerialEquilibrium) {
+  const ProcessGroup g = world();
+  for (const double strength : {std::numeric_limits<double>::infinity(), 60e6}) {
+    Sample s = test::jittered_cluster(7, 3);
+    s.box.periodic_xy = false;
+    const ContactNetwork net = test::bond_overlaps(s);
+    const MaterialTable mats = test::nio_ysz_elastic(strength);
+    ReductionSettings set;
+    set.material = 0;
+    set.increments = 4;
+    SolverOptions so;
+    so.rtol = 1e-2;
+    Reducer serial(s, net, mats, set, make_linear_solver(so, ProcessGroup()));
+    Sample sh;
+    ContactNetwork shn;
+    make_share(s, net, g, Reducer::ghost_halo(s), sh, shn);
+    so.backend = "petsc";
+    Reducer dist(sh, shn, mats, set, make_linear_solver(so, g), g);
+    for (int k = 1; k <= 4; ++k) {
+      const IncrementRecord a = serial.advance_to(0.41 * k / 4), b = dist.advance_to(0.41 * k / 4);
+      EXPECT_LE(b.residual, 1e-8);
+      EXPECT_EQ(b.bonds_broken, a.bonds_broken) << "increment " << k;
+      EXPECT_EQ(b.contacts_gained, a.contacts_gained) << "increment " << k;
+    }
+    const ReductionCounts a = serial.counts(), b = dist.counts();
+    EXPECT_EQ(b.bonds, a.bonds);
+    EXPECT_EQ(b.bonds_broken, a.bonds_broken);
+    EXPECT_EQ(b.contacts, a.contacts);
+    EXPECT_EQ(b.touching, a.touching);
+    EXPECT_EQ(b.loose, a.loose);
+    EXPECT_EQ(b.detached_clusters, a.detached_clusters);
+    EXPECT_EQ(b.largest_cluster, a.largest_cluster);
+    if (std::isfinite(strength)) {
+      EXPECT_GT(a.bonds_broken, 0);
+      EXPECT_GT(a.contacts, 0);
+    }
+    double diff = 0.0;
+    const Sample& x = dist.sample();
+    for (int q = 0; q < int(x.p.size()); ++q) {  // own particles and ghosts alike
+      const int G = x.share.global_node(q, int(x.p.size()));
+      diff = std::max(diff, (x.p.x[std::size_t(q)] - serial.sample().p.x[std::size_t(G)]).norm());
+      EXPECT_EQ(x.p.radius[std::size_t(q)], serial.sample().p.radius[std::size_t(G)]);
+    }
+    EXPECT_LT(g.max(diff), 1e-7 * test::kClusterRadius) << "strength " << strength;
+    EXPECT_NEAR(dist.energy(), serial.energy(), 1e-9 * serial.energy());
+    if (g.writer()) std::printf("strength %g: %ld bonds broken, %ld contacts, %ld ghost fetches\n", strength,
+                                a.bonds_broken, a.contacts, dist.ghost_refreshes());
+  }
+}
+
 namespace {
 /// The particles of `whole` within `halo` of one of [begin, end) (brute force), as global nodes.
 std::vector<int> brute_ghosts(const Sample& whole, int begin, int end, double halo) {

@@ -5,13 +5,13 @@
 namespace sinter {
 
 std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector<int>& shared, const Owners& own,
-                               const ProcessGroup& g) {
+                               const ProcessGroup& g, const std::vector<long>* key) {
   const Share& sh = s.share;
   const int n = int(s.p.size());
   std::vector<long> lab(uf.parent.size(), kNoLabel);
   for (int a = 0; a < n; ++a) {
     long& l = lab[std::size_t(uf.find(a))];
-    l = std::min(l, long(sh.global_node(a, n)));
+    l = std::min(l, key ? (*key)[std::size_t(a)] : long(sh.global_node(a, n)));
   }
   const std::size_t P = std::size_t(g.size());
   for (;;) {

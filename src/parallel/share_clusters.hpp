@@ -17,11 +17,13 @@ namespace sinter {
 /// No label (a union-find node without a particle).
 constexpr long kNoLabel = std::numeric_limits<long>::max();
 
-/// The rank that owns each global particle node (ProcessGroup::owned_nodes).
+/// The rank that owns each global particle node (ProcessGroup::owned_nodes); with by_id, the rank
+/// that keeps the totals of a label that is a particle id (id mod P) instead.
 struct Owners {
   const ProcessGroup& g;
   int nodes;  // particles + the plate
-  int of(long node) const { return g.owner_of_node(int(node), nodes); }
+  bool by_id = false;
+  int of(long key) const { return by_id ? int(key % g.size()) : g.owner_of_node(int(key), nodes); }
 };
 
 /// Sends each (key, values) entry to the owner of key; the owner sums the values of equal keys in
@@ -83,10 +85,12 @@ void to_owners(const Sample& s, const Owners& own, std::size_t P, std::vector<st
 }
 
 /// Agrees on a label for every local component of uf: the smallest global particle node in the
-/// whole cluster (kNoLabel for none). Nodes [0, n) of uf are the share's local particles, `shared`
-/// extra nodes every rank holds (the plate, the ground). Returns the label per node (collective).
+/// whole cluster (kNoLabel for none), or the smallest key (key[a] for each local particle a, e.g.
+/// its id: the same for a particle on every rank) when keys are given. Nodes [0, n) of uf are the
+/// share's local particles, `shared` extra nodes every rank holds (the plate, the ground); own
+/// routes by node. Returns the label per node (collective).
 std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector<int>& shared, const Owners& own,
-                               const ProcessGroup& g);
+                               const ProcessGroup& g, const std::vector<long>* key = nullptr);
 
 /// The owners' values of a per-owned-particle quantity for every ghost, in ghost order (collective).
 std::vector<long> ghost_values(const Sample& s, const std::vector<long>& owned_value, const Owners& own,

@@ -1,6 +1,8 @@
 #include "solvers/reduction.hpp"
 
 #include <algorithm>
+#include <array>
+#include <map>
 #include <sstream>
 #include <chrono>
 #include <cmath>
@@ -9,6 +11,7 @@
 #include "assembly/cell_list.hpp"
 #include "assembly/null_space.hpp"
 #include "core/union_find.hpp"
+#include "parallel/share_clusters.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
@@ -37,12 +40,15 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
                  std::unique_ptr<LinearSolver> solver, const ProcessGroup& group)
     : s_(s), set_(set), solver_(std::move(solver)), group_(group) {
   asm_.set_group(group_);
+  share_ = s_.share.active;
+  SINTER_VERIFY(!share_ || !group_.serial(), std::logic_error, "reduction: a share of a sample on one process");
+  asm_.set_record_operator(share_);  // a share's K·dx from local vectors (the adaptive forcing term)
   SINTER_VERIFY(set_.material >= 0 && std::size_t(set_.material) < mats.size(), InputError,
                 "reduction: the reducing material is not in the material table");
   s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
   s_.box.periodic_xy = false;
   s_.box.bottom_free = true;
-  domain_ = free_domain(s_);
+  domain_ = free_domain(s_, group_);
   const int n = int(s_.p.size());
   r0_ = s_.p.radius;
   id_ = s_.p.id;
@@ -79,11 +85,86 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
     b.e_star = hertz_modulus(mats.items[mi].elastic, mats.items[mj].elastic);
     bonds_.push_back(b);
   }
+  e_min = group_.min(e_min);  // a share: the softest bond of the whole sample
   if (!std::isfinite(e_min))
     for (const auto& p : mat_params_) e_min = std::min(e_min, p.youngs_modulus);
   force_scale_ = e_min * mean_radius_ * mean_radius_;
   for (const Bond& b : bonds_) active_.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
   asm_.set_skin(0.05 * mean_radius_);
+  if (share_) x_fetched_.assign(s_.p.x.begin(), s_.p.x.begin() + s_.share.n_owned);
+}
+
+bool Reducer::counts_here(int i, int j) const {
+  if (!share_) return group_.owned_nodes(int(s_.p.size()) + 1).contains(i);
+  const Share& sh = s_.share;
+  const int n = int(s_.p.size());
+  const int lo = std::min(sh.global_node(i, n), sh.global_node(j, n));
+  return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
+}
+
+void Reducer::zero_pinned_rows(Eigen::VectorXd& rows) const {
+  if (!share_) {
+    for (int d : pinned_) rows[d] = 0.0;
+    return;
+  }
+  const CsrMatrix& K = asm_.matrix();
+  for (int d : pinned_)
+    if (d >= K.row0 && d < K.row0 + K.rows()) rows[d - K.row0] = 0.0;
+}
+
+void Reducer::refresh_ghosts_if_moved() {
+  if (!share_) return;
+  const int own = s_.share.n_owned;
+  double moved = 0.0;
+  for (int a = 0; a < own; ++a) moved = std::max(moved, (s_.p.x[std::size_t(a)] - x_fetched_[std::size_t(a)]).norm());
+  if (group_.max(moved) <= 0.5 * s_.max_radius()) return;
+  // The bonds' and contacts' ends as global nodes (their orientation matters), kept through the fetch.
+  const Share& sh = s_.share;
+  int n = int(s_.p.size());
+  std::vector<std::array<int, 2>> ends;
+  ContactNetwork net;  // every bond and contact, whose other ends the fetch keeps as ghosts
+  for (const Bond& b : bonds_) ends.push_back({sh.global_node(b.i, n), sh.global_node(b.j, n)});
+  for (const Contact& k : contacts_) ends.push_back({sh.global_node(k.i, n), sh.global_node(k.j, n)});
+  for (const Bond& b : bonds_) net.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
+  for (const Contact& k : contacts_) net.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
+  // Per-particle state that travels with the ghosts: the radius before reduction, the predictor.
+  Eigen::VectorXd r0(3 * (n + 1)), dx;
+  r0.setZero();
+  for (int a = 0; a < n; ++a) r0[3 * a] = r0_[std::size_t(a)];
+  if (!last_dx_.empty()) {
+    dx.resize(3 * (n + 1));
+    dx.tail(3).setZero();
+    for (int a = 0; a < n; ++a) dx.segment<3>(3 * a) = last_dx_[std::size_t(a)];
+  }
+  refresh_ghosts(s_, net, group_, ghost_halo(s_), {&r0, &dx});
+  n = int(s_.p.size());
+  r0_.resize(std::size_t(n));
+  reducing_.resize(std::size_t(n));
+  for (int a = 0; a < n; ++a) {
+    r0_[std::size_t(a)] = r0[3 * a];
+    reducing_[std::size_t(a)] = s_.p.material[std::size_t(a)] == set_.material;
+  }
+  if (!last_dx_.empty()) {
+    last_dx_.resize(std::size_t(n));
+    for (int a = 0; a < n; ++a) last_dx_[std::size_t(a)] = dx.segment<3>(3 * a);
+  }
+  id_ = s_.p.id;
+  std::size_t e = 0;
+  for (Bond& b : bonds_) {
+    b.i = sh.local_of(ends[e][0], n);
+    b.j = sh.local_of(ends[e++][1], n);
+  }
+  for (Contact& k : contacts_) {
+    k.i = sh.local_of(ends[e][0], n);
+    k.j = sh.local_of(ends[e++][1], n);
+  }
+  active_.clear();
+  for (const Bond& b : bonds_) active_.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
+  for (const Contact& k : contacts_) active_.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
+  asm_.invalidate();
+  update_pins();
+  x_fetched_.assign(s_.p.x.begin(), s_.p.x.begin() + own);
+  ++ghost_refreshes_;
 }
 
 double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R) {
@@ -125,12 +206,16 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
     const Contact& k = contacts_[c - nb];
     return hertz(k.i, k.j, r[std::size_t(k.i)] + r[std::size_t(k.j)], k.e_star, blk);
   };
-  // On several processes each contact's energy is counted by the rank that owns its particle i
-  // (the assembly evaluates a contact between two ranks on both), and the parts are summed.
+  // On several processes each contact's energy is counted by one rank (counts_here: the owner of its
+  // particle i, or for a share of the one with the lower global node; the assembly evaluates a
+  // contact between two ranks on both), and the parts are summed.
   const NodeRange own = group_.owned_nodes(int(s_.p.size()) + 1);
+  const auto counted = [&](std::size_t c) {
+    return share_ ? counts_here(active_.i[c], active_.j[c]) : own.contains(active_.i[c]);
+  };
   if (!assemble) {
     for (std::size_t c = 0; c < active_.size(); ++c)
-      if (own.contains(active_.i[c])) W += entry(c, nullptr);
+      if (counted(c)) W += entry(c, nullptr);
     return group_.sum(W);
   }
   asm_.prepare(s_, active_, [this] { solver_->release(); });
@@ -139,7 +224,7 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
       [&](std::size_t c) {
         ContactBlock blk;
         const double w = entry(c, &blk);
-        if (own.contains(active_.i[c])) W += w;
+        if (counted(c)) W += w;
         return blk;
       },
       *R);
@@ -147,6 +232,7 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
 }
 
 void Reducer::update_pins() {
+  if (share_) return update_pins_share();
   const int n = int(s_.p.size());
   Clusters cl(n);
   std::vector<int> degree(std::size_t(n), 0);
@@ -181,6 +267,72 @@ void Reducer::update_pins() {
   }
   for (int c = 0; c < 3; ++c) pinned_.push_back(3 * n + c);  // the (absent) plate node of the assembler
   detached_ = clusters > 0 ? clusters - 1 : 0;
+  pinned_local_ = pinned_;
+}
+
+void Reducer::update_pins_share() {
+  const Share& sh = s_.share;
+  const int n = int(s_.p.size()), n_own = sh.n_owned, N = sh.n_global;
+  Clusters cl(n);
+  std::vector<int> degree(std::size_t(n), 0);
+  for (const Bond& b : bonds_)
+    if (!b.broken) {
+      cl.unite(b.i, b.j);
+      ++degree[std::size_t(b.i)];
+      ++degree[std::size_t(b.j)];
+    }
+  // Loose: no intact bond; an own particle's bonds are all here, a ghost's flag comes from its owner.
+  const Owners by_node{group_, N + 1};
+  loose_.assign(std::size_t(n), 0);
+  std::vector<long> own_loose(static_cast<std::size_t>(n_own), 0L);
+  for (int a = 0; a < n_own; ++a) own_loose[std::size_t(a)] = loose_[std::size_t(a)] = degree[std::size_t(a)] == 0;
+  const std::vector<long> ghost_loose = ghost_values(s_, own_loose, by_node, group_);
+  for (int a = n_own; a < n; ++a) loose_[std::size_t(a)] = ghost_loose[std::size_t(a - n_own)] != 0;
+  // The bonded clusters, joined across the ranks, labelled by their lowest global id (the anchor, as
+  // on one process).
+  std::vector<long> key(id_.begin(), id_.end());
+  const std::vector<long> label = agree_labels(cl, s_, {}, by_node, group_, &key);
+  pinned_.clear();
+  pinned_local_.clear();
+  std::vector<long> anchors;  // the labels of the clusters anchored at an own particle
+  for (int a = 0; a < n; ++a) {
+    const bool anchor = !loose_[std::size_t(a)] && label[std::size_t(a)] == id_[std::size_t(a)];
+    if (!loose_[std::size_t(a)] && !anchor) continue;
+    const int g = sh.global_node(a, n);
+    for (int c = 0; c < 3; ++c) {
+      pinned_.push_back(3 * g + c);
+      pinned_local_.push_back(3 * a + c);
+    }
+    if (anchor && a < n_own) anchors.push_back(label[std::size_t(a)]);
+  }
+  std::sort(anchors.begin(), anchors.end());
+  // Cluster sizes: each rank's own particles per label, summed by the label's keeper (id mod P).
+  std::map<long, double> mine;
+  for (int a = 0; a < n_own; ++a)
+    if (!loose_[std::size_t(a)]) mine[label[std::size_t(a)]] += 1.0;
+  std::vector<long> labels;
+  std::vector<std::array<double, 1>> counts;
+  for (const auto& [l, c] : mine) {
+    labels.push_back(l);
+    counts.push_back({c});
+  }
+  const Owners by_id{group_, N + 1, true};
+  const auto totals = total_by_owner<1>(labels, counts, by_id, group_);
+  long clusters = 0, largest = 0;
+  for (std::size_t k = 0; k < labels.size(); ++k)
+    if (std::binary_search(anchors.begin(), anchors.end(), labels[k])) {
+      ++clusters;
+      largest = std::max(largest, long(totals[k][0]));
+    }
+  clusters = group_.sum(clusters);
+  largest_ = long(group_.max(double(largest)));
+  detached_ = clusters > 0 ? clusters - 1 : 0;
+  for (int c = 0; c < 3; ++c) {
+    pinned_.push_back(3 * N + c);  // the (absent) plate node of the assembler
+    pinned_local_.push_back(3 * n + c);
+  }
+  std::sort(pinned_.begin(), pinned_.end());
+  std::sort(pinned_local_.begin(), pinned_local_.end());
 }
 
 bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
@@ -197,12 +349,14 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     const double W = evaluate(s_.p.x, true, &R_);
     apply_pinning(pins, asm_.matrix(), R_, nullptr, group_);
     rec.t_assembly += seconds_since(t0);
-    // R_ holds this rank's rows (the others are zero): the largest entry over the ranks.
+    // R_ holds this rank's rows (the others are zero; a share's R_ has its rows only): the largest
+    // entry over the ranks.
+    const CsrMatrix& K = asm_.matrix();
     long worst = 0;
-    const double res = group_.max_abs(R_, 0, worst) / force_scale_;
+    const double res = group_.max_abs(R_, share_ ? K.row0 : 0, worst) / force_scale_;
     worst_dof_ = Eigen::Index(worst);
     if (!std::isfinite(res)) {
-      check_finite(s_, R_, increment_, "residual force", "reduction increment");  // names the particle
+      if (!share_) check_finite(s_, R_, increment_, "residual force", "reduction increment");  // names the particle
       throw NumericalFault(FaultKind::NotFinite, increment_, {}, -1,
                            "reduction increment " + std::to_string(increment_) + ": the force scale " +
                                std::to_string(force_scale_) + " N is not usable");
@@ -213,7 +367,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     if (it == set_.newton.max_iterations) break;
     const double norm = group_.norm(R_);
     if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular)
-      zero_node(asm_.matrix(), int(n / 2), nullptr);
+      zero_node(asm_.matrix(), share_ ? s_.share.n_global / 2 : int(n / 2), nullptr);
     if (set_.adaptive_rtol && it > 0) {
       // Eisenstat–Walker choice 1: where the residual is ruled by the nonlinearity (contacts that open
       // and close, a cut step), a tighter solve would not bring it down faster. Safeguarded against
@@ -225,17 +379,23 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     t0 = std::chrono::steady_clock::now();
     solver_->set_rtol(eta);
-    xyz_.resize(3 * Eigen::Index(n + 1));  // node coordinates (rigid-body modes for AMG), the plate node last
-    for (std::size_t k = 0; k < n; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
-    xyz_.segment<3>(3 * Eigen::Index(n)).setZero();
+    // Node coordinates (rigid-body modes for AMG), the plate node last: all nodes, or a share's rows
+    // (its own particles, and the plate on the last rank).
+    const std::size_t own = share_ ? std::size_t(s_.share.n_owned) : n;
+    const bool plate_here = !share_ || K.rows() > 3 * Eigen::Index(own);
+    xyz_.resize(share_ ? K.rows() : 3 * Eigen::Index(n + 1));
+    for (std::size_t k = 0; k < own; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
+    if (plate_here) xyz_.tail(3).setZero();
     solver_->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
     solver_->set_matrix(asm_.matrix());
-    solver_->set_ordering_hint(
-        [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
-    dx_.setZero(R_.size());
+    if (!share_)
+      solver_->set_ordering_hint(
+          [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
+    dx_.setZero(share_ ? 3 * Eigen::Index(n + 1) : R_.size());
+    dxo_.setZero(share_ ? R_.size() : 0);
     SolveReport sr;
     try {
-      sr = solver_->solve(R_, dx_);
+      sr = solver_->solve(R_, share_ ? dxo_ : dx_);
     } catch (const NumericalError& e) {
       solver_->set_ordering_hint(nullptr);
       rec.t_solve += seconds_since(t0);
@@ -245,17 +405,25 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       return false;  // e.g. a tangent that is not positive definite: cut the increment back
     }
     solver_->set_ordering_hint(nullptr);
+    if (share_) {  // the rank's own displacements, then its ghosts' from their owners
+      zero_pinned_rows(dxo_);
+      dx_.head(3 * Eigen::Index(own)) = dxo_.head(3 * Eigen::Index(own));
+      if (plate_here) dx_.tail(3) = dxo_.tail(3);
+      ghosts_.prepare(s_, group_);
+      ghosts_.fill(dx_, group_);
+    }
     rec.t_solve += seconds_since(t0);
     if (fault_.at(increment_) && fault_.what == FaultInjection::What::NanVelocity)
       dx_[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
-    check_finite(s_, dx_, increment_, "Newton displacement", "reduction increment");
+    check_on_every_rank(share_ ? group_ : ProcessGroup(), increment_,
+                        [&] { check_finite(s_, dx_, increment_, "Newton displacement", "reduction increment"); });
     // An inexact solve with a preconditioner that couples the pinned dofs (AMG) leaves small values
     // there; held particles must not move.
-    for (int d : pinned_) dx_[d] = 0.0;
+    for (int d : pinned_local_) dx_[d] = 0.0;
     if (sr.factorized) ++rec.factorizations;
     ++rec.newton_iterations;
     // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.
-    const double slope = -group_.sum(R_.dot(dx_));  // dW/dα at α = 0
+    const double slope = -group_.sum(R_.dot(share_ ? dxo_ : dx_));  // dW/dα at α = 0
     if (!(slope < 0)) {
       last_failure_ = "the Newton direction is not a descent direction (dW/dalpha = " + std::to_string(slope) + ")";
       return false;
@@ -277,10 +445,23 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     }
     s_.p.x.swap(trial_);
     if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
-      const CsrMatrix& K = asm_.matrix();  // this rank's rows
-      K.multiply(dx_, lin_);
-      lin_ = R_.segment(K.row0, K.rows()) - lin_;
-      predicted = group_.norm((1.0 - alpha) * R_.segment(K.row0, K.rows()) + alpha * lin_);
+      if (share_) {  // K dx on the rows from the contacts' blocks (unpinned; the pinned rows set to 0)
+        const ContactOperator& op = asm_.contact_operator();
+        const int op_own = op.owned_dofs() / 3;
+        xo_.resize(op.n_dofs());
+        yo_.resize(op.n_dofs());
+        for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = dx_.segment<3>(3 * (k < int(own) ? k : int(n)));
+        for (std::size_t k = 0; k < op.ghosts().size(); ++k)
+          xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = dx_.segment<3>(3 * s_.share.local_of(op.ghosts()[k], int(n)));
+        op.multiply(xo_.data(), yo_.data(), false);
+        lin_ = R_ - yo_.head(K.rows());
+        zero_pinned_rows(lin_);
+        predicted = group_.norm((1.0 - alpha) * R_ + alpha * lin_);
+      } else {
+        K.multiply(dx_, lin_);  // this rank's rows
+        lin_ = R_.segment(K.row0, K.rows()) - lin_;
+        predicted = group_.norm((1.0 - alpha) * R_.segment(K.row0, K.rows()) + alpha * lin_);
+      }
       last_norm = norm;
     }
   }
@@ -301,9 +482,10 @@ int Reducer::break_bonds() {
     const BondResponse r = law.respond(bond_radius(b), rest_length(b), b.n0, s_.p.x[std::size_t(b.j)] - s_.p.x[std::size_t(b.i)]);
     if (law.breaks(r)) {
       b.broken = true;
-      ++count;
+      count += !share_ || counts_here(b.i, b.j);  // a share: a bond two ranks hold breaks on both, counts once
     }
   }
+  if (share_) count = int(group_.sum(long(count)));
   broken_total_ += count;
   return count;
 }
@@ -312,6 +494,28 @@ int Reducer::detect_contacts(double& seconds) {
   const auto t0 = std::chrono::steady_clock::now();
   CellList cells;
   cells.build(s_.p.x, 2.0 * s_.max_radius(), false, 0.0, 0.0);
+  if (share_) {
+    // A share: the pairs with an own particle, in the local search order; a pair two ranks hold is
+    // found on both (the same positions and radii), and counted once.
+    const int n_own = s_.share.n_owned;
+    std::vector<std::pair<int, int>> found;
+    cells.for_each_pair(s_.p.x, [&](int i, int j, const Vec3& d) {
+      if (i >= n_own && j >= n_own) return;
+      const double reach = s_.p.radius[std::size_t(i)] + s_.p.radius[std::size_t(j)];
+      if (d.squaredNorm() >= reach * reach || active_.has(ContactKind::Pair, std::min(i, j), std::max(i, j))) return;
+      found.emplace_back(std::min(i, j), std::max(i, j));
+    });
+    long mine = 0;
+    for (const auto& [i, j] : found) {
+      contacts_.push_back(Contact{i, j, -1,
+                                  hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
+                                                mat_params_[std::size_t(s_.p.material[std::size_t(j)])])});
+      active_.add(ContactKind::Pair, i, j, 0.0, 0.0);
+      mine += counts_here(i, j) ? 1 : 0;
+    }
+    seconds += seconds_since(t0);
+    return int(group_.sum(mine));
+  }
   // Each rank searches the pairs of its range of cells; the new pairs, shared in rank order, are the
   // serial enumeration's, so every rank appends the same contacts in the same order.
   const auto [c0, c1] = cells.cell_range(group_.rank(), group_.size());
@@ -343,6 +547,7 @@ IncrementRecord Reducer::advance_to(double dv) {
   double stride = dv - dv_;
   int halvings = 0;  // consecutive failures of the current sub-increment
   ++increment_;
+  refresh_ghosts_if_moved();
   if (loose_.empty()) update_pins();
   while (dv_ < dv) {
     const double dv_try = std::min(dv, dv_ + stride);
@@ -392,7 +597,10 @@ IncrementRecord Reducer::advance_to(double dv) {
       }
       if (ok && fault_.at(increment_) && fault_.what == FaultInjection::What::LeaveDomain && !s_.p.x.empty())
         s_.p.x[s_.p.size() / 2].z() = domain_.lo.z() - (domain_.hi.z() - domain_.lo.z());
-      if (ok) check_in_domain(s_, nullptr, 0.0, domain_, increment_, &st.x, "reduction increment");
+      if (ok)
+        check_on_every_rank(share_ ? group_ : ProcessGroup(), increment_, [&] {
+          check_in_domain(s_, nullptr, 0.0, domain_, increment_, &st.x, "reduction increment");
+        });
     } catch (const NumericalError&) {
       restore();
       throw;
@@ -417,8 +625,11 @@ IncrementRecord Reducer::advance_to(double dv) {
          << dv_try << " after " << halvings - 1 << " cut-backs; last failure: " << last_failure_
          << " (raise reduction.max_cutbacks or newton_max_iterations)";
       std::vector<std::int64_t> ids;
-      if (worst_dof_ >= 0 && worst_dof_ / 3 < Eigen::Index(s_.p.size()))
+      if (share_) {
+        if (const std::int64_t id = worst_dof_ >= 0 ? particle_id(s_, long(worst_dof_ / 3)) : -1; id >= 0) ids.push_back(id);
+      } else if (worst_dof_ >= 0 && worst_dof_ / 3 < Eigen::Index(s_.p.size())) {
         ids.push_back(s_.p.id[std::size_t(worst_dof_ / 3)]);
+      }
       throw NumericalFault(FaultKind::Equilibrium, increment_, ids, -1, os.str(), long(worst_dof_));
     }
   }
@@ -426,6 +637,11 @@ IncrementRecord Reducer::advance_to(double dv) {
   rec.radius_factor = f_;
   rec.bonds_broken = int(broken_total_ - broken_start);
   rec.contacts_gained = int(contacts_.size() - contacts_start);
+  if (share_) {  // the whole sample's: each contact counted by one rank
+    long mine = 0;
+    for (std::size_t k = contacts_start; k < contacts_.size(); ++k) mine += counts_here(contacts_[k].i, contacts_[k].j);
+    rec.contacts_gained = int(group_.sum(mine));
+  }
   rec.seconds = seconds_since(t_start);
   return rec;
 }
@@ -433,7 +649,7 @@ IncrementRecord Reducer::advance_to(double dv) {
 double Reducer::residual_force() {
   update_pins();
   evaluate(s_.p.x, true, &R_);
-  for (int d : pinned_) R_[d] = 0.0;
+  zero_pinned_rows(R_);
   return group_.max(R_.lpNorm<Eigen::Infinity>());
 }
 
@@ -462,6 +678,24 @@ ContactNetwork Reducer::network() const {
 
 ReductionCounts Reducer::counts() const {
   ReductionCounts c;
+  if (share_) {  // the whole sample's: each bond and contact counted by one rank, each particle by its owner
+    const ContactNetwork net = network();
+    std::vector<long> v(5, 0);
+    for (const Bond& b : bonds_)
+      if (counts_here(b.i, b.j)) ++v[b.broken ? 1 : 0];
+    for (const Contact& k : contacts_) v[2] += counts_here(k.i, k.j);
+    for (std::size_t q = 0; q < net.size(); ++q) v[3] += counts_here(net.i[q], net.j[q]);
+    v[4] = std::count(loose_.begin(), loose_.begin() + s_.share.n_owned, char(1));
+    group_.sum_in_place(v);
+    c.bonds = v[0];
+    c.bonds_broken = v[1];
+    c.contacts = v[2];
+    c.touching = v[3] - c.bonds;
+    c.loose = v[4];
+    c.detached_clusters = detached_;
+    c.largest_cluster = largest_;
+    return c;
+  }
   for (const Bond& b : bonds_) {
     if (!b.broken) {
       ++c.bonds;

@@ -13,6 +13,7 @@
 #include "core/sample.hpp"
 #include "models/elastic_bond.hpp"
 #include "models/materials.hpp"
+#include "parallel/partition.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/state_check.hpp"
 
@@ -85,8 +86,10 @@ class Reducer {
  public:
   /// s and net: a sintered state (its bonds become elastic bonds, stress-free at the current
   /// geometry); mats: elastic properties per material; the sample is free on all sides.
-  /// group: the processes the Newton systems are split over (as QuasiStaticSinterer's; every rank
-  /// holds the whole state and calls every member alike); the solver must work on the same group.
+  /// group: the processes the Newton systems are split over (as QuasiStaticSinterer's); every rank
+  /// holds the whole state, or its share of it (Sample::share: its own particles, their ghosts within
+  /// ghost_halo, the contacts of its own particles; docs/method.md, "Reduction on shares"), and calls
+  /// every member alike. The solver must work on the same group.
   Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
           std::unique_ptr<LinearSolver> solver, const ProcessGroup& group = ProcessGroup());
   /// Shrinks the reducing particles to volume loss dv (> the current one) and finds the
@@ -103,7 +106,14 @@ class Reducer {
   /// sample's bottom surface where it was, so measuring regions stay comparable).
   void translate(const Vec3& t) {
     for (auto& x : s_.p.x) x += t;
+    for (auto& x : x_fetched_) x += t;
   }
+  /// The halo (m) of the ghosts a share needs: the contact reach of two largest radii (radii only
+  /// shrink in reduction) and a margin of one, half of which the particles may move (relative to a
+  /// rigid translation) before the ghosts are fetched anew.
+  static double ghost_halo(const Sample& s) { return 3.0 * s.max_radius(); }
+  /// Ghost fetches after the first (a share; 0 otherwise).
+  long ghost_refreshes() const { return ghost_refreshes_; }
   double volume_loss() const { return dv_; }
   /// Reducing particles' radius factor for a volume loss dv: (1 − dv)^{1/3}.
   static double radius_factor(double dv);
@@ -159,6 +169,14 @@ class Reducer {
   int detect_contacts(double& seconds);
   // Recomputes loose particles, cluster anchors and the pinned dofs.
   void update_pins();
+  void update_pins_share();
+  // The rank where the energy and the counts of pair (i, j) (local indices) go.
+  bool counts_here(int i, int j) const;
+  // A share: fetches the ghosts anew when some particle has moved half a largest radius since the
+  // last fetch, renumbering the bonds, contacts and per-particle state (collective).
+  void refresh_ghosts_if_moved();
+  // Sets the pinned entries of a vector of K's rows to zero.
+  void zero_pinned_rows(Eigen::VectorXd& rows) const;
 
   Sample s_;
   std::vector<double> r0_;
@@ -173,7 +191,13 @@ class Reducer {
   ContactAssembler asm_;
   ProcessGroup group_;
   ContactNetwork active_;      // every bond (broken ones contribute nothing) then every contact, as pairs
-  std::vector<int> pinned_;    // pinned scalar dofs (sorted)
+  std::vector<int> pinned_;    // pinned scalar dofs (sorted), global numbering
+  std::vector<int> pinned_local_;  // the same in the local vectors (3 per particle of s_, the plate last)
+  bool share_ = false;         // s_ is one rank's share of a distributed sample
+  GhostExchange ghosts_;       // a share: the ghosts' displacements from their owners
+  Eigen::VectorXd dxo_, xo_, yo_;  // a share: the solve's rows; the operator's local vectors
+  std::vector<Vec3> x_fetched_;    // a share: own centres at the last ghost fetch (translated alike)
+  long ghost_refreshes_ = 0;
   std::vector<char> loose_;
   long detached_ = 0, largest_ = 0, broken_total_ = 0;
   double f_ = 1.0, dv_ = 0.0;

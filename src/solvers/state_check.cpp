@@ -17,14 +17,24 @@ DomainBounds stage_domain(const Sample& s) {
   return d;
 }
 
-DomainBounds free_domain(const Sample& s) {
+DomainBounds free_domain(const Sample& s, const ProcessGroup& group) {
   DomainBounds d{Vec3::Zero(), Vec3::Zero()};
-  if (s.p.size() == 0) return d;
-  d.lo = d.hi = s.p.x[0];
-  for (const Vec3& x : s.p.x) {
-    d.lo = d.lo.cwiseMin(x);
-    d.hi = d.hi.cwiseMax(x);
+  const bool share = s.share.active && !group.serial();
+  const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+  if (!share && own == 0) return d;
+  const double inf = std::numeric_limits<double>::infinity();
+  d.lo = Vec3::Constant(inf);
+  d.hi = Vec3::Constant(-inf);
+  for (std::size_t a = 0; a < own; ++a) {
+    d.lo = d.lo.cwiseMin(s.p.x[a]);
+    d.hi = d.hi.cwiseMax(s.p.x[a]);
   }
+  if (share)
+    for (int k = 0; k < 3; ++k) {
+      d.lo[k] = -group.max(-d.lo[k]);
+      d.hi[k] = group.max(d.hi[k]);
+    }
+  if (!(d.lo.array() <= d.hi.array()).all()) return DomainBounds{Vec3::Zero(), Vec3::Zero()};
   const double m = 0.5 * (d.hi - d.lo).maxCoeff() + s.max_radius();
   d.lo.array() -= m;
   d.hi.array() += m;

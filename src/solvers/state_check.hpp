@@ -27,7 +27,8 @@ DomainBounds stage_domain(const Sample& s);
 
 /// The domain of a stage with no box (reduction: free on all sides): the bounding box of the
 /// particle centres grown on every side by half its largest extent plus the largest radius.
-DomainBounds free_domain(const Sample& s);
+/// Of a share of a distributed sample (Sample::share), the whole sample's (collective on group).
+DomainBounds free_domain(const Sample& s, const ProcessGroup& group = ProcessGroup());
 
 /// A deliberate fault, for the tests of the fault reports only: what goes wrong and at which step
 /// (sintering: the number of the step being computed, from 1; reduction: the increment, from 1).
