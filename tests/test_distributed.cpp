@@ -716,6 +716,9 @@ TEST(Distributed, ReductionOfSharesReachesTheSerialEquilibrium) {
   for (const double strength : {std::numeric_limits<double>::infinity(), 60e6}) {
     Sample s = test::jittered_cluster(7, 3);
     s.box.periodic_xy = false;
+    // Ids not in the particles' order: the lowest (a cluster's anchor) lies in the middle, near the
+    // boundary between the ranks' particles, where it is a ghost on another rank.
+    for (std::size_t k = 0; k < s.p.size(); ++k) s.p.id[k] = std::int64_t((k * 37 + 170) % s.p.size());
     const ContactNetwork net = test::bond_overlaps(s);
     const MaterialTable mats = test::nio_ysz_elastic(strength);
     ReductionSettings set;
