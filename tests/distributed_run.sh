@@ -7,8 +7,8 @@
 # options on 2 processes reach the serial last stop; a full disk fails a collective snapshot write
 # cleanly and the run resumes once there is room; a numerical failure writes the last good state
 # from the ranks' shares; the pore-former bilayer on 3 processes has the serial per-layer history;
-# the reduction on
-# 2 processes follows the serial one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
+# the reduction on 2 and 3 processes (each rank reducing its share of the state) follows the serial
+# one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
 set -euo pipefail
@@ -83,20 +83,37 @@ grep -q "each process reading its part" "$tmp/resumed/log.txt" || { echo "the re
 
 # The reduction of the last stop (cases/small's [reduction]) on 1 and on 2 processes: the same
 # porosity at every increment, the same reduced state to the Newton tolerance.
-for np in 1 2; do run "$np" "$tmp/reduce$np" reduce "$tmp/case" "$tmp/np1/snapshots/003_stop.h5"; done
+for np in 1 2 3; do run "$np" "$tmp/reduce$np" reduce "$tmp/case" "$tmp/np1/snapshots/003_stop.h5"; done
 python3 - "$tmp" <<'PY'
 import csv, sys
 t = sys.argv[1]
-a, b = (list(csv.DictReader(open(f"{t}/reduce{np}/history.csv"))) for np in (1, 2))
-assert len(a) == len(b) > 2, f"reduction increments: {len(a)} and {len(b)}"
-de = max(abs(float(x["porosity"]) - float(y["porosity"])) for x, y in zip(a, b))
-print(f"reduction on 2 processes: {len(b) - 1} increments, porosity within {de:.2g}, "
-      f"{b[-1]['contacts_gained']} contacts gained")
-assert de < 1e-6, "reduction differs from the serial one"
-# The contact search is split over the ranks: the same new contacts at every increment.
-assert [x["contacts_gained"] for x in a] == [y["contacts_gained"] for y in b] and int(a[-1]["contacts_gained"]) > 10
+a = list(csv.DictReader(open(f"{t}/reduce1/history.csv")))
+# A bond within the Newton tolerance of its strength may break one increment earlier or later with
+# another linear solver: the serial run with `-pc_type jacobi` differs from the default by one bond
+# at its last increment, and 3 processes by one bond at increment 8 (porosity 2.8e-4 apart there,
+# the same again at the end). 2 processes follow the serial run exactly.
+for np, bonds, eps in ((2, 0, 1e-6), (3, 1, 5e-4)):
+    b = list(csv.DictReader(open(f"{t}/reduce{np}/history.csv")))
+    assert len(a) == len(b) > 2, f"reduction increments: {len(a)} and {len(b)}"
+    de = max(abs(float(x["porosity"]) - float(y["porosity"])) for x, y in zip(a, b))
+    db = max(abs(int(x["bonds"]) - int(y["bonds"])) for x, y in zip(a, b))
+    print(f"reduction on {np} processes: {len(b) - 1} increments, porosity within {de:.2g}, bonds within {db}, "
+          f"{b[-1]['contacts_gained']} contacts gained")
+    assert de < eps and db <= bonds, "reduction differs from the serial one"
+    # Each rank searches its share: the same new contacts and loose particles at every increment, and
+    # the same final state.
+    for key in ("contacts_gained", "touching_contacts", "loose", "detached_clusters"):
+        assert [x[key] for x in a] == [y[key] for y in b], key
+    for key in ("porosity", "bonds", "bonds_lost"):
+        assert a[-1][key] == b[-1][key], key
+    assert int(a[-1]["contacts_gained"]) > 10
 PY
-"$equal" "$tmp/reduce1/snapshots/002_dv0.410.h5" "$tmp/reduce2/snapshots/002_dv0.410.h5" 1e-6
+for np in 2 3; do
+  "$equal" "$tmp/reduce1/snapshots/002_dv0.410.h5" "$tmp/reduce$np/snapshots/002_dv0.410.h5" 1e-6
+  # Each rank reduced its share of the state (no rank held the whole), fetching ghosts as it shrank.
+  grep -Eq "each process reduced its share, [1-9][0-9]* ghost fetches" "$tmp/reduce$np/log.txt" ||
+    { echo "the reduction on $np processes did not work on shares"; exit 1; }
+done
 
 # A full disk on 2 processes (each rank limited to 60 kB files; the green snapshot, 33 kB, fits, the
 # checkpoint and the stops do not): the collective write fails on every rank with exit code 4 and

@@ -732,11 +732,36 @@ TEST(Distributed, ReductionOfSharesReachesTheSerialEquilibrium) {
     make_share(s, net, g, Reducer::ghost_halo(s), sh, shn);
     so.backend = "petsc";
     Reducer dist(sh, shn, mats, set, make_linear_solver(so, g), g);
+    AnalysisSettings an;
+    an.lateral_margin = 0.5;
     for (int k = 1; k <= 4; ++k) {
       const IncrementRecord a = serial.advance_to(0.41 * k / 4), b = dist.advance_to(0.41 * k / 4);
       EXPECT_LE(b.residual, 1e-8);
       EXPECT_EQ(b.bonds_broken, a.bonds_broken) << "increment " << k;
       EXPECT_EQ(b.contacts_gained, a.contacts_gained) << "increment " << k;
+      // The reduced state as the analysis sees it, on the shares and whole.
+      const MicrostructureReport ra = analyze_microstructure(serial.sample(), serial.network(), mats, an);
+      const MicrostructureReport rb = analyze_microstructure(dist.sample(), dist.network(), mats, an, nullptr, g);
+      EXPECT_NEAR(rb.height, ra.height, 1e-6 * ra.height) << "increment " << k;
+      {  // every ghost is its owner's copy, bit for bit (positions and radii)
+        const Sample& x = dist.sample();
+        std::vector<double> mine;
+        for (int q = 0; q < x.share.n_owned; ++q)
+          mine.insert(mine.end(), {double(x.share.owned_begin + q), x.p.x[std::size_t(q)].x(), x.p.x[std::size_t(q)].y(),
+                                   x.p.x[std::size_t(q)].z(), x.p.radius[std::size_t(q)]});
+        const std::vector<double> all = g.all_of(mine);
+        std::vector<std::array<double, 4>> by_node(x.share.n_global);
+        for (std::size_t q = 0; q + 4 < all.size(); q += 5) by_node[std::size_t(all[q])] = {all[q + 1], all[q + 2], all[q + 3], all[q + 4]};
+        long off = 0;
+        for (int q = x.share.n_owned; q < int(x.p.size()); ++q) {
+          const auto& o = by_node[std::size_t(x.share.ghost_node[std::size_t(q - x.share.n_owned)])];
+          off += o[0] != x.p.x[std::size_t(q)].x() || o[1] != x.p.x[std::size_t(q)].y() || o[2] != x.p.x[std::size_t(q)].z() ||
+                 o[3] != x.p.radius[std::size_t(q)];
+        }
+        EXPECT_EQ(g.sum(off), 0L) << "increment " << k;
+      }
+      EXPECT_NEAR(rb.porosity, ra.porosity, 1e-6) << "increment " << k;
+      EXPECT_EQ(rb.pair_contacts, ra.pair_contacts) << "increment " << k;
     }
     const ReductionCounts a = serial.counts(), b = dist.counts();
     EXPECT_EQ(b.bonds, a.bonds);

@@ -418,9 +418,22 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   ContactNetwork net;
   MaterialTable snap_mats;
   SnapshotMeta meta;
-  read_snapshot(from.string(), s, net, snap_mats, meta);
-  SINTER_VERIFY(meta.stage == "sintering", InputError,
-                "reduction starts from a sintered state; " << from.string() << " is a " << meta.stage << " snapshot");
+  // On several processes each rank reads its part of the sintered state and reduces its share of it
+  // (Reducer: its own particles, their ghosts and contacts); no rank holds the whole.
+  std::string stage;
+  {
+    std::size_t n = 0;
+    double time = 0.0;
+    read_snapshot_header(from.string(), n, time, &stage);
+  }
+  SINTER_VERIFY(stage == "sintering", InputError,
+                "reduction starts from a sintered state; " << from.string() << " is a " << stage << " snapshot");
+  if (opt.group.serial()) {
+    read_snapshot(from.string(), s, net, snap_mats, meta);
+  } else {
+    read_snapshot_part(from.string(), opt.group, s, net, snap_mats, meta);
+    complete_share(s, net, opt.group, Reducer::ghost_halo(s));
+  }
   int reducing = -1, product = -1;
   const MaterialTable mats = reduction_materials(cs, snap_mats, reducing, product);
   ReductionSettings set = cs.reduction;
@@ -437,22 +450,24 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   Reducer red(s, net, mats, set, make_linear_solver(so, opt.group), opt.group);  // split over the ranks like the sintering
   red.inject_fault(opt.fault);
   const double column = 2.0 * s.mean_radius();
-  const double bottom0 = column_bottom_height(red.sample(), {}, column);
+  const double bottom0 = column_bottom_height(red.sample(), {}, column, opt.group);
+  const ProcessGroup over = s.share.active ? opt.group : ProcessGroup();  // what whole-sample sums go over
   // Solid fraction of the reducing material (E8's Φ_NiO): its share of the particle volume.
-  double v_red = 0.0, v_all = 0.0;
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
+  std::vector<double> vol{0.0, 0.0};  // reducing, all
+  for (std::size_t k = 0; k < std::size_t(owned_count(s)); ++k) {
     if (mats.items[std::size_t(s.p.material[k])].phase == Phase::Fugitive) continue;
     const double v = s.p.radius[k] * s.p.radius[k] * s.p.radius[k];
-    v_all += v;
-    if (s.p.material[k] == reducing) v_red += v;
+    vol[1] += v;
+    if (s.p.material[k] == reducing) vol[0] += v;
   }
-  const double phi = v_all > 0 ? v_red / v_all : 0.0;
+  over.sum_in_place(vol);
+  const double phi = vol[1] > 0 ? vol[0] / vol[1] : 0.0;
   MicrostructureReport before;
   std::unique_ptr<HistoryWriter> hist;
   if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), kReductionHeader, -1);
   const std::string source = from.filename().string();
-  say("reduction of " + source + ": " + std::to_string(s.p.size()) + " particles, " + std::to_string(net.size()) +
-      " bonds, " + cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
+  say("reduction of " + source + ": " + std::to_string(whole_particles(s, opt.group)) + " particles, " +
+      std::to_string(whole_contacts(s, net, opt.group)) + " bonds, " + cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
       ", to volume loss " + fmt("%.3f", set.volume_loss) + " in " + std::to_string(set.increments) + " increments, " +
       red.solver().name());
   // The state as the analysis and the snapshots see it: the product material for reduced particles.
@@ -465,12 +480,17 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   // Sample size by second moments of the centres (σ_z, σ_x, σ_y): robust against surface roughness
   // and exact for a homogeneous shrinkage; shrink = 1 − σ/σ_before.
   auto spread = [&]() {
-    const auto& x = red.sample().p.x;
-    Vec3 m = Vec3::Zero(), q = Vec3::Zero();
-    for (const Vec3& v : x) m += v;
-    m /= double(x.size());
-    for (const Vec3& v : x) q += (v - m).cwiseAbs2();
-    return Vec3((q / double(x.size())).cwiseSqrt());
+    const Sample& r = red.sample();
+    const std::size_t own = std::size_t(owned_count(r));
+    std::vector<double> m{0.0, 0.0, 0.0, double(own)}, q{0.0, 0.0, 0.0};
+    for (std::size_t k = 0; k < own; ++k)
+      for (int d = 0; d < 3; ++d) m[std::size_t(d)] += r.p.x[k][d];
+    over.sum_in_place(m);
+    const Vec3 mean = Vec3(m[0], m[1], m[2]) / m[3];
+    for (std::size_t k = 0; k < own; ++k)
+      for (int d = 0; d < 3; ++d) q[std::size_t(d)] += (r.p.x[k][d] - mean[d]) * (r.p.x[k][d] - mean[d]);
+    over.sum_in_place(q);
+    return Vec3((Vec3(q[0], q[1], q[2]) / m[3]).cwiseSqrt());
   };
   const Vec3 spread0 = spread();
   auto shrinkage = [&]() { return Vec3(Vec3::Ones() - spread().cwiseQuotient(spread0)); };
@@ -532,7 +552,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
       throw;
     }
     // Keep the bottom surface where it was: the sample shrinks about its middle, not about z = 0.
-    red.translate(Vec3(0, 0, bottom0 - column_bottom_height(red.sample(), {}, column)));
+    red.translate(Vec3(0, 0, bottom0 - column_bottom_height(red.sample(), {}, column, opt.group)));
     newton += rec.newton_iterations;
     factorizations += rec.factorizations;
     const MicrostructureReport rep = measure(t_an);
@@ -578,6 +598,9 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
       " bonds lost, " + std::to_string(c.contacts) + " contacts gained, " + std::to_string(c.loose) +
       " loose particles, " + std::to_string(c.detached_clusters) + " detached clusters, " + fmt("%.2f", wall) + " s");
   if (const std::string sum = red.solver().summary(); !sum.empty()) say(sum);
+  if (s.share.active)
+    say("distributed state: each process reduced its share, " + std::to_string(red.ghost_refreshes()) +
+        " ghost fetches after the first");
 }
 
 SnapshotMeta green_meta(const Sample& s, const std::string& hash) {

@@ -102,6 +102,19 @@ bool Reducer::counts_here(int i, int j) const {
   return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
 }
 
+void Reducer::set_radii() {
+  for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+  if (!share_) return;
+  // A share keeps the whole sample's mean and largest radius (the analysis's voxels and margins).
+  double sum = 0.0, largest = 0.0;
+  for (std::size_t k = 0; k < std::size_t(s_.share.n_owned); ++k) {
+    sum += s_.p.radius[k];
+    largest = std::max(largest, s_.p.radius[k]);
+  }
+  s_.share.mean_radius = whole_mean_radius(sum, s_.share.n_global, group_);
+  s_.share.max_radius = group_.max(largest);
+}
+
 void Reducer::zero_pinned_rows(Eigen::VectorXd& rows) const {
   if (!share_) {
     for (int d : pinned_) rows[d] = 0.0;
@@ -557,7 +570,7 @@ IncrementRecord Reducer::advance_to(double dv) {
     const long broken_before = broken_total_;
     rec.residual_history.clear();
     f_ = radius_factor(dv_try);
-    for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+    set_radii();
     // Predictor: the previous sub-increment's displacement, scaled to this one's change of radius.
     if (!last_dx_.empty() && last_df_ != 0.0) {
       const double scale = (f_ - st.f) / last_df_;
@@ -579,7 +592,7 @@ IncrementRecord Reducer::advance_to(double dv) {
       contacts_.resize(st.contacts);
       active_.truncate(bonds_.size() + st.contacts);
       f_ = st.f;
-      for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
+      set_radii();
       update_pins();
     };
     try {
@@ -685,7 +698,7 @@ ReductionCounts Reducer::counts() const {
       if (counts_here(b.i, b.j)) ++v[b.broken ? 1 : 0];
     for (const Contact& k : contacts_) v[2] += counts_here(k.i, k.j);
     for (std::size_t q = 0; q < net.size(); ++q) v[3] += counts_here(net.i[q], net.j[q]);
-    v[4] = std::count(loose_.begin(), loose_.begin() + s_.share.n_owned, char(1));
+    if (!loose_.empty()) v[4] = std::count(loose_.begin(), loose_.begin() + s_.share.n_owned, char(1));
     group_.sum_in_place(v);
     c.bonds = v[0];
     c.bonds_broken = v[1];

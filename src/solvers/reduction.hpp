@@ -175,6 +175,8 @@ class Reducer {
   // A share: fetches the ghosts anew when some particle has moved half a largest radius since the
   // last fetch, renumbering the bonds, contacts and per-particle state (collective).
   void refresh_ghosts_if_moved();
+  // Sets the radii from the current shrink factor (and a share's whole mean and largest radius; collective).
+  void set_radii();
   // Sets the pinned entries of a vector of K's rows to zero.
   void zero_pinned_rows(Eigen::VectorXd& rows) const;
 
