@@ -88,7 +88,7 @@ class Reducer {
   /// geometry); mats: elastic properties per material; the sample is free on all sides.
   /// group: the processes the Newton systems are split over (as QuasiStaticSinterer's); every rank
   /// holds the whole state, or its share of it (Sample::share: its own particles, their ghosts within
-  /// ghost_halo, the contacts of its own particles; docs/method.md, "Reduction on shares"), and calls
+  /// ghost_halo, the contacts of its own particles; docs/method.md, "Distributed runs"), and calls
   /// every member alike. The solver must work on the same group.
   Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable& mats, const ReductionSettings& set,
           std::unique_ptr<LinearSolver> solver, const ProcessGroup& group = ProcessGroup());
