@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <random>
 
 #include "assembly/contact_assembly.hpp"
 #include "assembly/contact_detection.hpp"
@@ -705,6 +706,39 @@ TEST(Distributed, ReductionReachesTheSerialEquilibrium) {
   EXPECT_LT(diff, 1e-7 * test::kClusterRadius);
   EXPECT_GT(diff, 0.0) << "the two runs should differ by the solver tolerance, not be the same run";
   EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+}
+
+// The interfaces between the layers of a share's whole sample (found from the band where two layers
+// interpenetrate, not from every centre) are the serial ones exactly: layers cleanly apart, mixed
+// over a band, one layer missing, a layer of one particle, some particles skipped (pore formers).
+TEST(Distributed, LayerInterfacesOfSharesAreTheSerialOnes) {
+  const ProcessGroup g = world();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const double mix : {0.0, 0.05, 0.3}) {
+    for (const int variant : {0, 1, 2}) {
+      Sample whole;
+      whole.box.periodic_xy = false;
+      for (int k = 0; k < 600; ++k) {
+        const double z = 10e-6 * u(rng);
+        int layer = std::clamp(int(std::floor(3.0 * z / 10e-6 + mix * (2.0 * u(rng) - 1.0) * 3.0)), 0, 2);
+        if (variant == 1 && layer == 1) layer = 2;  // no layer 1
+        if (variant == 2) layer = k == 300 ? 1 : (layer == 1 ? 0 : layer);  // layer 1 of one particle
+        whole.p.add(k, Vec3(1e-6 * u(rng), 1e-6 * u(rng), z), 0.2e-6, 0, 0, layer);
+      }
+      std::vector<bool> skip(whole.p.size());
+      for (std::size_t k = 0; k < skip.size(); ++k) skip[k] = k % 17 == 0;
+      const std::vector<double> want = layer_interfaces(whole, skip);
+      Sample sh;
+      ContactNetwork net;
+      make_share(whole, ContactNetwork{}, g, 0.5e-6, sh, net);
+      std::vector<bool> local_skip(sh.p.size());
+      for (std::size_t a = 0; a < sh.p.size(); ++a)
+        local_skip[a] = skip[std::size_t(sh.share.global_node(int(a), int(sh.p.size())))];
+      EXPECT_EQ(layer_interfaces(sh, local_skip, g), want) << "mix " << mix << " variant " << variant;
+      ASSERT_EQ(want.size(), 2u);
+    }
+  }
 }
 
 // The reduction of a distributed sample, each rank holding its share (own particles, ghosts, the

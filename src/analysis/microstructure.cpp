@@ -232,20 +232,101 @@ std::vector<double> interfaces_of(const std::vector<std::pair<double, int>>& zl)
 }
 }  // namespace
 
+namespace {
+/// The interface between layers l and l + 1 of a share's whole sample, exactly as interfaces_of
+/// finds it, without gathering every centre (collective). Of the centres sorted by z, those below
+/// the lowest layer-(l+1) centre a are all of layer l, and those above the highest layer-l centre
+/// b all of layer l + 1: in the scan the misclassified count falls strictly through the first run
+/// and rises through the last, so only the band [a, b] (gathered: the zone where the layers
+/// interpenetrate, a few particle diameters) and the centres next to it decide the cut.
+double share_interface(const std::vector<std::pair<double, int>>& zl, int l, const ProcessGroup& group) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  double a = inf, b = -inf, lo = inf, hi = -inf;
+  long lower = 0, upper = 0;
+  for (const auto& [z, layer] : zl) {
+    if (layer != l && layer != l + 1) continue;
+    lo = std::min(lo, z);
+    hi = std::max(hi, z);
+    if (layer == l) {
+      ++lower;
+      b = std::max(b, z);
+    } else {
+      ++upper;
+      a = std::min(a, z);
+    }
+  }
+  a = group.min(a);
+  b = group.max(b);
+  lo = group.min(lo);
+  hi = group.max(hi);
+  lower = group.sum(lower);
+  upper = group.sum(upper);
+  if (lower + upper == 0) return 0.0;
+  // The first run: layer-l centres below a (k0 of them, the highest at `prev`); the band; the first
+  // layer-(l+1) centre above b (`next`).
+  long k0 = 0;
+  double prev = -inf, next = inf;
+  std::vector<double> band;
+  for (const auto& [z, layer] : zl) {
+    if (layer != l && layer != l + 1) continue;
+    if (layer == l && z < a) {
+      ++k0;
+      prev = std::max(prev, z);
+    } else if (z >= a && z <= b) {
+      band.insert(band.end(), {z, layer == l ? 1.0 : -1.0});
+    } else if (layer == l + 1 && z > b) {
+      next = std::min(next, z);
+    }
+  }
+  k0 = group.sum(k0);
+  prev = group.max(prev);
+  next = group.min(next);
+  const std::vector<double> all = group.all_of(band);
+  std::vector<std::pair<double, int>> c;
+  for (std::size_t q = 0; q + 1 < all.size(); q += 2) c.emplace_back(all[q], int(all[q + 1]));
+  std::sort(c.begin(), c.end());
+  // The serial scan: through the first run the count falls at every centre, so the best cut is
+  // after it; then the band decides.
+  long best = lower, lower_below = k0, upper_below = 0;
+  long best_p = 0;
+  if (k0 > 0) {
+    best = lower - k0;
+    best_p = k0;
+  }
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    if (c[q].second > 0) ++lower_below;
+    else ++upper_below;
+    const long miss = upper_below + (lower - lower_below);
+    if (miss < best) {
+      best = miss;
+      best_p = k0 + long(q) + 1;
+    }
+  }
+  const long total = lower + upper;
+  auto z_at = [&](long p) {  // the p-th centre in z order (p in [k0 − 1, k0 + band])
+    if (p < k0) return prev;
+    if (p < k0 + long(c.size())) return c[std::size_t(p - k0)].first;
+    return next;
+  };
+  if (best_p == 0) return lo;
+  if (best_p >= total) return hi;
+  return 0.5 * (z_at(best_p - 1) + z_at(best_p));
+}
+}  // namespace
+
 std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
   const bool share = s.share.active && !group.serial();
   const std::size_t n = share ? std::size_t(s.share.n_owned) : s.p.size();
   std::vector<std::pair<double, int>> zl;
   for (std::size_t k = 0; k < n; ++k)
     if (!skip[k]) zl.emplace_back(s.p.x[k].z(), s.p.layer[k]);
-  if (share) {  // every rank's own centres (z and layer), in rank order
-    std::vector<double> mine;
-    for (const auto& [z, l] : zl) mine.insert(mine.end(), {z, double(l)});
-    const std::vector<double> all = group.all_of(mine);
-    zl.clear();
-    for (std::size_t k = 0; k + 1 < all.size(); k += 2) zl.emplace_back(all[k], int(all[k + 1]));
-  }
-  return interfaces_of(zl);
+  if (!share) return interfaces_of(zl);
+  int nl = 0;
+  for (const auto& [z, layer] : zl) nl = std::max(nl, layer + 1);
+  nl = int(group.max(double(nl)));
+  std::vector<double> out;
+  for (int l = 0; l + 1 < nl; ++l) out.push_back(share_interface(zl, l, group));
+  return out;
 }
 
 LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxel, int n_layers, double margin,
