@@ -82,6 +82,34 @@ TEST(Snapshot, RoundTripIsExact) {
   EXPECT_EQ(time, s.time);
 }
 
+// A temporary file left by a run killed while writing (a truncated snapshot at NAME.h5.tmp) does not
+// leak into the next write: HDF5's core driver would load it into its image, which was then shorter
+// than the file written from it (found by a kill-and-resume trial under AddressSanitizer).
+TEST(Snapshot, LeftoverTemporaryFileDoesNotLeakIntoTheWrite) {
+  const std::string big = tmp("leftover_big.h5"), f = tmp("leftover.h5");
+  {
+    test::SinteringStart st(400, 3.0e-6, 1);
+    SnapshotMeta meta;
+    meta.stage = "sintering";
+    write_snapshot(big, st.s, st.net, test::two_materials(), meta);
+  }
+  std::ifstream in(big, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(f + ".tmp", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  test::SinteringStart st(200, 2.5e-6, 1);
+  SnapshotMeta meta;
+  meta.stage = "sintering";
+  write_snapshot(f, st.s, st.net, test::two_materials(), meta);
+  EXPECT_FALSE(fs::exists(f + ".tmp"));
+  Sample r;
+  ContactNetwork rn;
+  MaterialTable rm;
+  SnapshotMeta rmeta;
+  read_snapshot(f, r, rn, rm, rmeta);
+  EXPECT_EQ(r.p.x, st.s.p.x);
+  EXPECT_EQ(rn.a2, st.net.a2);
+}
+
 TEST(Snapshot, TruncatedFileIsRefused) {
   const std::string f = tmp("truncated_source.h5"), t = tmp("truncated.h5");
   write_example(f);

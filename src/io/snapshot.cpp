@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 
@@ -187,27 +188,40 @@ void replace_atomically(const std::string& path, const std::string& tmp, Write&&
 /// #1915, fixed in 2025; the image at close is the real closed file).
 struct ClosedImage {
   void* mem = nullptr;      ///< the closed file's bytes (owned once HDF5 has closed the file)
-  std::size_t allocated = 0;
+  std::size_t allocated = 0;  ///< mem's size (0 if HDF5 allocated it itself: then it is not trusted)
+  std::map<void*, std::size_t> sizes;  ///< the buffers allocated through these callbacks
   ClosedImage() = default;
   ClosedImage(const ClosedImage&) = delete;
   ClosedImage& operator=(const ClosedImage&) = delete;
   ~ClosedImage() { std::free(mem); }
   static void* malloc_cb(std::size_t size, H5FD_file_image_op_t, void* u) {
-    static_cast<ClosedImage*>(u)->allocated = size;
-    return std::malloc(size);
+    void* p = std::malloc(size);
+    if (p) static_cast<ClosedImage*>(u)->sizes[p] = size;
+    return p;
   }
   static void* memcpy_cb(void* dest, const void* src, std::size_t size, H5FD_file_image_op_t, void*) {
     return std::memcpy(dest, src, size);
   }
   static void* realloc_cb(void* ptr, std::size_t size, H5FD_file_image_op_t, void* u) {
+    auto* self = static_cast<ClosedImage*>(u);
     void* p = std::realloc(ptr, size);
-    if (p) static_cast<ClosedImage*>(u)->allocated = size;
+    if (p) {
+      self->sizes.erase(ptr);
+      self->sizes[p] = size;
+    }
     return p;
   }
   static herr_t free_cb(void* ptr, H5FD_file_image_op_t op, void* u) {
     auto* self = static_cast<ClosedImage*>(u);
-    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr && !self->mem) self->mem = ptr;  // keep it
-    else std::free(ptr);
+    const auto it = self->sizes.find(ptr);
+    const std::size_t size = it == self->sizes.end() ? 0 : it->second;
+    if (it != self->sizes.end()) self->sizes.erase(it);
+    if (op == H5FD_FILE_IMAGE_OP_FILE_CLOSE && ptr && !self->mem) {  // keep it
+      self->mem = ptr;
+      self->allocated = size;
+    } else {
+      std::free(ptr);
+    }
     return 0;
   }
   static void* copy_cb(void* u) { return u; }
@@ -411,6 +425,13 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
   SINTER_VERIFY(!s.share.active, std::logic_error, "write_snapshot: a share of a sample needs its group to write it");
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // A temporary file left by a run killed while writing would be read in by the core driver (HDF5
+  // 1.10.8 loads an existing file into its image even without a backing store, in a buffer of that
+  // file's size: the image was then shorter than the new file; found by a kill-and-resume trial).
+  {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  }
   // The file is built in memory (HDF5's core driver, no backing store) and then written by plain
   // writes: a disk that fills up fails those writes, which are checked, instead of failing inside
   // HDF5 (HDF5 1.10.8 then keeps a half-closed file that crashes it at exit).
