@@ -579,6 +579,29 @@ TEST(Distributed, ASnapshotReadByRangesIsTheShareOfTheWholeState) {
     EXPECT_EQ(gnet.h, rnet.h);
     EXPECT_EQ(whole_contacts(got, gnet, g), long(wnet.size()));
   }
+  // A periodic green state read by ranges (each rank its own particles, no ghosts) gives the whole
+  // sample's green reference.
+  {
+    Sample green = st.s;
+    green.box.periodic_xy = true;
+    const std::string gfile = (dir / "green.h5").string();
+    SnapshotMeta gm;
+    gm.stage = "green";
+    write_snapshot(gfile, green, ContactNetwork{}, mats, gm, g);
+    g.barrier();
+    AnalysisSettings set;
+    const GreenReference want = green_reference(green, mats, set);
+    Sample part;
+    ContactNetwork none;
+    MaterialTable m;
+    SnapshotMeta mt;
+    read_snapshot_part(gfile, g, part, none, m, mt);
+    const GreenReference got = green_reference(part, m, set, g);
+    EXPECT_EQ(got.porosity, want.porosity);
+    EXPECT_EQ(got.height, want.height);
+    EXPECT_EQ(got.extent_x, want.extent_x);
+    EXPECT_NEAR(got.column_height, want.column_height, 1e-13 * want.column_height);
+  }
   // Broken copies: the last contact names particle 999999; the last particle has the first one's id.
   const std::string c = (dir / "c.h5").string(), d = (dir / "d.h5").string();
   if (g.writer()) {

@@ -101,7 +101,9 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
                                             const AnalysisSettings& set, const GreenReference* green = nullptr,
                                             const ProcessGroup& group = ProcessGroup());
 
-/// Measures the green reference (size and porosity) of a green state (collective on a group).
+/// Measures the green reference (size and porosity) of a green state (collective on a group). The
+/// state may be a share of a distributed sample, also one without ghosts (read_snapshot_part): the
+/// whole sample's reference.
 GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set,
                                const ProcessGroup& group = ProcessGroup());
 

@@ -181,11 +181,14 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   } else {
     const std::string gpath = opt.green.empty() ? find_green(snapshot) : opt.green;
     if (!gpath.empty()) {
+      // On several processes each rank reads its own particles of the green state (the green
+      // reference needs no ghosts and no contacts), so that no rank holds the whole sample.
       Sample g;
       ContactNetwork gn;
       MaterialTable gm;
       SnapshotMeta gmeta;
-      read_analysed_state(gpath, opt.group, g, gn, gm, gmeta);
+      if (opt.group.serial()) read_snapshot(gpath, g, gn, gm, gmeta);
+      else read_snapshot_part(gpath, opt.group, g, gn, gm, gmeta);
       green = green_reference(g, gm, opt.settings, opt.group);
       have_green = true;
       src.green = fs::path(gpath).filename().string();
