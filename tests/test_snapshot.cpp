@@ -86,28 +86,17 @@ TEST(Snapshot, RoundTripIsExact) {
 // leak into the next write: HDF5's core driver would load it into its image, which was then shorter
 // than the file written from it (found by a kill-and-resume trial under AddressSanitizer).
 TEST(Snapshot, LeftoverTemporaryFileDoesNotLeakIntoTheWrite) {
-  const std::string big = tmp("leftover_big.h5"), f = tmp("leftover.h5");
-  {
-    test::SinteringStart st(400, 3.0e-6, 1);
-    SnapshotMeta meta;
-    meta.stage = "sintering";
-    write_snapshot(big, st.s, st.net, test::two_materials(), meta);
-  }
-  std::ifstream in(big, std::ios::binary);
+  const std::string source = tmp("leftover_source.h5"), f = tmp("leftover.h5");
+  write_example(source);
+  std::ifstream in(source, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::ofstream(f + ".tmp", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-  test::SinteringStart st(200, 2.5e-6, 1);
-  SnapshotMeta meta;
-  meta.stage = "sintering";
-  write_snapshot(f, st.s, st.net, test::two_materials(), meta);
+  write_example(f);  // failed before: the image kept was the leftover's half-size buffer
   EXPECT_FALSE(fs::exists(f + ".tmp"));
-  Sample r;
-  ContactNetwork rn;
-  MaterialTable rm;
-  SnapshotMeta rmeta;
-  read_snapshot(f, r, rn, rm, rmeta);
-  EXPECT_EQ(r.p.x, st.s.p.x);
-  EXPECT_EQ(rn.a2, st.net.a2);
+  EXPECT_EQ(read_error(f), "no error");
+  std::ifstream out(f, std::ios::binary);
+  const std::string written((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(written, bytes);  // the same state: the same file
 }
 
 TEST(Snapshot, TruncatedFileIsRefused) {

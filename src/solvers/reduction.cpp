@@ -23,6 +23,17 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 /// The bonded clusters (core/union_find.hpp).
 using Clusters = UnionFind;
+
+/// Unites the particles of every intact bond and counts each particle's intact bonds.
+template <class Bonds>
+void unite_intact(const Bonds& bonds, Clusters& cl, std::vector<int>& degree) {
+  for (const auto& b : bonds)
+    if (!b.broken) {
+      cl.unite(b.i, b.j);
+      ++degree[std::size_t(b.i)];
+      ++degree[std::size_t(b.j)];
+    }
+}
 }  // namespace
 
 ElasticParams bond_params(const Material& a, const Material& b) {
@@ -249,12 +260,7 @@ void Reducer::update_pins() {
   const int n = int(s_.p.size());
   Clusters cl(n);
   std::vector<int> degree(std::size_t(n), 0);
-  for (const Bond& b : bonds_)
-    if (!b.broken) {
-      cl.unite(b.i, b.j);
-      ++degree[std::size_t(b.i)];
-      ++degree[std::size_t(b.j)];
-    }
+  unite_intact(bonds_, cl, degree);
   loose_.assign(std::size_t(n), 0);
   std::vector<int> size(std::size_t(n), 0), anchor(std::size_t(n), -1);
   for (int k = 0; k < n; ++k) {
@@ -288,12 +294,7 @@ void Reducer::update_pins_share() {
   const int n = int(s_.p.size()), n_own = sh.n_owned, N = sh.n_global;
   Clusters cl(n);
   std::vector<int> degree(std::size_t(n), 0);
-  for (const Bond& b : bonds_)
-    if (!b.broken) {
-      cl.unite(b.i, b.j);
-      ++degree[std::size_t(b.i)];
-      ++degree[std::size_t(b.j)];
-    }
+  unite_intact(bonds_, cl, degree);
   // Loose: no intact bond; an own particle's bonds are all here, a ghost's flag comes from its owner.
   const Owners by_node{group_, N + 1};
   loose_.assign(std::size_t(n), 0);
