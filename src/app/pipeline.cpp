@@ -467,7 +467,8 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), kReductionHeader, -1);
   const std::string source = from.filename().string();
   say("reduction of " + source + ": " + std::to_string(whole_particles(s, opt.group)) + " particles, " +
-      std::to_string(whole_contacts(s, net, opt.group)) + " bonds, " + cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
+      std::to_string(whole_contacts(s, net, opt.group)) + " bonds, " +
+      cs.materials.items[std::size_t(cs.reduction.material)].name + " fraction " + fmt("%.3f", phi) +
       ", to volume loss " + fmt("%.3f", set.volume_loss) + " in " + std::to_string(set.increments) + " increments, " +
       red.solver().name());
   // The state as the analysis and the snapshots see it: the product material for reduced particles.

@@ -762,10 +762,7 @@ void read_snapshot_part(const std::string& path, const ProcessGroup& group, Samp
 
 void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time, std::string* stage,
                           bool* periodic) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  SINTER_VERIFY(H5Fis_hdf5(path.c_str()) > 0, InputError, path << ": not an HDF5 file (truncated or corrupted?)");
-  H5Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  SINTER_VERIFY(f.ok(), InputError, path << ": cannot open as HDF5");
+  H5Id f(open_snapshot(path), H5Fclose);  // checked like a whole read (format, version, checksummed metadata)
   time = read_attr_double(f, "time", path);
   if (stage) *stage = read_attr_string(f, "stage", path);
   if (periodic) *periodic = read_attr_long(f, "periodic_xy", path) != 0;
