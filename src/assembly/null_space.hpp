@@ -35,6 +35,7 @@ struct NullSpaceInfo {
   int isolated_particles = 0;    ///< particles with no bond at all
   int floating_clusters = 0;     ///< clusters of >= 2 particles bonded to no grounded plane
   bool plate_free = true;        ///< plate has no bond (its z is pinned)
+  int label_rounds = 0;          ///< a share: rounds of exchanges the ranks took to agree on the labels
 };
 
 /// Builds the clusters and the pinned dofs. plate_present: the sample has a top plate node;

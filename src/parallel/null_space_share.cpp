@@ -48,8 +48,9 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
   }
   plate_bonded = g.max(plate_bonded ? 1.0 : 0.0) > 0.0;
   const Owners own{g, N + 1};
-  const std::vector<long> lxy = agree_labels(uxy, s, {}, own, g);
-  const std::vector<long> lz = agree_labels(uz, s, {plate, ground}, own, g);
+  int rounds_xy = 0, rounds_z = 0;
+  const std::vector<long> lxy = agree_labels(uxy, s, {}, own, g, nullptr, &rounds_xy);
+  const std::vector<long> lz = agree_labels(uz, s, {plate, ground}, own, g, nullptr, &rounds_z);
 
   // Every local particle's cluster labels (the owners' for the ghosts; −1: no bond at all).
   std::vector<long> pxy(std::size_t(n), -1), pz(std::size_t(n), -1);
@@ -70,6 +71,7 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
   const long plate_label = plate_bonded ? lz[std::size_t(plate)] : -1;
 
   NullSpaceInfo info;
+  info.label_rounds = std::max(rounds_xy, rounds_z);
   info.plate_free = !(plate_present && plate_bonded);
   // Local clusters, in ascending label; their global sizes and flags from the labels' owners.
   auto make_clusters = [&](const std::vector<long>& per, long extra, std::vector<long>& labels, std::vector<int>& cl) {

@@ -5,7 +5,7 @@
 namespace sinter {
 
 std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector<int>& shared, const Owners& own,
-                               const ProcessGroup& g, const std::vector<long>* key) {
+                               const ProcessGroup& g, const std::vector<long>* key, int* rounds) {
   const Share& sh = s.share;
   const int n = int(s.p.size());
   std::vector<long> lab(uf.parent.size(), kNoLabel);
@@ -14,7 +14,9 @@ std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector
     l = std::min(l, key ? (*key)[std::size_t(a)] : long(sh.global_node(a, n)));
   }
   const std::size_t P = std::size_t(g.size());
+  if (rounds) *rounds = 0;
   for (;;) {
+    if (rounds) ++*rounds;
     bool changed = false;
     // Each ghost's label goes to its owner, which lowers its cluster's and answers with its own.
     std::vector<std::vector<char>> send;

@@ -88,9 +88,10 @@ void to_owners(const Sample& s, const Owners& own, std::size_t P, std::vector<st
 /// whole cluster (kNoLabel for none), or the smallest key (key[a] for each local particle a, e.g.
 /// its id: the same for a particle on every rank) when keys are given. Nodes [0, n) of uf are the
 /// share's local particles, `shared` extra nodes every rank holds (the plate, the ground); own
-/// routes by node. Returns the label per node (collective).
+/// routes by node. Returns the label per node (collective); `rounds`, if given, the rounds of
+/// exchanges it took (one per hop of a label between ranks, plus the one that finds no change).
 std::vector<long> agree_labels(UnionFind& uf, const Sample& s, const std::vector<int>& shared, const Owners& own,
-                               const ProcessGroup& g, const std::vector<long>* key = nullptr);
+                               const ProcessGroup& g, const std::vector<long>* key = nullptr, int* rounds = nullptr);
 
 /// The owners' values of a per-owned-particle quantity for every ghost, in ghost order (collective).
 std::vector<long> ghost_values(const Sample& s, const std::vector<long>& owned_value, const Owners& own,

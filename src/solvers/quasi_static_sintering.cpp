@@ -52,8 +52,10 @@ int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
 
 std::string QuasiStaticSinterer::solver_summary() const {
   std::string s = solver_->summary();
-  if (fetched_) s += (s.empty() ? "" : "; ") + std::string("distributed state: ") + std::to_string(ghost_refreshes_) +
-                     " ghost fetches after the first";
+  if (fetched_)
+    s += (s.empty() ? "" : "; ") + std::string("distributed state: ") + std::to_string(ghost_refreshes_) +
+         " ghost fetches after the first, clusters' labels agreed in up to " + std::to_string(label_rounds_max_) +
+         " rounds";
   return s;
 }
 
@@ -102,6 +104,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   F_unpinned_ = F_;
   ns_ = share ? analyze_null_space(s, net, s.box.top == TopMode::Plate, law_.any_plane_shear(), group_)
               : analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
+  label_rounds_max_ = std::max(label_rounds_max_, ns_.label_rounds);
   const double pinned_diag = apply_pinning(ns_, K, F_, &pinned_entries_, group_);
   ContactOperator& op = asm_.contact_operator();
   if (solver_->uses_operator()) op.set_pinning(ns_.pinned_dofs, pinned_diag);

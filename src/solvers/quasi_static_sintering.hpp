@@ -97,6 +97,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   std::vector<Vec3> x_fetched_;   // a share: the owned positions at the last ghost fetch
   bool fetched_ = false;          // a share: x_fetched_ holds the positions of a fetch
   long ghost_refreshes_ = 0;
+  int label_rounds_max_ = 0;  // a share: the most rounds the null space's label agreement took
   SavedEntries pinned_entries_;  // K's entries replaced by the pinning, with their unpinned values
   Sample half_;
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;
