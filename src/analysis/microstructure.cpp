@@ -6,6 +6,7 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "parallel/partition.hpp"
 
 namespace sinter {
 
@@ -43,18 +44,9 @@ struct Size {
   double height, ex, ey;
 };
 
-/// The processes the whole-sample quantities of s are reduced over: the group for a share of a
-/// distributed sample, none for a whole sample (every rank holds all of it).
-ProcessGroup whole_over(const Sample& s, const ProcessGroup& group) {
-  return s.share.active && !group.serial() ? group : ProcessGroup();
-}
-
-/// The particles of s that are the sample's own here: all of a whole sample, a share's owned ones.
-std::size_t own_count(const Sample& s) { return s.share.active ? std::size_t(s.share.n_owned) : s.p.size(); }
-
 Size sample_size(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const ProcessGroup over = whole_over(s, group);
-  const std::size_t own = own_count(s);
+  const ProcessGroup over = share_group(s, group);
+  const std::size_t own = std::size_t(owned_count(s));
   const Region b = whole_bounds(surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k]; }), over);
   double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius(), over);
   if (s.box.bottom_free) h -= column_bottom_height(s, skip, 2.0 * s.mean_radius(), over);
@@ -67,11 +59,11 @@ struct Diameters {
 };
 
 Diameters diameters(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const ProcessGroup over = whole_over(s, group);
+  const ProcessGroup over = share_group(s, group);
   double s1 = 0, s2 = 0, s3 = 0;
   long n = 0;
   std::map<int, std::pair<double, long>> per_species;
-  for (std::size_t k = 0; k < own_count(s); ++k) {
+  for (std::size_t k = 0; k < std::size_t(owned_count(s)); ++k) {
     if (skip[k]) continue;
     const double d = 2.0 * s.p.radius[k];
     s1 += d;
@@ -179,11 +171,11 @@ double column_surface(const Sample& s, const std::vector<bool>& skip, double col
 }  // namespace
 
 double column_top_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, true, whole_over(s, group));
+  return column_surface(s, skip, column, true, share_group(s, group));
 }
 
 double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, false, whole_over(s, group));
+  return column_surface(s, skip, column, false, share_group(s, group));
 }
 
 double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }
@@ -351,7 +343,7 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
       const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
       const Region b = whole_bounds(
           surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k] && s.p.layer[k] == l; }),
-          s.share.active ? meter.group() : ProcessGroup());
+          share_group(s, meter.group()));
       r.lo.x() = b.lo.x() + margin;
       r.lo.y() = b.lo.y() + margin;
       r.hi.x() = b.hi.x() - margin;
@@ -390,9 +382,9 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   // clusters are found on every rank; of a share (Sample::share) each rank sums over its own
   // particles and the contacts it counts (counts_here), and the clusters are joined across ranks.
   const bool share = s.share.active && !group.serial();
-  const ProcessGroup over = whole_over(s, group);  // what whole-sample counts are summed over
+  const ProcessGroup over = share_group(s, group);  // what whole-sample counts are summed over
   const NodeRange own = share ? NodeRange{0, s.share.n_owned} : group.owned_particles(int(n));
-  const std::size_t n_own = own_count(s);
+  const std::size_t n_own = std::size_t(owned_count(s));
   const std::vector<bool> skip = fugitive_mask(s, mats);
   const Diameters dia = diameters(s, skip, group);
   rep.mean_diameter = dia.mean;

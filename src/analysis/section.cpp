@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "parallel/partition.hpp"
+
 namespace sinter {
 
 std::vector<SectionDisk> section_disks(const Sample& s, const MaterialTable& mats, const std::vector<Bond>& bonds,
@@ -14,7 +16,7 @@ std::vector<SectionDisk> section_disks(const Sample& s, const MaterialTable& mat
     }
   const int ua = axis == 0 ? 1 : 0, va = axis == 2 ? 1 : 2;
   std::vector<SectionDisk> out;
-  const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+  const std::size_t own = std::size_t(owned_count(s));
   for (std::size_t k = 0; k < own; ++k) {
     if (mats.items[std::size_t(s.p.material[k])].phase == Phase::Fugitive) continue;
     const double d = s.p.x[k][axis] - position, r = s.p.radius[k];

@@ -201,9 +201,9 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 
   // Section through the sample (a share's disks gathered on rank 0, in the order of the particles).
   const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
-  const std::size_t own = share ? std::size_t(s.share.n_owned) : s.p.size();
+  const std::size_t own = std::size_t(owned_count(s));
   const Region bounds =
-      whole_bounds(surface_bounds(s, [own](std::size_t k) { return k < own; }), share ? opt.group : ProcessGroup());
+      whole_bounds(surface_bounds(s, [own](std::size_t k) { return k < own; }), share_group(s, opt.group));
   const double lo = axis == 2 ? 0.0 : bounds.lo[axis], hi = axis == 2 ? rep.height : bounds.hi[axis];
   const double position = lo + opt.exports.section_position * (hi - lo);
   std::vector<SectionDisk> disks = section_disks(s, mats, analysis_bonds(s, net), axis, position);

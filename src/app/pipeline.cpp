@@ -451,7 +451,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   red.inject_fault(opt.fault);
   const double column = 2.0 * s.mean_radius();
   const double bottom0 = column_bottom_height(red.sample(), {}, column, opt.group);
-  const ProcessGroup over = s.share.active ? opt.group : ProcessGroup();  // what whole-sample sums go over
+  const ProcessGroup over = share_group(s, opt.group);  // what whole-sample sums go over
   // Solid fraction of the reducing material (E8's Φ_NiO): its share of the particle volume.
   std::vector<double> vol{0.0, 0.0};  // reducing, all
   for (std::size_t k = 0; k < std::size_t(owned_count(s)); ++k) {

@@ -86,6 +86,12 @@ inline bool counts_here(const Sample& s, const ContactNetwork& net, std::size_t 
 /// Particles owned here (all of them in a whole sample).
 inline int owned_count(const Sample& s) { return s.share.active ? s.share.n_owned : int(s.p.size()); }
 
+/// The processes the whole-sample quantities of s (sums, bounds, checks) are reduced over: the group
+/// for a share of a distributed sample, none for a whole sample (every rank holds all of it).
+inline ProcessGroup share_group(const Sample& s, const ProcessGroup& group) {
+  return s.share.active && !group.serial() ? group : ProcessGroup();
+}
+
 /// Particles and pair contacts of the whole sample (summed over the ranks of a share; collective).
 long whole_particles(const Sample& s, const ProcessGroup& group);
 long whole_pair_contacts(const Sample& s, const ContactNetwork& net, const ProcessGroup& group);

@@ -76,7 +76,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   /// halo's margin since the last fetch; V_ is renumbered with them.
   void refresh_ghosts_if_moved(Sample& s, ContactNetwork& net);
   /// The group a check or a step-control limit of s runs over: group_ for a share, else none.
-  ProcessGroup state_group(const Sample& s) const { return s.share.active ? group_ : ProcessGroup(); }
+  ProcessGroup state_group(const Sample& s) const { return share_group(s, group_); }
   /// The step proper (step() adds the clean-up after a fault).
   StepRecord advance(Sample& s, ContactNetwork& net, double dt_cap);
   /// Moves s by dt·V, updates bonds, clock and the next step proposal; checks the new state and

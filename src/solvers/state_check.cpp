@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "assembly/block_system.hpp"
+#include "parallel/partition.hpp"
 
 namespace sinter {
 
@@ -19,8 +20,8 @@ DomainBounds stage_domain(const Sample& s) {
 
 DomainBounds free_domain(const Sample& s, const ProcessGroup& group) {
   DomainBounds d{Vec3::Zero(), Vec3::Zero()};
-  const bool share = s.share.active && !group.serial();
-  const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+  const bool share = !share_group(s, group).serial();
+  const std::size_t own = std::size_t(owned_count(s));
   if (!share && own == 0) return d;
   const double inf = std::numeric_limits<double>::infinity();
   d.lo = Vec3::Constant(inf);
