@@ -506,9 +506,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   // particle with the lowest global node (share; a plane bond's particle).
   auto counted = [&](const Bond& b) {
     if (!share) return own.contains(b.i);
-    if (b.kind != ContactKind::Pair) return b.i < s.share.n_owned;
-    const int lo = std::min(s.share.global_node(b.i, int(n)), s.share.global_node(b.j, int(n)));
-    return lo >= s.share.owned_begin && lo < s.share.owned_begin + s.share.n_owned;
+    return b.kind == ContactKind::Pair ? counts_here(s, b.i, b.j) : b.i < s.share.n_owned;
   };
 
   // Surface (E9), TPB, contact statistics.

@@ -72,15 +72,22 @@ class GhostExchange {
 /// (a resumed run then continues exactly like an uninterrupted one).
 void sort_contacts_globally(const Sample& s, ContactNetwork& net);
 
+/// True on the one rank where the pair of local particles i and j of a distributed sample counts:
+/// the owner of the one with the lower global node (always, for a whole sample).
+inline bool counts_here(const Sample& s, int i, int j) {
+  const Share& sh = s.share;
+  if (!sh.active) return true;
+  const int n = int(s.p.size());
+  const int lo = std::min(sh.global_node(i, n), sh.global_node(j, n));
+  return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
+}
+
 /// True on the one rank where contact c of a distributed sample counts (for sums, and for the
 /// snapshot): the owner of its particle of lowest global node (of its particle, for a plane contact).
 inline bool counts_here(const Sample& s, const ContactNetwork& net, std::size_t c) {
-  const Share& sh = s.share;
-  if (!sh.active) return true;
-  if (net.kind[c] != ContactKind::Pair) return net.i[c] < sh.n_owned;
-  const int n = int(s.p.size());
-  const int lo = std::min(sh.global_node(net.i[c], n), sh.global_node(net.j[c], n));
-  return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
+  if (!s.share.active) return true;
+  if (net.kind[c] != ContactKind::Pair) return net.i[c] < s.share.n_owned;
+  return counts_here(s, net.i[c], net.j[c]);
 }
 
 /// Particles owned here (all of them in a whole sample).

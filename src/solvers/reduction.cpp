@@ -107,10 +107,7 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
 
 bool Reducer::counts_here(int i, int j) const {
   if (!share_) return group_.owned_nodes(int(s_.p.size()) + 1).contains(i);
-  const Share& sh = s_.share;
-  const int n = int(s_.p.size());
-  const int lo = std::min(sh.global_node(i, n), sh.global_node(j, n));
-  return lo >= sh.owned_begin && lo < sh.owned_begin + sh.n_owned;
+  return sinter::counts_here(s_, i, j);
 }
 
 void Reducer::set_radii() {
