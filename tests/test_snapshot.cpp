@@ -94,9 +94,17 @@ TEST(Snapshot, LeftoverTemporaryFileDoesNotLeakIntoTheWrite) {
   write_example(f);  // failed before: the image kept was the leftover's half-size buffer
   EXPECT_FALSE(fs::exists(f + ".tmp"));
   EXPECT_EQ(read_error(f), "no error");
-  std::ifstream out(f, std::ios::binary);
-  const std::string written((std::istreambuf_iterator<char>(out)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(written, bytes);  // the same state: the same file
+  // The same state as the clean file (not the same bytes: HDF5 stores the objects' modification times).
+  Sample a, b;
+  ContactNetwork na, nb;
+  MaterialTable ma, mb;
+  SnapshotMeta ta, tb;
+  read_snapshot(source, a, na, ma, ta);
+  read_snapshot(f, b, nb, mb, tb);
+  EXPECT_EQ(b.p.x, a.p.x);
+  EXPECT_EQ(b.p.id, a.p.id);
+  EXPECT_EQ(nb.a2, na.a2);
+  EXPECT_EQ(nb.i, na.i);
 }
 
 TEST(Snapshot, TruncatedFileIsRefused) {
