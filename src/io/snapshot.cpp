@@ -752,12 +752,8 @@ void read_snapshot_part(const std::string& path, const ProcessGroup& group, Samp
     ends.a2.push_back(rec.a2);
     ends.h.push_back(rec.h);
   }
-  double sum = 0.0, largest = 0.0;
-  for (double r : owned.p.radius) {
-    sum += r;
-    largest = std::max(largest, r);
-  }
-  owned.share = Share{true, n, own.begin, own.size(), {}, whole_mean_radius(sum, n, group), group.max(largest)};
+  owned.share = Share{true, n, own.begin, own.size(), {}, 0.0, 0.0};
+  set_whole_radii(owned, group);
 }
 
 void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time, std::string* stage,

@@ -160,6 +160,16 @@ double whole_mean_radius(double own_sum, long n_global, const ProcessGroup& grou
   return sum / double(n_global);
 }
 
+void set_whole_radii(Sample& s, const ProcessGroup& group) {
+  double sum = 0.0, largest = 0.0;
+  for (int a = 0; a < s.share.n_owned; ++a) {
+    sum += s.p.radius[std::size_t(a)];
+    largest = std::max(largest, s.p.radius[std::size_t(a)]);
+  }
+  s.share.mean_radius = whole_mean_radius(sum, s.share.n_global, group);
+  s.share.max_radius = group.max(largest);
+}
+
 void owned_part(const Sample& whole, const ContactNetwork& whole_net, const ProcessGroup& group, Sample& owned,
                 ContactNetwork& ends) {
   const int N = int(whole.p.size());
@@ -168,14 +178,13 @@ void owned_part(const Sample& whole, const ContactNetwork& whole_net, const Proc
   owned.time = whole.time;
   owned.step = whole.step;
   owned.p = Particles{};
-  double sum = 0.0;
   for (int a = own.begin; a < own.end; ++a) {
     const std::size_t k = std::size_t(a);
     owned.p.add(whole.p.id[k], whole.p.x[k], whole.p.radius[k], whole.p.material[k], whole.p.species[k],
                 whole.p.layer[k]);
-    sum += whole.p.radius[k];
   }
-  owned.share = Share{true, N, own.begin, own.size(), {}, whole_mean_radius(sum, N, group), whole.max_radius()};
+  owned.share = Share{true, N, own.begin, own.size(), {}, 0.0, 0.0};
+  set_whole_radii(owned, group);
   ends.clear();
   for (std::size_t c = 0; c < whole_net.size(); ++c) {
     const int i = whole_net.i[c], j = whole_net.kind[c] == ContactKind::Pair ? whole_net.j[c] : -1;

@@ -19,6 +19,10 @@ namespace sinter {
 /// ranges (io/snapshot.hpp, read_snapshot_part) have the same bits.
 double whole_mean_radius(double own_sum, long n_global, const ProcessGroup& group);
 
+/// Sets a share's whole-sample mean and largest radius from its own particles' radii (collective):
+/// the mean by whole_mean_radius, the largest the maximum over the ranks.
+void set_whole_radii(Sample& s, const ProcessGroup& group);
+
 /// This rank's owned part of a whole sample (every rank holds the whole): `owned`, a share without
 /// ghosts (the particles of group.owned_particles(N), the whole's mean and largest radius); `ends`,
 /// the contacts with an owned end, in the network's order, with i and j global nodes (j = −1 for a

@@ -112,15 +112,8 @@ bool Reducer::counts_here(int i, int j) const {
 
 void Reducer::set_radii() {
   for (std::size_t k = 0; k < s_.p.size(); ++k) s_.p.radius[k] = factor(int(k)) * r0_[k];
-  if (!share_) return;
   // A share keeps the whole sample's mean and largest radius (the analysis's voxels and margins).
-  double sum = 0.0, largest = 0.0;
-  for (std::size_t k = 0; k < std::size_t(s_.share.n_owned); ++k) {
-    sum += s_.p.radius[k];
-    largest = std::max(largest, s_.p.radius[k]);
-  }
-  s_.share.mean_radius = whole_mean_radius(sum, s_.share.n_global, group_);
-  s_.share.max_radius = group_.max(largest);
+  if (share_) set_whole_radii(s_, group_);
 }
 
 void Reducer::zero_pinned_rows(Eigen::VectorXd& rows) const {
