@@ -625,19 +625,10 @@ void read_snapshot(const std::string& path, Sample& s, ContactNetwork& net, Mate
 
 namespace {
 /// Runs one rank's local part of a collective read: if it throws on some rank, every rank throws
-/// (that rank its own error, the others an InputError pointing to it), so none waits in a later
-/// collective call.
+/// (that rank its own error, the others an InputError pointing to it).
 template <class F>
 void on_every_rank(const ProcessGroup& group, const std::string& path, F&& f) {
-  std::exception_ptr failure;
-  try {
-    f();
-  } catch (const std::runtime_error&) {
-    failure = std::current_exception();
-  }
-  if (group.all_true(!failure)) return;
-  if (failure) std::rethrow_exception(failure);
-  throw InputError(path + ": cannot be read (another process says why)");
+  fail_together<std::runtime_error>(group, f, [&] { throw InputError(path + ": cannot be read (another process says why)"); });
 }
 
 /// A contact as it travels to the ranks that own its ends: global rows, kind, a², h.

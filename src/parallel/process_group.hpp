@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <vector>
 
 namespace sinter {
@@ -35,6 +36,14 @@ T get_bytes(const std::vector<char>& b, std::size_t& at) {
   at += sizeof v;
   return v;
 }
+
+class ProcessGroup;
+
+/// Runs f() on every process of the group (collective) so that they fail together: when it throws
+/// an E on some process, every process throws, that one its own exception and the others what
+/// elsewhere() throws; so that none waits in a later collective call. On one process it calls f().
+template <class E, class F, class Elsewhere>
+void fail_together(const ProcessGroup& group, F&& f, Elsewhere&& elsewhere);
 
 /// The processes of a run and this one's rank in them; the reductions the solver layer needs.
 class ProcessGroup {
@@ -109,5 +118,19 @@ class ProcessGroup {
   int rank_ = 0;
   int size_ = 1;
 };
+
+template <class E, class F, class Elsewhere>
+void fail_together(const ProcessGroup& group, F&& f, Elsewhere&& elsewhere) {
+  if (group.serial()) return f();
+  std::exception_ptr failure;
+  try {
+    f();
+  } catch (const E&) {
+    failure = std::current_exception();
+  }
+  if (group.all_true(!failure)) return;
+  if (failure) std::rethrow_exception(failure);
+  elsewhere();
+}
 
 }  // namespace sinter

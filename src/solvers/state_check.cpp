@@ -146,17 +146,10 @@ void check_in_domain(const Sample& s, const Eigen::VectorXd* V, double dt, const
 }
 
 void check_on_every_rank(const ProcessGroup& group, long step, const std::function<void()>& check) {
-  if (group.serial()) return check();
-  std::exception_ptr failure;
-  try {
-    check();
-  } catch (const NumericalError&) {
-    failure = std::current_exception();
-  }
-  if (group.all_true(!failure)) return;
-  if (failure) std::rethrow_exception(failure);
-  throw NumericalFault(FaultKind::NotFinite, step, {}, -1,
-                       "step " + std::to_string(step) + ": a state check failed on another process (see its message)");
+  fail_together<NumericalError>(group, check, [step] {
+    throw NumericalFault(FaultKind::NotFinite, step, {}, -1,
+                         "step " + std::to_string(step) + ": a state check failed on another process (see its message)");
+  });
 }
 
 void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vector<double>& a2, long step) {
