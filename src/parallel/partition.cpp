@@ -226,6 +226,17 @@ void refresh_ghosts(Sample& s, ContactNetwork& net, const ProcessGroup& group, d
   rebuild_ghosts(s, net, gi, gj, group, halo, fields);
 }
 
+void share_product(const ContactOperator& op, const Sample& s, const Eigen::VectorXd& v, Eigen::VectorXd& xo,
+                   Eigen::VectorXd& yo) {
+  const int n = int(s.p.size()), own = s.share.n_owned, op_own = op.owned_dofs() / 3;
+  xo.resize(op.n_dofs());
+  yo.resize(op.n_dofs());
+  for (int k = 0; k < op_own; ++k) xo.segment<3>(3 * k) = v.segment<3>(3 * (k < own ? k : n));
+  for (std::size_t k = 0; k < op.ghosts().size(); ++k)
+    xo.segment<3>(3 * (op_own + Eigen::Index(k))) = v.segment<3>(3 * s.share.local_of(op.ghosts()[k], n));
+  op.multiply(xo.data(), yo.data(), false);
+}
+
 void sort_contacts_globally(const Sample& s, ContactNetwork& net) {
   if (!s.share.active) return;
   std::vector<int> gi, gj;

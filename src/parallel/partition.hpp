@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "assembly/contact_network.hpp"
+#include "assembly/contact_operator.hpp"
 #include "core/sample.hpp"
 #include "parallel/process_group.hpp"
 
@@ -70,6 +71,12 @@ class GhostExchange {
   std::vector<std::vector<int>> send_;      // per rank: the local nodes whose values go there, in order
   std::vector<int> recv_local_;             // the local node of each value received, in arrival order
 };
+
+/// K v on a share's rows (its own particles, and the plate on the last rank) from the contacts'
+/// blocks of op (unpinned), for v a local vector of s (3 per local particle, then the plate): xo and
+/// yo are op's local vectors, the product is yo's first entries (as many as the rank has rows).
+void share_product(const ContactOperator& op, const Sample& s, const Eigen::VectorXd& v, Eigen::VectorXd& xo,
+                   Eigen::VectorXd& yo);
 
 /// Puts the contacts of a share in a canonical order (by the global nodes of their ends, then kind),
 /// the same on every rank for the contacts two ranks hold, and independent of how the run got here

@@ -174,14 +174,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
 
   // Force equilibrium of the unpinned system: r = F − K V (of the rows held here).
   if (share) {  // from the contacts' blocks, on the operator's local vector of V
-    const ContactOperator& op = asm_.contact_operator();
-    const int op_own = op.owned_dofs() / 3;
-    xo_.resize(op.n_dofs());
-    yo_.resize(op.n_dofs());
-    for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = V.segment<3>(3 * (k < own ? k : n));
-    for (std::size_t k = 0; k < op.ghosts().size(); ++k)
-      xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * s.share.local_of(op.ghosts()[k], n));
-    op.multiply(xo_.data(), yo_.data(), false);
+    share_product(asm_.contact_operator(), s, V, xo_, yo_);
     r_ = F_unpinned_ - yo_.head(K.rows());
   } else {
     swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again

@@ -450,14 +450,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     s_.p.x.swap(trial_);
     if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
       if (share_) {  // K dx on the rows from the contacts' blocks (unpinned; the pinned rows set to 0)
-        const ContactOperator& op = asm_.contact_operator();
-        const int op_own = op.owned_dofs() / 3;
-        xo_.resize(op.n_dofs());
-        yo_.resize(op.n_dofs());
-        for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = dx_.segment<3>(3 * (k < int(own) ? k : int(n)));
-        for (std::size_t k = 0; k < op.ghosts().size(); ++k)
-          xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = dx_.segment<3>(3 * s_.share.local_of(op.ghosts()[k], int(n)));
-        op.multiply(xo_.data(), yo_.data(), false);
+        share_product(asm_.contact_operator(), s_, dx_, xo_, yo_);
         lin_ = R_ - yo_.head(K.rows());
         zero_pinned_rows(lin_);
         predicted = group_.norm((1.0 - alpha) * R_ + alpha * lin_);
