@@ -204,11 +204,12 @@ struct ClosedImage {
   }
   static void* realloc_cb(void* ptr, std::size_t size, H5FD_file_image_op_t, void* u) {
     auto* self = static_cast<ClosedImage*>(u);
+    const auto it = self->sizes.find(ptr);  // before the realloc: ptr is not to be used after it
+    const std::size_t old = it == self->sizes.end() ? 0 : it->second;
+    if (it != self->sizes.end()) self->sizes.erase(it);
     void* p = std::realloc(ptr, size);
-    if (p) {
-      self->sizes.erase(ptr);
-      self->sizes[p] = size;
-    }
+    if (p) self->sizes[p] = size;
+    else if (old > 0) self->sizes[ptr] = old;  // failed: ptr is still the buffer
     return p;
   }
   static herr_t free_cb(void* ptr, H5FD_file_image_op_t op, void* u) {
