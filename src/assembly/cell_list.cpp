@@ -6,9 +6,6 @@
 namespace sinter {
 
 void CellList::build(const std::vector<Vec3>& x, double cell, bool periodic, double lx, double ly) {
-  periodic_ = periodic;
-  lx_ = lx;
-  ly_ = ly;
   Vec3 lo = Vec3::Constant(0.0), hi = Vec3::Constant(0.0);
   if (!x.empty()) {
     lo = hi = x[0];
@@ -17,6 +14,14 @@ void CellList::build(const std::vector<Vec3>& x, double cell, bool periodic, dou
       hi = hi.cwiseMax(p);
     }
   }
+  build(x, cell, periodic, lx, ly, lo, hi, x.size());
+}
+
+void CellList::build(const std::vector<Vec3>& x, double cell, bool periodic, double lx, double ly, Vec3 lo, Vec3 hi,
+                     std::size_t n_cap) {
+  periodic_ = periodic;
+  lx_ = lx;
+  ly_ = ly;
   if (periodic) {
     lo.x() = 0;
     lo.y() = 0;
@@ -29,7 +34,7 @@ void CellList::build(const std::vector<Vec3>& x, double cell, bool periodic, dou
   nx_ = ncells(hi.x() - lo.x());
   ny_ = ncells(hi.y() - lo.y());
   nz_ = ncells(hi.z() - lo.z());
-  const double cap = 8.0 * double(std::max<std::size_t>(x.size(), 1));
+  const double cap = 8.0 * double(std::max<std::size_t>(n_cap, 1));
   while (double(nx_) * ny_ * nz_ > cap) {
     nx_ = std::max(1, nx_ / 2);
     ny_ = std::max(1, ny_ / 2);

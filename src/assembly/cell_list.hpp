@@ -14,6 +14,11 @@ class CellList {
   /// Builds the bins. cell >= the largest pair interaction distance (m).
   /// If periodic, x and y wrap on [0, lx) × [0, ly); otherwise bounds are taken from the positions.
   void build(const std::vector<Vec3>& x, double cell, bool periodic, double lx, double ly);
+  /// The same on a given grid: the bounds lo, hi of the centres (x and y replaced by [0, lx) ×
+  /// [0, ly) if periodic) and the particle count that caps the number of cells, those of a whole
+  /// sample, so that the ranks of a distributed one bin their particles on the whole's grid.
+  void build(const std::vector<Vec3>& x, double cell, bool periodic, double lx, double ly, Vec3 lo, Vec3 hi,
+             std::size_t n_cap);
 
   /// Calls fn(i, j, d) once for every pair i < j in neighbouring cells; d = x_j − x_i (minimum image).
   template <class Fn>

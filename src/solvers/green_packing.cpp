@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <map>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "assembly/cell_list.hpp"
@@ -39,7 +41,56 @@ namespace {
 
 bool is_fugitive(const MaterialTable& m, int mat) { return m.items[std::size_t(mat)].phase == Phase::Fugitive; }
 
-std::uint64_t pair_key(int i, int j) { return (std::uint64_t(std::uint32_t(i)) << 32) | std::uint32_t(j); }
+/// Key of a pair of particle ids (the same for either order).
+std::uint64_t pair_key(std::int64_t a, std::int64_t b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+/// A 64-bit seed for stream k of a run seeded with `seed` (splitmix64 of both).
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t k) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (k + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/// Removes the particles from index n on.
+void truncate(Particles& p, std::size_t n) {
+  p.id.resize(n);
+  p.x.resize(n);
+  p.radius.resize(n);
+  p.material.resize(n);
+  p.species.resize(n);
+  p.layer.resize(n);
+}
+
+/// Appends particle a of p to a message, and reads one into p.
+void put_particle(std::vector<char>& buf, const Particles& p, std::size_t a) {
+  put_bytes(buf, p.id[a]);
+  for (int d = 0; d < 3; ++d) put_bytes(buf, p.x[a][d]);
+  put_bytes(buf, p.radius[a]);
+  put_bytes(buf, p.material[a]);
+  put_bytes(buf, p.species[a]);
+  put_bytes(buf, p.layer[a]);
+}
+void get_particle(const std::vector<char>& buf, std::size_t& at, Particles& p) {
+  const auto id = get_bytes<std::int64_t>(buf, at);
+  Vec3 x;
+  for (int d = 0; d < 3; ++d) x[d] = get_bytes<double>(buf, at);
+  const double r = get_bytes<double>(buf, at);
+  const int mat = get_bytes<int>(buf, at), spec = get_bytes<int>(buf, at), lay = get_bytes<int>(buf, at);
+  p.add(id, x, r, mat, spec, lay);
+}
+
+/// Distance from v to [lo, hi] along an axis of period `period` (0: not periodic), over the images
+/// v and v ± period (the packing's particles stray far less than a period from [0, period)).
+double axis_gap(double v, double lo, double hi, double period) {
+  double best = std::max({0.0, lo - v, v - hi});
+  if (period > 0)
+    for (double w : {v - period, v + period}) best = std::min(best, std::max({0.0, lo - w, w - hi}));
+  return best;
+}
 
 // Random sequential addition of spheres (largest first) into [0,lx)×[0,ly)×[0,h]; the centre of
 // particle a goes in [zlo[a], zhi[a]].
@@ -94,85 +145,246 @@ void place_random(Sample& s, double h, const std::vector<double>& zlo, const std
   }
 }
 
+/// Gap between the intervals [lo, hi] and [b_lo, b_hi] along an axis of period `period` (0: not
+/// periodic), over the images of the second shifted by 0 and ± period.
+double interval_gap(double lo, double hi, double b_lo, double b_hi, double period) {
+  double best = std::max({0.0, b_lo - hi, lo - b_hi});
+  if (period > 0)
+    for (double s : {-period, period}) best = std::min(best, std::max({0.0, b_lo + s - hi, lo - (b_hi + s)}));
+  return best;
+}
+
+/// The tiles of the tiled placement: a grid of boxes over [0, lx) × [0, ly) × [0, h], at least one
+/// largest diameter wide, of about 512 particles each, an even number along a periodic axis (or one).
+/// Tile t = (tz·ny + ty)·nx + tx; its colour (the parities of tx, ty, tz) says in which of 8 phases
+/// it is placed: two tiles of one colour are a tile apart, so no particle of one reaches the other.
+struct Tiles {
+  int nx = 1, ny = 1, nz = 1;
+  double wx = 0, wy = 0, wz = 0;  ///< tile size, m
+  Tiles(double lx, double ly, double h, double r_max, long n) {
+    const double edge = std::max(2.0 * r_max, std::cbrt(lx * ly * h * 512.0 / double(std::max(n, 1L))));
+    auto count = [&](double len, bool periodic) {
+      int k = std::max(1, int(std::floor(len / edge)));
+      if (periodic && k > 2 && k % 2) --k;
+      return k;
+    };
+    nx = count(lx, true);
+    ny = count(ly, true);
+    nz = count(h, false);
+    wx = lx / nx;
+    wy = ly / ny;
+    wz = h / nz;
+  }
+  int count() const { return nx * ny * nz; }
+  int of(const Vec3& x) const {
+    const int tx = std::clamp(int(x.x() / wx), 0, nx - 1), ty = std::clamp(int(x.y() / wy), 0, ny - 1);
+    const int tz = std::clamp(int(x.z() / wz), 0, nz - 1);
+    return (tz * ny + ty) * nx + tx;
+  }
+  int colour(int t) const { return (t % nx & 1) | ((t / nx) % ny & 1) << 1 | (t / (nx * ny) & 1) << 2; }
+  /// The tiles within one tile of t (periodic in x and y), t excluded, ascending.
+  std::vector<int> neighbours(int t) const {
+    const int tx = t % nx, ty = (t / nx) % ny, tz = t / (nx * ny);
+    std::vector<int> out;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int z2 = tz + dz;
+          if (z2 < 0 || z2 >= nz) continue;
+          const int u = ((z2 * ny + (ty + dy + ny) % ny) * nx + (tx + dx + nx) % nx);
+          if (u != t) out.push_back(u);
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+};
+
+/// Random sequential addition tile by tile: the particles of each tile, largest first, at uniform
+/// positions inside the tile (and their centre ranges [zlo, zhi]) from the tile's own random stream,
+/// the tiles in 8 phases by colour, each phase checking against the particles of its neighbour tiles
+/// placed before. `mine` holds this rank's particles of the tiles it owns (tile[a], owner[t]); the
+/// positions depend only on the seed, not on how the tiles are split over the ranks (collective).
+void place_tiled(Particles& mine, const std::vector<int>& tile, const std::vector<double>& zlo,
+                 const std::vector<double>& zhi, const Tiles& tiles, const std::vector<int>& owner, double lx,
+                 double ly, double h, double r_max, std::uint64_t seed, const ProcessGroup& group) {
+  // Overlap checks on a grid of cells of one largest diameter, over the placed particles (this
+  // rank's, and copies of its neighbours' in the tiles next to its own), by cell.
+  const double cell = 2.0 * r_max;
+  const int nx = std::max(1, int(lx / cell)), ny = std::max(1, int(ly / cell)), nz = std::max(1, int(h / cell));
+  std::unordered_map<std::int64_t, std::vector<int>> grid;
+  std::vector<Vec3> px;
+  std::vector<double> pr;
+  auto cell_of = [&](const Vec3& x, int& cx, int& cy, int& cz) {
+    cx = std::min(nx - 1, int(x.x() / lx * nx));
+    cy = std::min(ny - 1, int(x.y() / ly * ny));
+    cz = std::clamp(int(x.z() / h * nz), 0, nz - 1);
+  };
+  auto add = [&](const Vec3& x, double r) {
+    int cx, cy, cz;
+    cell_of(x, cx, cy, cz);
+    grid[(std::int64_t(cz) * ny + cy) * nx + cx].push_back(int(px.size()));
+    px.push_back(x);
+    pr.push_back(r);
+  };
+  auto free_at = [&](const Vec3& x, double r) {
+    int cx, cy, cz;
+    cell_of(x, cx, cy, cz);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z2 = cz + dz;
+      if (z2 < 0 || z2 >= nz) continue;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = grid.find((std::int64_t(z2) * ny + (cy + dy + ny) % ny) * nx + (cx + dx + nx) % nx);
+          if (it == grid.end()) continue;
+          for (int b : it->second) {
+            Vec3 d = px[std::size_t(b)] - x;
+            d.x() -= lx * std::round(d.x() / lx);
+            d.y() -= ly * std::round(d.y() / ly);
+            const double rr = r + pr[std::size_t(b)];
+            if (d.squaredNorm() < rr * rr) return false;
+          }
+        }
+    }
+    return true;
+  };
+  // This rank's tiles and their particles, largest first (then by id).
+  std::map<int, std::vector<std::size_t>> own_tiles;
+  for (std::size_t a = 0; a < mine.size(); ++a) own_tiles[tile[a]].push_back(a);
+  for (int t = 0; t < tiles.count(); ++t)
+    if (owner[std::size_t(t)] == group.rank()) own_tiles[t];
+  for (auto& [t, list] : own_tiles)
+    std::stable_sort(list.begin(), list.end(), [&](auto a, auto b) { return mine.radius[a] > mine.radius[b]; });
+  for (int colour = 0; colour < 8; ++colour) {
+    fail_together<InputError>(
+        group,
+        [&] {
+          for (const auto& [t, list] : own_tiles) {
+            if (tiles.colour(t) != colour) continue;
+            Rng rng(stream_seed(seed, std::uint64_t(t)));
+            const int tx = t % tiles.nx, ty = (t / tiles.nx) % tiles.ny, tz = t / (tiles.nx * tiles.ny);
+            for (std::size_t a : list) {
+              const double r = mine.radius[a];
+              const double z0 = std::max(zlo[a], tz * tiles.wz), z1 = std::min(zhi[a], (tz + 1) * tiles.wz);
+              bool ok = false;
+              for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
+                const Vec3 x(tx * tiles.wx + rng.uniform() * tiles.wx, ty * tiles.wy + rng.uniform() * tiles.wy,
+                             rng.uniform(z0, std::max(z0, z1)));
+                if ((ok = free_at(x, r))) {
+                  mine.x[a] = x;
+                  add(x, r);
+                }
+              }
+              SINTER_VERIFY(ok, InputError,
+                            "random placement failed in tile " << t << ": the box is too small for the particles");
+            }
+          }
+        },
+        [&] { throw InputError("random placement failed on another process (its message says where)"); });
+    if (group.serial()) continue;
+    // The particles just placed go to the owners of the neighbour tiles.
+    std::vector<std::vector<char>> out(static_cast<std::size_t>(group.size()));
+    for (const auto& [t, list] : own_tiles) {
+      if (tiles.colour(t) != colour) continue;
+      std::vector<int> to;
+      for (int u : tiles.neighbours(t))
+        if (owner[std::size_t(u)] != group.rank()) to.push_back(owner[std::size_t(u)]);
+      std::sort(to.begin(), to.end());
+      to.erase(std::unique(to.begin(), to.end()), to.end());
+      for (int q : to)
+        for (std::size_t a : list) {
+          for (int d = 0; d < 3; ++d) put_bytes(out[std::size_t(q)], mine.x[a][d]);
+          put_bytes(out[std::size_t(q)], mine.radius[a]);
+        }
+    }
+    const std::vector<char> got = group.exchange(out);
+    for (std::size_t at = 0; at < got.size();) {
+      Vec3 x;
+      for (int d = 0; d < 3; ++d) x[d] = get_bytes<double>(got, at);
+      add(x, get_bytes<double>(got, at));
+    }
+  }
+}
+
 // Jacobi relaxation of the adhesive-repulsive network with Verlet lists. The sweeps work on local
 // copies of the particles they touch, stored in the cell-list order (neighbours close in memory);
 // the arithmetic, and its order, is that of the pair list, so the layout changes no bit. On a
-// group of several processes every rank holds all positions and moves the particles it owns (a z
-// slab of the placement); its pair list holds the pairs that touch them, in the serial order, so
-// each particle's correction is summed exactly as in one process and the packing is the serial one
-// bit for bit. (Ownership is fixed for the whole packing, so a rank never needs another's pair states.)
+// group of several processes each rank holds its own particles (fixed for the whole packing) and
+// ghosts, copies of the other ranks' particles within reach (fetched at every rebuild of the pair
+// list, their positions sent by their owners after every sweep); it bins them in id order on the
+// whole sample's grid, so its pair list is the part of the serial one that touches its particles, in
+// the serial order: each particle's correction is summed exactly as on one process, and the packing
+// is the serial one bit for bit. A pair between two ranks is held by both, which evolve its bond
+// state alike, so a rank never needs another's pair states.
 class Relaxer {
  public:
-  /// softness[i]: stiffness of particle i relative to the powder's (pore formers are softer).
-  Relaxer(Sample& s, const RepulsionLaw& law, std::vector<double> softness, const ProcessGroup& group)
-      : s_(s), law_(law), soft_(std::move(softness)), group_(group) {
-    const std::size_t n = s_.p.size();
-    mine_.assign(n, 1);
-    lid_.assign(n, -1);
-    if (group_.serial()) return;
-    // Ownership for the whole packing: equal shares of the particles in order of their placed height
-    // (compaction keeps that order roughly, so few pairs join two ranks).
-    std::vector<std::size_t> by_z(n);
-    std::iota(by_z.begin(), by_z.end(), 0);
-    std::stable_sort(by_z.begin(), by_z.end(), [&](auto a, auto b) { return s_.p.x[a].z() < s_.p.x[b].z(); });
-    std::vector<int> owner(n);
-    const int P = group_.size();
-    counts_.assign(std::size_t(P), 0);
-    for (std::size_t q = 0; q < n; ++q) {
-      const int r = int(std::size_t(P) * q / n);
-      owner[by_z[q]] = r;
-      counts_[std::size_t(r)] += 3;
-    }
-    displs_.assign(std::size_t(P), 0);
-    for (std::size_t r = 1; r < displs_.size(); ++r) displs_[r] = displs_[r - 1] + counts_[r - 1];
-    for (int r = 0; r < P; ++r)  // all ranks' particles in rank order, each rank's in index order
-      for (std::size_t a = 0; a < n; ++a)
-        if (owner[a] == r) gather_order_.push_back(a);
-    for (std::size_t a = 0; a < n; ++a) mine_[a] = owner[a] == group_.rank();
-    for (std::size_t a = 0; a < n; ++a)
-      if (mine_[a]) owned_.push_back(a);
+  /// s: the whole sample (one process) or this rank's own particles; soft_of_material: stiffness
+  /// relative to the powder's, per material; mean_r, max_r (m) and n_whole: of the whole sample.
+  Relaxer(Sample& s, const RepulsionLaw& law, std::vector<double> soft_of_material, double mean_r, double max_r,
+          long n_whole, const ProcessGroup& group)
+      : s_(s), law_(law), soft_of_mat_(std::move(soft_of_material)), mean_r_(mean_r), max_r_(max_r),
+        n_whole_(n_whole), group_(group), n_own_(int(s.p.size())) {
+    wall_bottom_.assign(std::size_t(n_own_), 0);
+    wall_top_.assign(std::size_t(n_own_), 0);
   }
 
   void rebuild() {
     // Keep bond states of the old list.
     for (std::size_t k = 0; k < pi_.size(); ++k) {
-      if (bonded_[k]) bonds_.insert(pair_key(pi_[k], pj_[k]));
-      else bonds_.erase(pair_key(pi_[k], pj_[k]));
+      const std::uint64_t key = pair_key(s_.p.id[std::size_t(pi_[k])], s_.p.id[std::size_t(pj_[k])]);
+      if (bonded_[k]) bonds_.insert(key);
+      else bonds_.erase(key);
     }
     pi_.clear();
     pj_.clear();
     bonded_.clear();
-    skin_ = 0.3 * s_.mean_radius();
-    cells_.build(s_.p.x, 2.0 * s_.max_radius() + skin_, true, s_.box.lx, s_.box.ly);
-    const auto& r = s_.p.radius;
+    skin_ = 0.3 * mean_r_;
+    const double reach = 2.0 * max_r_ + skin_;
     const bool serial = group_.serial();
+    if (!serial) fetch_ghosts(reach * (1 + 1e-9));
+    const auto& r = s_.p.radius;
+    const std::size_t n = s_.p.size();
+    // Binned in id order (the serial index order) on the whole sample's grid.
+    by_id_.resize(n);
+    std::iota(by_id_.begin(), by_id_.end(), 0);
+    if (!serial)
+      std::sort(by_id_.begin(), by_id_.end(), [&](int a, int b) { return s_.p.id[std::size_t(a)] < s_.p.id[std::size_t(b)]; });
+    xs_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) xs_[k] = s_.p.x[std::size_t(by_id_[k])];
+    double zlo = 1e300, zhi = -1e300;
+    for (int a = 0; a < n_own_; ++a) {
+      zlo = std::min(zlo, s_.p.x[std::size_t(a)].z());
+      zhi = std::max(zhi, s_.p.x[std::size_t(a)].z());
+    }
+    zlo = group_.min(zlo);
+    zhi = group_.max(zhi);
+    cells_.build(xs_, reach, true, s_.box.lx, s_.box.ly, Vec3(0, 0, zlo), Vec3(s_.box.lx, s_.box.ly, zhi),
+                 std::size_t(n_whole_));
     const std::vector<char>* wanted = nullptr;  // on several ranks: the cells that hold a particle of this one
     if (!serial) {
       wanted_cells_.assign(std::size_t(cells_.cells()), 0);
-      for (std::size_t a : owned_) wanted_cells_[std::size_t(cells_.cell_of_particle(int(a)))] = 1;
+      for (std::size_t k = 0; k < n; ++k)
+        if (by_id_[k] < n_own_) wanted_cells_[std::size_t(cells_.cell_of_particle(int(k)))] = 1;
       wanted = &wanted_cells_;
     }
-    cells_.for_each_pair(s_.p.x, wanted, [&](int i, int j, const Vec3& d) {
-      if (!mine_[std::size_t(i)] && !mine_[std::size_t(j)]) return;  // another rank's pair: never needed here
-      const double rr = r[i] + r[j] + skin_;
+    cells_.for_each_pair(xs_, wanted, [&](int a, int b, const Vec3& d) {
+      const int i = by_id_[std::size_t(a)], j = by_id_[std::size_t(b)];
+      if (i >= n_own_ && j >= n_own_) return;  // two ghosts: their owners' pair
+      const double rr = r[std::size_t(i)] + r[std::size_t(j)] + skin_;
       if (d.squaredNorm() < rr * rr) {
         pi_.push_back(i);
         pj_.push_back(j);
-        bonded_.push_back(bonds_.count(pair_key(i, j)) ? 1 : 0);
+        bonded_.push_back(bonds_.count(pair_key(s_.p.id[std::size_t(i)], s_.p.id[std::size_t(j)])) ? 1 : 0);
       }
     });
-    x_ref_ = s_.p.x;
-    // The local particles: this rank's own and the other ends of its pairs, in cell order.
-    if (serial) {
-      local_ = cells_.particles_by_cell();
-    } else {
-      std::fill(lid_.begin(), lid_.end(), -1);
-      for (std::size_t a : owned_) lid_[a] = 0;
-      for (std::size_t k = 0; k < pi_.size(); ++k) lid_[std::size_t(pi_[k])] = lid_[std::size_t(pj_[k])] = 0;
-      local_.clear();
-      for (int g : cells_.particles_by_cell())
-        if (lid_[std::size_t(g)] == 0) local_.push_back(g);
-    }
+    x_ref_.assign(s_.p.x.begin(), s_.p.x.begin() + n_own_);
+    // The local copies: the own particles and the other ends of their pairs, in cell order.
+    lid_.assign(n, serial ? 0 : -1);
+    for (int a = 0; a < n_own_; ++a) lid_[std::size_t(a)] = 0;
+    for (std::size_t k = 0; k < pi_.size(); ++k) lid_[std::size_t(pi_[k])] = lid_[std::size_t(pj_[k])] = 0;
+    local_.clear();
+    for (int k : cells_.particles_by_cell())
+      if (lid_[std::size_t(by_id_[std::size_t(k)])] == 0) local_.push_back(by_id_[std::size_t(k)]);
     const std::size_t nl = local_.size();
     xl_.resize(nl);
     rl_.resize(nl);
@@ -184,9 +396,9 @@ class Relaxer {
       lid_[g] = int(l);
       xl_[l] = s_.p.x[g];
       rl_[l] = r[g];
-      softl_[l] = soft_[g];
-      minel_[l] = mine_[g];
-      if (mine_[g]) owned_l_.push_back(l);
+      softl_[l] = soft_of_mat_[std::size_t(s_.p.material[g])];
+      minel_[l] = int(g) < n_own_;
+      if (minel_[l]) owned_l_.push_back(l);
     }
     li_.resize(pi_.size());
     lj_.resize(pj_.size());
@@ -201,7 +413,6 @@ class Relaxer {
 
   // One sweep; returns the largest |excess| / R*.
   double sweep(double top) {
-    const std::size_t n = s_.p.size();
     for (std::size_t l : owned_l_) {  // the entries this rank sums into
       displ_[l].setZero();
       ksuml_[l] = 0.0;
@@ -234,8 +445,6 @@ class Relaxer {
         ksuml_[j] += kc;
       }
     }
-    wall_bottom_.resize(n, 0);
-    wall_top_.resize(n, 0);
     for (std::size_t l : owned_l_) {
       const std::size_t g = std::size_t(local_[l]);
       bool b = wall_bottom_[g];
@@ -260,7 +469,7 @@ class Relaxer {
     // Heavy-ball momentum with adaptive restart: the step keeps beta of the previous one, and is
     // reset whenever the residual grows (beta = 0: plain Jacobi projection).
     if (beta_ > 0) {
-      vel_.resize(n, Vec3::Zero());
+      vel_.resize(std::size_t(n_own_), Vec3::Zero());
       if (worst > last_worst_) std::fill(vel_.begin(), vel_.end(), Vec3::Zero());
       last_worst_ = worst;
     }
@@ -278,29 +487,13 @@ class Relaxer {
       maxmove = std::max(maxmove, (s_.p.x[g] - x_ref_[g]).norm());
     }
     if (!group_.serial()) {
-      share_positions();
+      send_positions();
       maxmove = group_.max(maxmove);
     }
     if (maxmove > 0.5 * skin_) rebuild();
     return worst;
   }
 
-  /// Every rank's moved particles to every rank (the positions are then the same everywhere), and
-  /// the other ranks' particles among the local ones refreshed.
-  void share_positions() {
-    std::vector<double>& mine = send_;
-    std::vector<double>& all = receive_;
-    mine.resize(3 * owned_.size());
-    all.resize(3 * gather_order_.size());
-    for (std::size_t q = 0; q < owned_.size(); ++q)
-      for (int d = 0; d < 3; ++d) mine[3 * q + std::size_t(d)] = s_.p.x[owned_[q]][d];
-    MPI_Allgatherv(mine.data(), int(mine.size()), MPI_DOUBLE, all.data(), counts_.data(), displs_.data(), MPI_DOUBLE,
-                   group_.comm());
-    for (std::size_t q = 0; q < gather_order_.size(); ++q)
-      s_.p.x[gather_order_[q]] = Vec3(all[3 * q], all[3 * q + 1], all[3 * q + 2]);
-    for (std::size_t l = 0; l < local_.size(); ++l)
-      if (!minel_[l]) xl_[l] = s_.p.x[std::size_t(local_[l])];
-  }
   // Equilibrium residual: largest |net force| / (k R) over particles, and the largest overlap h/R*
   // of any pair (no motion, bond states unchanged). Adhesive bonds may stay stretched or compressed
   // at equilibrium, so the residual, not the overlap, says whether the packing has relaxed.
@@ -334,12 +527,14 @@ class Relaxer {
     if (max_overlap) *max_overlap = group_.max(over);
     return group_.max(worst);
   }
-  /// Bonded pairs (each counted by the owner of its first particle).
+  /// Bonded pairs (each counted by the owner of its particle of lower id).
   long bonded_pairs() const {
     long c = 0;
-    for (std::size_t k = 0; k < pi_.size(); ++k) c += bonded_[k] && mine_[std::size_t(pi_[k])];
+    for (std::size_t k = 0; k < pi_.size(); ++k) c += bonded_[k] && pi_[k] < n_own_;
     return group_.sum(c);
   }
+  /// Drops the ghosts: the sample holds this rank's own particles again.
+  void drop_ghosts() { truncate(s_.p, std::size_t(n_own_)); }
   void set_momentum(double beta) { beta_ = beta; }
   /// Forgets the momentum (after an affine compaction increment moved every particle).
   void reset_momentum() {
@@ -354,24 +549,79 @@ class Relaxer {
     return 2.0 / (1.0 / softl_[std::size_t(i)] + 1.0 / softl_[std::size_t(j)]);
   }
 
+  /// Replaces the ghosts by the owners' copies of every particle within `halo` (m) of this rank's
+  /// bounding box (periodic in x and y), and makes the plan of send_positions (collective).
+  void fetch_ghosts(double halo) {
+    truncate(s_.p, std::size_t(n_own_));
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const Vec3& x : s_.p.x) {
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+    const std::vector<double> boxes = group_.all_of(std::vector<double>{lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()});
+    const double period[3] = {s_.box.lx, s_.box.ly, 0.0};
+    const int P = group_.size();
+    // The ranks whose box is within the halo of this one's, then the particles near each such box.
+    std::vector<int> near;
+    for (int q = 0; q < P; ++q) {
+      if (q == group_.rank() || n_own_ == 0) continue;
+      const double* b = &boxes[6 * std::size_t(q)];
+      if (b[0] > b[3]) continue;  // no particle there
+      double g2 = 0.0;
+      for (int d = 0; d < 3; ++d) g2 += std::pow(interval_gap(lo[d], hi[d], b[d], b[3 + d], period[d]), 2);
+      if (g2 <= halo * halo) near.push_back(q);
+    }
+    send_.assign(std::size_t(P), {});
+    std::vector<std::vector<char>> out(static_cast<std::size_t>(P));
+    for (int q : near) {
+      const double* b = &boxes[6 * std::size_t(q)];
+      for (int a = 0; a < n_own_; ++a) {
+        const Vec3& x = s_.p.x[std::size_t(a)];
+        double g2 = 0.0;
+        for (int d = 0; d < 3; ++d) g2 += std::pow(axis_gap(x[d], b[d], b[3 + d], period[d]), 2);
+        if (g2 > halo * halo) continue;
+        send_[std::size_t(q)].push_back(a);
+        put_particle(out[std::size_t(q)], s_.p, std::size_t(a));
+      }
+    }
+    const std::vector<char> got = group_.exchange(out);
+    for (std::size_t at = 0; at < got.size();) get_particle(got, at, s_.p);
+  }
+
+  /// Every rank's particles to the ranks that hold them as ghosts (the plan of fetch_ghosts), and
+  /// the ghosts' local copies refreshed (collective).
+  void send_positions() {
+    std::vector<std::vector<char>> out(send_.size());
+    for (std::size_t q = 0; q < send_.size(); ++q)
+      for (int a : send_[q])
+        for (int d = 0; d < 3; ++d) put_bytes(out[q], s_.p.x[std::size_t(a)][d]);
+    const std::vector<char> got = group_.exchange(out);
+    std::size_t at = 0;
+    for (std::size_t a = std::size_t(n_own_); a < s_.p.size(); ++a)
+      for (int d = 0; d < 3; ++d) s_.p.x[a][d] = get_bytes<double>(got, at);
+    for (std::size_t l = 0; l < local_.size(); ++l)
+      if (!minel_[l]) xl_[l] = s_.p.x[std::size_t(local_[l])];
+  }
+
   Sample& s_;
   RepulsionLaw law_;
-  std::vector<double> soft_;
+  std::vector<double> soft_of_mat_;
+  double mean_r_, max_r_;
+  long n_whole_;
+  ProcessGroup group_;
+  int n_own_;                                // particles [0, n_own_) are this rank's, the rest ghosts
   CellList cells_;
-  std::vector<int> pi_, pj_;  // the pairs (particle indices), in the order of the serial pair list
+  std::vector<int> by_id_;                   // the local particles in id order (rebuild)
+  std::vector<Vec3> xs_;                     // their positions, binned by rebuild
+  std::vector<int> pi_, pj_;                 // the pairs (local particles, lower id first), in the serial order
   std::vector<char> bonded_, wall_bottom_, wall_top_;
-  std::unordered_set<std::uint64_t> bonds_;
+  std::unordered_set<std::uint64_t> bonds_;  // bonded pairs by ids
   std::vector<Vec3> x_ref_;
   double skin_ = 0.0;
   double beta_ = 0.0, last_worst_ = 1e300;
   std::vector<Vec3> vel_;
-  ProcessGroup group_;
-  std::vector<char> mine_;                  // particle moved by this rank (all of them when serial)
-  std::vector<std::size_t> owned_;          // those particles, in index order (several ranks)
-  std::vector<char> wanted_cells_;          // cells holding one of them (rebuild, several ranks)
-  std::vector<std::size_t> gather_order_;   // every rank's owned_, in rank order
-  std::vector<int> counts_, displs_;        // doubles per rank in share_positions
-  std::vector<double> send_, receive_;      // share_positions' buffers, kept between sweeps
+  std::vector<char> wanted_cells_;           // cells holding one of this rank's particles (several ranks)
+  std::vector<std::vector<int>> send_;       // per rank: the own particles it holds as ghosts, in order
   // The local copies, in cell order: particle index, position, radius, softness, own flag; the
   // pairs in local indices; the per-particle sums of a sweep and of measure.
   std::vector<int> local_, lid_, li_, lj_;
@@ -380,6 +630,36 @@ class Relaxer {
   std::vector<char> minel_;
   std::vector<std::size_t> owned_l_;
 };
+
+/// Every rank's particles (ids 0..n−1 over all ranks) on every rank, in id order (collective).
+Particles gather_in_id_order(const Particles& mine, long n, const ProcessGroup& group) {
+  std::vector<std::int64_t> ints;
+  std::vector<double> reals;
+  for (std::size_t a = 0; a < mine.size(); ++a) {
+    ints.insert(ints.end(), {mine.id[a], mine.material[a], mine.species[a], mine.layer[a]});
+    reals.insert(reals.end(), {mine.x[a].x(), mine.x[a].y(), mine.x[a].z(), mine.radius[a]});
+  }
+  const std::vector<std::int64_t> all_ints = group.all_of(ints);
+  const std::vector<double> all_reals = group.all_of(reals);
+  SINTER_VERIFY(std::int64_t(all_ints.size()) == 4 * n, std::logic_error, "packing: particles lost between ranks");
+  Particles whole;
+  whole.id.resize(std::size_t(n));
+  whole.x.resize(std::size_t(n));
+  whole.radius.resize(std::size_t(n));
+  whole.material.resize(std::size_t(n));
+  whole.species.resize(std::size_t(n));
+  whole.layer.resize(std::size_t(n));
+  for (std::size_t k = 0; k < std::size_t(n); ++k) {
+    const std::size_t a = std::size_t(all_ints[4 * k]);
+    whole.id[a] = all_ints[4 * k];
+    whole.material[a] = int(all_ints[4 * k + 1]);
+    whole.species[a] = int(all_ints[4 * k + 2]);
+    whole.layer[a] = int(all_ints[4 * k + 3]);
+    whole.x[a] = Vec3(all_reals[4 * k], all_reals[4 * k + 1], all_reals[4 * k + 2]);
+    whole.radius[a] = all_reals[4 * k + 3];
+  }
+  return whole;
+}
 
 }  // namespace
 
@@ -421,33 +701,55 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   SINTER_VERIFY(set.initial_porosity > set.porosity && set.initial_porosity < 1, InputError,
                 "initial (placement) porosity must be between the green porosity and 1");
   SINTER_VERIFY(!layers.empty(), InputError, "the packing has no layers");
-  Rng rng(set.seed);
+  const bool tiled = set.placement == Placement::Tiled;
   Sample s;
   s.box.lx = set.lx;
   s.box.ly = set.ly;
   s.box.periodic_xy = true;
   const double area = set.lx * set.ly;
-  std::int64_t next_id = 0;
-  int species_offset = 0;
-  std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
   const std::vector<std::vector<long>> all_counts = stack_counts(layers, mats, set);
-  for (std::size_t l = 0; l < layers.size(); ++l) {
-    const Layer& layer = layers[l];
-    const std::vector<long>& counts = all_counts[l];
-    for (std::size_t k = 0; k < layer.species.size(); ++k)
-      for (long q = 0; q < counts[k]; ++q) {
-        const double r = 0.5 * layer.species[k].draw_diameter(rng);
-        s.p.add(next_id++, Vec3::Zero(), r, layer.species[k].material, species_offset + int(k), int(l));
-        const double v = 4.0 / 3.0 * M_PI * r * r * r;
-        v_all[l] += v;
-        if (!is_fugitive(mats, layer.species[k].material)) v_keep[l] += v;
-      }
-    species_offset += int(layer.species.size());
-    SINTER_VERIFY(v_keep[l] > 0, InputError, "layer " << l << " has no non-fugitive particles");
+  // The particles' draws in id order, each passed to visit(id, r, material, species, layer). A
+  // sequential placement keeps them all (every rank); a tiled one draws them three times, keeping
+  // only sums, counts, and at last this rank's tiles' particles, so no rank holds the whole sample.
+  auto draw = [&](Rng& rng, auto&& visit) {
+    std::int64_t id = 0;
+    int species_offset = 0;
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      const Layer& layer = layers[l];
+      for (std::size_t k = 0; k < layer.species.size(); ++k)
+        for (long q = 0; q < all_counts[l][k]; ++q)
+          visit(id++, 0.5 * layer.species[k].draw_diameter(rng), layer.species[k].material, species_offset + int(k),
+                int(l));
+      species_offset += int(layer.species.size());
+    }
+  };
+  std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
+  long n = 0;
+  double r_sum = 0.0, r_max = 0.0;
+  auto tally = [&](std::int64_t, double r, int mat, int, int l) {
+    const double v = 4.0 / 3.0 * M_PI * r * r * r;
+    v_all[std::size_t(l)] += v;
+    if (!is_fugitive(mats, mat)) v_keep[std::size_t(l)] += v;
+    r_sum += r;
+    r_max = std::max(r_max, r);
+    ++n;
+  };
+  Rng rng(set.seed);
+  if (tiled) {
+    Rng first(set.seed);
+    draw(first, tally);
+  } else {
+    draw(rng, [&](std::int64_t id, double r, int mat, int spec, int l) {
+      s.p.add(id, Vec3::Zero(), r, mat, spec, l);
+      tally(id, r, mat, spec, l);
+    });
   }
-  SINTER_VERIFY(s.p.size() > 0, InputError, "the packing has no particles");
-  SINTER_VERIFY(2.0 * s.max_radius() * 3.0 <= std::min(set.lx, set.ly), InputError,
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    SINTER_VERIFY(v_keep[l] > 0, InputError, "layer " << l << " has no non-fugitive particles");
+  SINTER_VERIFY(n > 0, InputError, "the packing has no particles");
+  SINTER_VERIFY(2.0 * r_max * 3.0 <= std::min(set.lx, set.ly), InputError,
                 "box lateral size must be at least 3 largest-particle diameters");
+  const double mean_r = tiled ? r_sum / double(n) : s.mean_radius();  // the same sum, in id order
   // Each layer's band is proportional to the volume that stays, so that one affine compaction of
   // the whole stack brings every layer to the green porosity (after pore-former removal).
   double keep_total = 0.0;
@@ -465,8 +767,7 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
                                                << " (with pore formers) would fill "
                                                << v_all[l] / (area * h_final * w) << " of its thickness");
   }
-  SINTER_VERIFY(h_final > 2.0 * s.max_radius(), InputError,
-                "green height " << h_final << " m is smaller than one particle diameter");
+  SINTER_VERIFY(h_final > 2.0 * r_max, InputError, "green height " << h_final << " m is smaller than one particle diameter");
   // Placement ranges of the centres: pore formers stay inside their layer's band (by 1.25 r / f, f the
   // compaction ratio, so that they are still inside after the affine compaction, which moves centres
   // but keeps radii, with a quarter radius for the rearrangement); the others may straddle the band
@@ -474,28 +775,77 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   const double f_compact = h_final / h_place;
   std::vector<double> band_lo(layers.size() + 1, 0.0);
   for (std::size_t l = 0; l < layers.size(); ++l) band_lo[l + 1] = band_lo[l] + h_place * v_keep[l] / keep_total;
-  std::vector<double> zlo(s.p.size()), zhi(s.p.size());
-  for (std::size_t a = 0; a < s.p.size(); ++a) {
-    const std::size_t l = std::size_t(s.p.layer[a]);
-    const double r = s.p.radius[a];
-    if (is_fugitive(mats, s.p.material[a])) {
-      zlo[a] = l == 0 ? r : band_lo[l] + 1.25 * r / f_compact;
-      zhi[a] = l + 1 == layers.size() ? h_place - r : band_lo[l + 1] - 1.25 * r / f_compact;
-      SINTER_VERIFY(zhi[a] >= zlo[a], InputError,
+  auto centre_range = [&](double r, int mat, int layer, double& lo, double& hi) {
+    const std::size_t l = std::size_t(layer);
+    if (is_fugitive(mats, mat)) {
+      lo = l == 0 ? r : band_lo[l] + 1.25 * r / f_compact;
+      hi = l + 1 == layers.size() ? h_place - r : band_lo[l + 1] - 1.25 * r / f_compact;
+      SINTER_VERIFY(hi >= lo, InputError,
                     "layer " << l << " is thinner than the diameter of its pore formers (" << 2 * r << " m)");
     } else {
-      zlo[a] = std::max(r, band_lo[l]);
-      zhi[a] = std::min(h_place - r, band_lo[l + 1]);
-      if (zhi[a] < zlo[a]) zhi[a] = zlo[a];
+      lo = std::max(r, band_lo[l]);
+      hi = std::min(h_place - r, band_lo[l + 1]);
+      if (hi < lo) hi = lo;
     }
+  };
+  if (!tiled) {
+    std::vector<double> zlo(s.p.size()), zhi(s.p.size());
+    for (std::size_t a = 0; a < s.p.size(); ++a) centre_range(s.p.radius[a], s.p.material[a], s.p.layer[a], zlo[a], zhi[a]);
+    place_random(s, h_place, zlo, zhi, rng);
+    if (!group.serial()) {
+      // Ownership for the whole packing: equal shares of the particles in order of their placed
+      // height (compaction keeps that order roughly, so few pairs join two ranks).
+      std::vector<std::size_t> by_z(s.p.size());
+      std::iota(by_z.begin(), by_z.end(), 0);
+      std::stable_sort(by_z.begin(), by_z.end(), [&](auto a, auto b) { return s.p.x[a].z() < s.p.x[b].z(); });
+      std::vector<bool> keep(s.p.size());
+      for (std::size_t q = 0; q < by_z.size(); ++q)
+        keep[by_z[q]] = int(std::size_t(group.size()) * q / by_z.size()) == group.rank();
+      s.p.filter(keep);
+    }
+  } else {
+    // Each particle's tile: the one holding a provisional centre drawn uniformly in its range (from
+    // a stream of its own), so that the particles go to the tiles as uniform placement would put
+    // them; the tiles go to the ranks in consecutive ranges of near-equal particle counts.
+    const Tiles tiles(set.lx, set.ly, h_place, r_max, n);
+    auto tile_of = [&](Rng& where, double r, int mat, int layer) {
+      double lo, hi;
+      centre_range(r, mat, layer, lo, hi);
+      const double x = where.uniform() * set.lx, y = where.uniform() * set.ly, z = where.uniform(lo, hi);
+      return tiles.of(Vec3(x, y, z));
+    };
+    std::vector<long> per_tile(std::size_t(tiles.count()), 0);
+    {
+      Rng again(set.seed), where(stream_seed(set.seed, ~0ull));
+      draw(again, [&](std::int64_t, double r, int mat, int, int l) { ++per_tile[std::size_t(tile_of(where, r, mat, l))]; });
+    }
+    std::vector<int> owner(per_tile.size());
+    long before = 0;
+    for (std::size_t t = 0; t < per_tile.size(); ++t) {
+      const double mid = double(before) + 0.5 * double(per_tile[t]);
+      owner[t] = std::min(group.size() - 1, int(mid * group.size() / double(n)));
+      before += per_tile[t];
+    }
+    std::vector<int> tile;
+    std::vector<double> zlo, zhi;
+    Rng last(set.seed), where(stream_seed(set.seed, ~0ull));
+    draw(last, [&](std::int64_t id, double r, int mat, int spec, int l) {
+      const int t = tile_of(where, r, mat, l);
+      if (owner[std::size_t(t)] != group.rank()) return;
+      s.p.add(id, Vec3::Zero(), r, mat, spec, l);
+      tile.push_back(t);
+      zlo.push_back(0.0);
+      zhi.push_back(0.0);
+      centre_range(r, mat, l, zlo.back(), zhi.back());
+    });
+    place_tiled(s.p, tile, zlo, zhi, tiles, owner, set.lx, set.ly, h_place, r_max, set.seed, group);
   }
-  place_random(s, h_place, zlo, zhi, rng);
 
   RepulsionLaw law{set.law};
-  std::vector<double> softness(s.p.size(), 1.0);
-  for (std::size_t a = 0; a < s.p.size(); ++a)
-    if (is_fugitive(mats, s.p.material[a])) softness[a] = set.pore_former_stiffness;
-  Relaxer relax(s, law, softness, group);
+  std::vector<double> soft_of_material(mats.items.size(), 1.0);
+  for (std::size_t m = 0; m < mats.items.size(); ++m)
+    if (is_fugitive(mats, int(m))) soft_of_material[m] = set.pore_former_stiffness;
+  Relaxer relax(s, law, soft_of_material, mean_r, r_max, n, group);
   relax.set_momentum(set.momentum);
   relax.rebuild();
   double top = h_place;
@@ -515,17 +865,20 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     relax.sweep(top);
     worst = relax.measure(top, &overlap);
   }
+  const long bonded = relax.bonded_pairs();
+  relax.drop_ghosts();
   for (auto& x : s.p.x) {
     x.x() -= set.lx * std::floor(x.x() / set.lx);
     x.y() -= set.ly * std::floor(x.y() / set.ly);
   }
+  if (!group.serial()) s.p = gather_in_id_order(s.p, n, group);
   s.box.top_z = top;
   if (rep) {
     rep->porosity = 1.0 - keep_total / (area * top);
     rep->residual = worst;
     rep->max_overlap = overlap;
     rep->sweeps = sweeps;
-    rep->bonded_pairs = relax.bonded_pairs();
+    rep->bonded_pairs = bonded;
     rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return s;

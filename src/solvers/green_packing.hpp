@@ -13,6 +13,11 @@
 
 namespace sinter {
 
+/// How the random placement puts the particles in the box: one sequence over the whole box
+/// (largest first), or tile by tile (docs/method.md "Green packing"), which spreads over processes
+/// and gives the same packing on any number of them.
+enum class Placement { Sequential, Tiled };
+
 /// Settings of the packing stage.
 struct PackingSettings {
   double lx = 0.0, ly = 0.0;       ///< lateral box size, m
@@ -27,6 +32,7 @@ struct PackingSettings {
   double tolerance = 1e-2;         ///< relaxed when max |net force| / (k R) is below this
   double momentum = 0.0;           ///< heavy-ball momentum of the relaxation (0 = plain Jacobi), < 1
   double pore_former_stiffness = 0.02; ///< compaction stiffness of fugitive particles relative to the powder's
+  Placement placement = Placement::Sequential;
   RepulsionParams law;
 };
 
@@ -53,9 +59,10 @@ std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, co
 /// and z = top): random placement of each layer in its own band, then one affine compaction of the
 /// whole stack, so every layer reaches set.porosity after pore-former removal. Pore formers are
 /// placed wholly inside their layer's band. Particles carry their layer index and a species index
-/// counted over all layers in order. On a group of several processes the relaxation sweeps are split
-/// over them (each moves a slab of the particles) and every process returns the serial packing, bit
-/// for bit (collective; the placement is done by every process alike).
+/// counted over all layers in order, and ids 0..N−1 in the order of the draws; the result is in id
+/// order. On a group of several processes each process places (Placement::Tiled; with Sequential
+/// every process places the whole) and relaxes its own particles, with copies of the others' within
+/// reach, and every process returns the packing of one process, bit for bit (collective).
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
                   PackingReport* rep, const ProcessGroup& group = ProcessGroup());
 
