@@ -620,9 +620,12 @@ TEST(Distributed, ASnapshotReadByRangesIsTheShareOfTheWholeState) {
   }
 }
 
-// The packing relaxation split over the ranks (each moves a slab of the particles, sums each
-// particle's corrections in the serial order) returns the serial packing bit for bit, on every rank:
-// a two-layer stack with a pore former in the upper layer, with plain Jacobi and with momentum.
+// The packing split over the ranks (each relaxes its own particles with ghosts of the others', sums
+// each particle's corrections in the serial order) returns the serial packing bit for bit, on every
+// rank: a two-layer stack with a pore former in the upper layer, with plain Jacobi and with
+// momentum; placed sequentially (every rank places the whole), or tile by tile (each rank its own
+// tiles: ~50 particles each, so every rank has several and ghosts from the others; or one tile for
+// the whole, so that all but one rank place nothing and start the relaxation without particles).
 TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
   const ProcessGroup g = world();
   const MaterialTable mats = test::materials_with_pore_former();
@@ -639,13 +642,29 @@ TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
   PackingSettings set;
   set.lx = set.ly = 3.0e-6;
   set.seed = 11;
-  for (double momentum : {0.0, 0.5}) {
-    set.momentum = momentum;
+  struct Variant {
+    Placement placement;
+    long per_tile;
+    double momentum;
+  };
+  for (const Variant& v : {Variant{Placement::Sequential, 0, 0.0}, Variant{Placement::Sequential, 0, 0.5},
+                           Variant{Placement::Tiled, 50, 0.0}, Variant{Placement::Tiled, 50, 0.5},
+                           Variant{Placement::Tiled, 100000, 0.0}}) {
+    set.placement = v.placement;
+    set.tile_particles = v.per_tile;
+    set.momentum = v.momentum;
+    const std::string what = std::string(v.placement == Placement::Tiled ? "tiled " : "sequential ") +
+                             std::to_string(v.per_tile) + ", momentum " + std::to_string(v.momentum);
     PackingReport rs, rd;
     const Sample a = pack_stack({lower, upper}, mats, set, &rs);
     const Sample b = pack_stack({lower, upper}, mats, set, &rd, g);
     ASSERT_EQ(b.p.size(), a.p.size());
-    EXPECT_EQ(b.p.x, a.p.x) << "momentum " << momentum;
+    EXPECT_EQ(b.p.x, a.p.x) << what;
+    EXPECT_EQ(b.p.id, a.p.id);
+    EXPECT_EQ(b.p.radius, a.p.radius);
+    EXPECT_EQ(b.p.material, a.p.material);
+    EXPECT_EQ(b.p.species, a.p.species);
+    EXPECT_EQ(b.p.layer, a.p.layer);
     EXPECT_EQ(b.box.top_z, a.box.top_z);
     EXPECT_EQ(rd.sweeps, rs.sweeps);
     EXPECT_EQ(rd.residual, rs.residual);

@@ -88,3 +88,87 @@ TEST(Packing, SpeciesCountsFromTotalOrVolume) {
   EXPECT_EQ(n[0] + n[1], 1000);
   EXPECT_NEAR(double(n[0]) / 1000.0, 0.65, 0.002);  // equal mean volumes: number = volume fraction
 }
+
+namespace {
+/// A tiled packing of n particles (tiles of about per_tile particles) with the settings of test::packed.
+Sample tiled(long n, double lateral, long per_tile, PackingReport* rep, PackingSettings ps = PackingSettings()) {
+  ps.lx = ps.ly = lateral;
+  ps.n_particles = n;
+  ps.seed = 11;
+  ps.placement = Placement::Tiled;
+  ps.tile_particles = per_tile;
+  return pack_layer(test::nio_ysz_layer(), test::two_materials(), ps, rep);
+}
+/// Largest overlap h / R* of any pair (brute force, minimum image in x and y).
+double largest_overlap(const Sample& s) {
+  double worst = -1.0;
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    for (std::size_t j = i + 1; j < s.p.size(); ++j) {
+      Vec3 d = s.p.x[j] - s.p.x[i];
+      d.x() -= s.box.lx * std::round(d.x() / s.box.lx);
+      d.y() -= s.box.ly * std::round(d.y() / s.box.ly);
+      const double ri = s.p.radius[i], rj = s.p.radius[j];
+      worst = std::max(worst, (ri + rj - d.norm()) / (ri * rj / (ri + rj)));
+    }
+  return worst;
+}
+}  // namespace
+
+// The tiled placement (tiles of ~60 particles: 2 x 2 x 3 of them here, all 8 colours used) leaves no
+// pair overlapping: compacted by 0.05 % without relaxation, the largest overlap is below 1e-3 R*
+// for both placements, and its particles are the sequential placement's (same draws, same ids).
+TEST(Packing, TiledPlacementLeavesNoOverlap) {
+  PackingSettings ps;
+  ps.initial_porosity = 0.8;
+  ps.porosity = 0.7999;
+  ps.compaction_steps = 1;
+  ps.relax_iterations = 0;
+  ps.final_iterations = 0;
+  PackingReport rep;
+  const Sample t = tiled(800, 3.5e-6, 60, &rep, ps);
+  ps.placement = Placement::Sequential;
+  ps.lx = ps.ly = 3.5e-6;
+  ps.n_particles = 800;
+  ps.seed = 11;
+  const Sample q = pack_layer(test::nio_ysz_layer(), test::two_materials(), ps, nullptr);
+  ASSERT_EQ(t.p.size(), 800u);
+  EXPECT_LT(largest_overlap(t), 1e-3);
+  EXPECT_LT(largest_overlap(q), 1e-3);
+  EXPECT_LT(rep.max_overlap, 1e-3);
+  EXPECT_EQ(t.p.radius, q.p.radius);
+  EXPECT_EQ(t.p.material, q.p.material);
+  for (std::size_t a = 0; a < t.p.size(); ++a) EXPECT_EQ(t.p.id[a], std::int64_t(a));
+  EXPECT_NE(t.p.x, q.p.x);
+  // Uniform in z: each third of the height holds a third of the particles (within 4 standard deviations).
+  int third[3] = {0, 0, 0};
+  for (const Vec3& x : t.p.x) ++third[std::min(2, int(3 * x.z() / t.box.top_z))];
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(third[k], 800.0 / 3, 4 * std::sqrt(800 * 2.0 / 9)) << k;
+}
+
+// A tiled packing reaches the same green state as the sequential one, statistically: the target
+// porosity (exact, and on the voxel union), bounded overlaps, the bonded pairs per particle and the
+// solid fraction of the lower and upper halves within a few per cent of the sequential packing's.
+TEST(Packing, TiledPackingIsStatisticallyTheSequentialOne) {
+  PackingReport rt;
+  const Sample t = tiled(800, 3.5e-6, 60, &rt);
+  const Sample& q = packing().s;
+  const PackingReport& rq = packing().rep;
+  EXPECT_NEAR(rt.porosity, 0.5, 1e-12);
+  EXPECT_EQ(t.box.top_z, q.box.top_z);  // the same particles: the same green height
+  EXPECT_LT(rt.residual, 1e-2);
+  EXPECT_LT(rt.max_overlap, 2 * rq.max_overlap) << rq.max_overlap;
+  std::printf("tiled: overlap %g residual %g bonded %ld sweeps %d; sequential %g %g %ld %d\n", rt.max_overlap, rt.residual, rt.bonded_pairs, rt.sweeps, rq.max_overlap, rq.residual, rq.bonded_pairs, rq.sweeps);
+  EXPECT_NEAR(double(rt.bonded_pairs) / double(rq.bonded_pairs), 1.0, 0.05);
+  PorosityMeter m;
+  const double v = 2 * q.mean_radius() / 16.0;
+  EXPECT_NEAR(m.porosity(t, measuring_region(t, 0, 0), v), m.porosity(q, measuring_region(q, 0, 0), v), 5e-3);
+  for (int half = 0; half < 2; ++half) {
+    auto solid = [&](const Sample& s) {
+      Region r = measuring_region(s, 0, 0);
+      r.lo.z() = half * 0.5 * s.box.top_z;
+      r.hi.z() = (half + 1) * 0.5 * s.box.top_z;
+      return 1.0 - m.porosity(s, r, v);
+    };
+    EXPECT_NEAR(solid(t), solid(q), 0.02) << "half " << half;
+  }
+}

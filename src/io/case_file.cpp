@@ -232,6 +232,8 @@ CaseSettings load_case(const std::string& path) {
   if (cs.packing.momentum >= 1) pk.fail("momentum", "must be < 1");
   cs.packing.pore_former_stiffness = positive(pk, "pore_former_stiffness", cs.packing.pore_former_stiffness);
   if (cs.packing.pore_former_stiffness > 1) pk.fail("pore_former_stiffness", "must be <= 1 (relative to the powder)");
+  cs.packing.placement =
+      pk.choice("placement", "sequential", {"sequential", "tiled"}) == "tiled" ? Placement::Tiled : Placement::Sequential;
   cs.packing.law.adhesion_overlap = positive(pk, "adhesion_overlap", 0.005);
   cs.packing.law.break_gap = positive(pk, "bond_break_gap", 0.05);
   pk.check_unknown();

@@ -155,14 +155,14 @@ double interval_gap(double lo, double hi, double b_lo, double b_hi, double perio
 }
 
 /// The tiles of the tiled placement: a grid of boxes over [0, lx) × [0, ly) × [0, h], at least one
-/// largest diameter wide, of about 512 particles each, an even number along a periodic axis (or one).
+/// largest diameter wide, of about `per_tile` particles each, an even number along a periodic axis (or one).
 /// Tile t = (tz·ny + ty)·nx + tx; its colour (the parities of tx, ty, tz) says in which of 8 phases
 /// it is placed: two tiles of one colour are a tile apart, so no particle of one reaches the other.
 struct Tiles {
   int nx = 1, ny = 1, nz = 1;
   double wx = 0, wy = 0, wz = 0;  ///< tile size, m
-  Tiles(double lx, double ly, double h, double r_max, long n) {
-    const double edge = std::max(2.0 * r_max, std::cbrt(lx * ly * h * 512.0 / double(std::max(n, 1L))));
+  Tiles(double lx, double ly, double h, double r_max, long n, long per_tile) {
+    const double edge = std::max(2.0 * r_max, std::cbrt(lx * ly * h * double(per_tile) / double(std::max(n, 1L))));
     auto count = [&](double len, bool periodic) {
       int k = std::max(1, int(std::floor(len / edge)));
       if (periodic && k > 2 && k % 2) --k;
@@ -807,7 +807,7 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     // Each particle's tile: the one holding a provisional centre drawn uniformly in its range (from
     // a stream of its own), so that the particles go to the tiles as uniform placement would put
     // them; the tiles go to the ranks in consecutive ranges of near-equal particle counts.
-    const Tiles tiles(set.lx, set.ly, h_place, r_max, n);
+    const Tiles tiles(set.lx, set.ly, h_place, r_max, n, std::max(1L, set.tile_particles));
     auto tile_of = [&](Rng& where, double r, int mat, int layer) {
       double lo, hi;
       centre_range(r, mat, layer, lo, hi);

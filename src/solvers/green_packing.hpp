@@ -33,6 +33,7 @@ struct PackingSettings {
   double momentum = 0.0;           ///< heavy-ball momentum of the relaxation (0 = plain Jacobi), < 1
   double pore_former_stiffness = 0.02; ///< compaction stiffness of fugitive particles relative to the powder's
   Placement placement = Placement::Sequential;
+  long tile_particles = 512;       ///< particles per tile of the tiled placement (about; the tiles are at least a largest diameter wide)
   RepulsionParams law;
 };
 
