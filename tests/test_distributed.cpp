@@ -624,7 +624,8 @@ TEST(Distributed, ASnapshotReadByRangesIsTheShareOfTheWholeState) {
 // each particle's corrections in the serial order) returns the serial packing bit for bit, on every
 // rank: a two-layer stack with a pore former in the upper layer, with plain Jacobi and with
 // momentum; placed sequentially (every rank places the whole), or tile by tile (each rank its own
-// tiles: ~50 particles each, so every rank has several and ghosts from the others; or one tile for
+// tiles: ~5 particles each, 2 x 2 x 18 tiles, so every rank has many and the placement of each
+// checks the others' neighbour tiles, periodic ones included; or one tile for
 // the whole, so that all but one rank place nothing and start the relaxation without particles).
 TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
   const ProcessGroup g = world();
@@ -648,7 +649,7 @@ TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
     double momentum;
   };
   for (const Variant& v : {Variant{Placement::Sequential, 0, 0.0}, Variant{Placement::Sequential, 0, 0.5},
-                           Variant{Placement::Tiled, 50, 0.0}, Variant{Placement::Tiled, 50, 0.5},
+                           Variant{Placement::Tiled, 5, 0.0}, Variant{Placement::Tiled, 5, 0.5},
                            Variant{Placement::Tiled, 100000, 0.0}}) {
     set.placement = v.placement;
     set.tile_particles = v.per_tile;
