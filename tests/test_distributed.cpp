@@ -419,6 +419,49 @@ TEST(Distributed, AnalysisOfSharesIsTheSerialAnalysis) {
   }
 }
 
+// The same for a green state (periodic in x and y, no network: the contacts are the overlaps):
+// the ghosts of a share include the images across the periodic boundaries, so that the pairs across
+// them, the clusters they join and the voxels the spheres reach there are the serial ones.
+TEST(Distributed, AnalysisOfPeriodicSharesIsTheSerialAnalysis) {
+  const ProcessGroup g = world();
+  Sample s = test::packed(500, 3.0e-6, 7);
+  ASSERT_TRUE(s.box.periodic_xy);
+  s.p.reorder(spatial_order(s));
+  const MaterialTable mats = test::materials_with_pore_former();
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
+    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
+    s.p.species[k] = int(k % 3 == 0);
+  }
+  AnalysisSettings set;
+  const ContactNetwork none;
+  const GreenReference green = green_reference(s, mats, set);
+  const MicrostructureReport a = analyze_microstructure(s, none, mats, set, &green);
+  Sample sh;
+  ContactNetwork shn;
+  make_share(s, none, g, 3.0 * s.max_radius(), sh, shn);
+  const MicrostructureReport b = analyze_microstructure(sh, shn, mats, set, &green, g);
+  expect_report_is(b, a);
+  EXPECT_NEAR(b.height, a.height, 1e-13 * a.height);
+  EXPECT_EQ(b.extent_x, a.extent_x);
+  const GreenReference gb = green_reference(sh, mats, set, g);
+  EXPECT_EQ(gb.porosity, green.porosity);
+  // Pairs across the periodic boundaries are there: without their images the ghosts would miss them.
+  long across = 0;
+  for (std::size_t i = 0; i < s.p.size(); ++i)
+    for (std::size_t j = i + 1; j < s.p.size(); ++j) {
+      const Vec3 d = s.p.x[j] - s.p.x[i];
+      const double rr = s.p.radius[i] + s.p.radius[j];
+      if (std::abs(d.x()) > 0.5 * s.box.lx || std::abs(d.y()) > 0.5 * s.box.ly) {
+        Vec3 m = d;
+        m.x() -= s.box.lx * std::round(m.x() / s.box.lx);
+        m.y() -= s.box.ly * std::round(m.y() / s.box.ly);
+        across += m.norm() < rr;
+      }
+    }
+  EXPECT_GT(across, 20);
+}
+
 namespace {
 /// Expects got to hold exactly want's contacts, in want's order.
 void expect_same_network(const ContactNetwork& got, const ContactNetwork& want) {

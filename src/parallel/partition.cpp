@@ -19,12 +19,15 @@ struct GhostRecord {
   int node, material, species, layer;
 };
 
-/// Distance (m) from point p to the box [lo, hi] (0 inside; +inf for an empty box).
-double box_distance(const Vec3& p, const double* lo, const double* hi) {
+/// Distance (m) from point p to the box [lo, hi] (0 inside; +inf for an empty box); with periods
+/// (a periodic x and y: the box's lx, ly; 0 otherwise) over the images p ± period too.
+double box_distance(const Vec3& p, const double* lo, const double* hi, const double* period) {
   if (lo[0] > hi[0]) return std::numeric_limits<double>::infinity();
   double d2 = 0.0;
   for (int k = 0; k < 3; ++k) {
-    const double e = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
+    double e = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
+    if (period[k] > 0)
+      for (double v : {p[k] - period[k], p[k] + period[k]}) e = std::min(e, std::max({lo[k] - v, 0.0, v - hi[k]}));
     d2 += e * e;
   }
   return std::sqrt(d2);
@@ -65,6 +68,8 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
       box[std::size_t(k + 3)] = std::max(box[std::size_t(k + 3)], p.x[std::size_t(a)][k]);
     }
   const std::vector<double> boxes = group.all_of(box);
+  const bool periodic = s.box.periodic_xy;  // a green state: x and y wrap on [0, lx) x [0, ly)
+  const double period[3] = {periodic ? s.box.lx : 0.0, periodic ? s.box.ly : 0.0, 0.0};
   const int P = group.size();
   std::vector<std::vector<char>> send(static_cast<std::size_t>(P)), send_values(static_cast<std::size_t>(P));
   for (int q = 0; q < P; ++q) {
@@ -73,7 +78,7 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     const double* hi = lo + 3;
     for (int a = 0; a < n_own; ++a) {
       const std::size_t k = std::size_t(a);
-      if (box_distance(p.x[k], lo, hi) > halo) continue;
+      if (box_distance(p.x[k], lo, hi, period) > halo) continue;
       const GhostRecord g{p.id[k], p.x[k].x(), p.x[k].y(), p.x[k].z(), p.radius[k], sh.owned_begin + a, p.material[k],
                           p.species[k], p.layer[k]};
       put_bytes(send[std::size_t(q)], g);
@@ -92,7 +97,7 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     std::vector<Vec3> pts(p.x.begin(), p.x.end());
     for (const GhostRecord& g : cand) pts.emplace_back(g.x, g.y, g.z);
     CellList cells;
-    cells.build(pts, halo, false, 0.0, 0.0);
+    cells.build(pts, halo, periodic, s.box.lx, s.box.ly);
     const double h2 = halo * halo;
     cells.for_each_pair(pts, [&](int a, int b, const Vec3& d) {
       if ((a < n_own) == (b < n_own) || d.squaredNorm() > h2) return;
@@ -200,7 +205,6 @@ void owned_part(const Sample& whole, const ContactNetwork& whole_net, const Proc
 void complete_share(Sample& s, ContactNetwork& net, const ProcessGroup& group, double halo) {
   SINTER_VERIFY(s.share.active && int(s.p.size()) == s.share.n_owned, std::logic_error,
                 "complete_share: a share of owned particles only expected");
-  SINTER_VERIFY(!s.box.periodic_xy, std::logic_error, "a distributed sample must not be periodic");
   const std::vector<int> gi = net.i, gj = net.j;
   rebuild_ghosts(s, net, gi, gj, group, halo);
   sort_contacts_globally(s, net);  // the order a share has after every stop
