@@ -421,10 +421,11 @@ TEST(Distributed, AnalysisOfSharesIsTheSerialAnalysis) {
 
 // The same for a green state (periodic in x and y, no network: the contacts are the overlaps):
 // the ghosts of a share include the images across the periodic boundaries, so that the pairs across
-// them, the clusters they join and the voxels the spheres reach there are the serial ones.
+// them, the clusters they join and the voxels the spheres reach there are the serial ones (the
+// sample is 12 x 12 x 7 mean diameters, so that each rank's part spans only some of x or y).
 TEST(Distributed, AnalysisOfPeriodicSharesIsTheSerialAnalysis) {
   const ProcessGroup g = world();
-  Sample s = test::packed(500, 3.0e-6, 7);
+  Sample s = test::packed(1000, 6.0e-6, 7);  // wide and flat: the ranks' parts do not span x or y
   ASSERT_TRUE(s.box.periodic_xy);
   s.p.reorder(spatial_order(s));
   const MaterialTable mats = test::materials_with_pore_former();

@@ -33,16 +33,12 @@ std::string quoted(const std::string& s) {
   return q + "'";
 }
 
-/// Reads a snapshot to analyse: on several processes a state with free lateral surfaces (sintered,
-/// reduced) by ranges into shares (each rank its own particles, their ghosts and contacts: no rank
-/// holds the whole), a periodic (green) one whole on every rank; on one process whole.
+/// Reads a snapshot to analyse: on several processes by ranges into shares (each rank its own
+/// particles, their ghosts, with their images across the periodic boundaries of a green state, and
+/// contacts: no rank holds the whole); on one process whole.
 void read_analysed_state(const std::string& path, const ProcessGroup& group, Sample& s, ContactNetwork& net,
                          MaterialTable& mats, SnapshotMeta& meta) {
-  bool periodic = true;
-  std::size_t n = 0;
-  double time = 0.0;
-  if (!group.serial()) read_snapshot_header(path, n, time, nullptr, &periodic);
-  if (group.serial() || periodic) return read_snapshot(path, s, net, mats, meta);
+  if (group.serial()) return read_snapshot(path, s, net, mats, meta);
   read_snapshot_part(path, group, s, net, mats, meta);
   complete_share(s, net, group, 3.0 * s.max_radius());  // the contact reach of the overlaps, and a margin
 }
