@@ -8,7 +8,8 @@
 # cleanly and the run resumes once there is room; a numerical failure writes the last good state
 # from the ranks' shares; the pore-former bilayer on 3 processes has the serial per-layer history;
 # the reduction on 2 and 3 processes (each rank reducing its share of the state) follows the serial
-# one; `sinter analyze` on 2 and 3 processes gives the serial metrics;
+# one; `sinter analyze` on 2 and 3 processes gives the serial metrics; the packing ends in shares
+# (no rank holds the whole), and a tiled placement on 3 processes gives the serial green state;
 # a serial backend on several processes is refused with a clear error.
 #   distributed_run.sh SINTER SNAPSHOT_EQUAL SOURCE_DIR TMP_DIR
 set -euo pipefail
@@ -33,6 +34,22 @@ for np in 2 3; do
   grep -Eq "distributed state: [1-9][0-9]* ghost fetches" "$tmp/np$np/log.txt" ||
     { echo "no ghost fetch on $np processes"; exit 1; }
 done
+
+# No rank held the whole packing: each placed the whole sample (the case's sequential placement),
+# kept and relaxed its own particles, and wrote and analysed its share of the green state.
+for np in 2 3; do
+  grep -q "holds its share of the green state" "$tmp/np$np/log.txt" ||
+    { echo "the packing on $np processes ended in the whole state"; exit 1; }
+done
+# The tiled placement: each rank places only its own tiles; the green state is the serial one bit
+# for bit on 3 processes, and the run reaches the serial last stop.
+mkdir -p "$tmp/tiled"
+sed -e 's/^\[packing\]/[packing]\nplacement = "tiled"/' "$tmp/case/case.toml" > "$tmp/tiled/case.toml"
+grep -q 'placement = "tiled"' "$tmp/tiled/case.toml"
+for np in 1 3; do run "$np" "$tmp/tiled/np$np" run "$tmp/tiled"; done
+grep -q "each process placed and relaxed its own tiles" "$tmp/tiled/np3/log.txt"
+"$equal" "$tmp/tiled/np1/snapshots/000_green.h5" "$tmp/tiled/np3/snapshots/000_green.h5"
+"$equal" "$tmp/tiled/np1/snapshots/003_stop.h5" "$tmp/tiled/np3/snapshots/003_stop.h5" 1e-8
 
 # Porosity (column 5) and normalized time (column 3) at every step, against the serial run.
 python3 - "$tmp" <<'PY'
@@ -61,8 +78,9 @@ for solver in "-ksp_type preonly -pc_type lu -pc_factor_mat_solver_type mumps" \
   "${mpi[@]}" -n 2 "$sinter" run "$tmp/case" --output "$tmp/solver" --quiet --no-figures -- $solver
   "$equal" "$tmp/np1/snapshots/003_stop.h5" "$tmp/solver/snapshots/003_stop.h5" 1e-8
 done
+# The green state written from the ranks' shares is the serial one.
 cmp "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5" > /dev/null ||
-  "$equal" "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5"  # packing is the same on every rank
+  "$equal" "$tmp/np1/snapshots/000_green.h5" "$tmp/np2/snapshots/000_green.h5"
 
 # A stop written by 2 processes restarts on 1 and on 3 and reaches the same last stop.
 for np in 1 3; do
@@ -178,8 +196,8 @@ rc=$?
 set -e
 echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
 [ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
-# `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes (on shares of the sintered
-# states, the green state whole) equal the serial run's records (written as the run went) on the same
+# `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes (on shares of the green
+# and sintered states) equal the serial run's records (written as the run went) on the same
 # snapshots, to the 9 digits written; rank 0 alone writes.
 cp "$tmp/np1/analysis.csv" "$tmp/analysis_serial.csv"
 cp "$tmp/np1/snapshots/003_stop.section.csv" "$tmp/section_serial.csv"

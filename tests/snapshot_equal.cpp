@@ -1,6 +1,7 @@
 // snapshot_equal A.h5 B.h5 [REL]: exit 0 if the two snapshots hold the same state bit for bit (step,
 // time, plate, every particle's position and radius, every contact's pair, kind and bond radius, the
-// stage metadata), 1 with the first difference otherwise. Used by tests/kill_resume.sh.
+// stage metadata), 1 with the first difference otherwise; particles are matched by id (the same ids
+// in another row order compare equal). Used by tests/kill_resume.sh.
 // With REL > 0 the real numbers need only agree to REL: times, porosity and bond radii relatively,
 // positions and the plate to REL × the mean radius, indentations to REL × the mean radius; the
 // step, the particles and the set of contacts must still be the same (tests/distributed_run.sh).
@@ -51,6 +52,27 @@ int main(int argc, char** argv) {
   if (!same(a.time, b.time)) return differ("time", 0);
   if (!same_length(a.box.top_z, b.box.top_z)) return differ("plate height", 0);
   if (a.p.size() != b.p.size()) return differ("particle count", 0);
+  if (a.p.id != b.p.id) {
+    // The same particles in another row order (the format identifies particles by id, not by row):
+    // b's rows and contacts renumbered to a's order.
+    std::vector<std::pair<std::int64_t, std::size_t>> by_id(b.p.size());
+    for (std::size_t k = 0; k < b.p.size(); ++k) by_id[k] = {b.p.id[k], k};
+    std::sort(by_id.begin(), by_id.end());
+    std::vector<std::size_t> order(a.p.size());
+    std::vector<int> new_index(b.p.size());
+    for (std::size_t k = 0; k < a.p.size(); ++k) {
+      const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::make_pair(a.p.id[k], std::size_t(0)));
+      if (it == by_id.end() || it->first != a.p.id[k]) return differ("particle ids", long(k));
+      order[k] = it->second;
+      new_index[it->second] = int(k);
+    }
+    b.p.reorder(order);
+    for (std::size_t c = 0; c < nb.size(); ++c) {
+      nb.i[c] = new_index[std::size_t(nb.i[c])];
+      if (nb.j[c] >= 0) nb.j[c] = new_index[std::size_t(nb.j[c])];
+      if (nb.j[c] >= 0 && nb.j[c] < nb.i[c]) std::swap(nb.i[c], nb.j[c]);
+    }
+  }
   for (std::size_t k = 0; k < a.p.size(); ++k) {
     for (int c = 0; c < 3; ++c)
       if (!same_length(a.p.x[k][c], b.p.x[k][c])) return differ("position", long(k));

@@ -15,6 +15,7 @@
 #include "assembly/contact_detection.hpp"
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
+#include "app/pipeline.hpp"
 #include "assembly/null_space.hpp"
 #include "parallel/partition.hpp"
 #include "io/snapshot.hpp"
@@ -719,6 +720,62 @@ TEST(Distributed, PackingIsTheSerialPackingBitForBit) {
     Eigen::VectorXd flat(3 * Eigen::Index(b.p.size()));
     for (std::size_t k = 0; k < b.p.size(); ++k) flat.segment<3>(3 * Eigen::Index(k)) = b.p.x[k];
     EXPECT_EQ(spread_over_ranks(g, flat), 0.0);
+  }
+}
+
+// A fresh run's state without any rank holding the whole: the packing's parts go to their owners
+// in the green state's spatial order (pack_stage with sums), then prepare_sintering removes the
+// pore formers, sends each particle to its owner in the sintering numbering, fetches the ghosts and
+// finds the initial bonds; the result is bit for bit the share of the whole prepared on one process
+// (particles, numbering, ghosts, radii, contacts with a² and h), for both placements, with pore
+// formers (so that the two orders differ).
+TEST(Distributed, PreparedShareOfAPackingIsTheShareOfThePreparedWhole) {
+  const ProcessGroup g = world();
+  CaseSettings cs = load_case(test::case_path("nio-ysz-pf-small"));
+  for (auto& l : cs.layers) l.particles = 700;
+  for (const Placement placement : {Placement::Sequential, Placement::Tiled}) {
+    cs.packing.placement = placement;
+    cs.packing.tile_particles = 40;
+    cs.solver.backend = "cholmod";
+    Sample whole = pack_stage(cs, nullptr);
+    ContactNetwork whole_net;
+    prepare_sintering(whole, whole_net, cs, *make_stepper(cs));
+    cs.solver.backend = "petsc";
+    PackingSums sums;
+    Sample green = pack_stage(cs, nullptr, g, &sums, true);
+    ASSERT_TRUE(green.share.active);
+    EXPECT_EQ(whole_particles(green, g), sums.particles);
+    EXPECT_GT(sums.particles, sums.kept);  // pore formers
+    // The green share: the owner's rows of the whole packing in its spatial order (as pack_stage
+    // orders a whole packing).
+    Sample packed = pack_stage(cs, nullptr);
+    for (int a = 0; a < green.share.n_owned; ++a) {
+      EXPECT_EQ(green.p.id[std::size_t(a)], packed.p.id[std::size_t(green.share.owned_begin + a)]);
+      EXPECT_EQ(green.p.x[std::size_t(a)], packed.p.x[std::size_t(green.share.owned_begin + a)]);
+    }
+    auto stepper = make_stepper(cs, g);
+    ContactNetwork net;
+    prepare_sintering(green, net, cs, *stepper, g, sums.kept_radius / double(sums.kept));
+    Sample want;
+    ContactNetwork want_net;
+    make_share(whole, whole_net, g, dynamic_cast<QuasiStaticSinterer&>(*stepper).ghost_halo(green), want, want_net);
+    EXPECT_EQ(green.p.id, want.p.id) << int(placement);
+    EXPECT_EQ(green.p.x, want.p.x);
+    EXPECT_EQ(green.p.radius, want.p.radius);
+    EXPECT_EQ(green.p.material, want.p.material);
+    EXPECT_EQ(green.p.species, want.p.species);
+    EXPECT_EQ(green.p.layer, want.p.layer);
+    EXPECT_EQ(green.share.n_global, want.share.n_global);
+    EXPECT_EQ(green.share.owned_begin, want.share.owned_begin);
+    EXPECT_EQ(green.share.n_owned, want.share.n_owned);
+    EXPECT_EQ(green.share.ghost_node, want.share.ghost_node);
+    EXPECT_EQ(green.share.mean_radius, want.share.mean_radius);
+    EXPECT_EQ(green.share.max_radius, want.share.max_radius);
+    EXPECT_FALSE(green.box.periodic_xy);
+    EXPECT_EQ(green.box.top, want.box.top);
+    EXPECT_EQ(green.box.top_z, want.box.top_z);
+    EXPECT_GT(net.size(), 300u);
+    expect_same_network(net, want_net);
   }
 }
 

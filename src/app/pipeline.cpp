@@ -172,15 +172,19 @@ const char* kHistoryHeader =
     "t_solve_s,t_porosity_s";
 
 /// Sinters s from its current state through the remaining stops; writes snapshots and history.
+/// kept_mean_radius: for a share of a green state, the packing's mean radius without pore formers
+/// (prepare_sintering).
 int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
-                 const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
+                 const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures,
+                 double kept_mean_radius = 0.0) {
   const auto t_start = std::chrono::steady_clock::now();
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs, opt.group);
   stepper->inject_fault(opt.fault);
   const bool fresh = meta.stage == "green";
   const long resume_step = fresh ? -1 : s.step;
+  const bool prepared_share = fresh && s.share.active;  // a share of the green state, made whole below
   if (fresh) {
-    prepare_sintering(s, net, cs, *stepper);
+    prepare_sintering(s, net, cs, *stepper, opt.group, kept_mean_radius);
     meta.stage = "sintering";
     meta.stops_done = 0;
     meta.eps_rate = 0.0;
@@ -188,9 +192,10 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     stepper->set_dt_next(meta.dt_next);
   }
   // On several processes the implicit stepper works on each rank's share of the state (its own
-  // particles, their ghosts and contacts): made here from the whole state every rank packed or read,
-  // or from the owned part each rank read of a snapshot (read_state).
-  if (auto* q = dynamic_cast<QuasiStaticSinterer*>(stepper.get()); q && !opt.group.serial()) {
+  // particles, their ghosts and contacts): made here from the whole state every rank read (a green
+  // snapshot), or from the owned part each rank read of a snapshot (read_state); a fresh run's is
+  // made by prepare_sintering from the share of the packing.
+  if (auto* q = dynamic_cast<QuasiStaticSinterer*>(stepper.get()); q && !opt.group.serial() && !prepared_share) {
     if (!s.share.active) {
       Sample whole = std::move(s);
       ContactNetwork whole_net = std::move(net);
@@ -604,20 +609,36 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
         " ghost fetches after the first");
 }
 
-SnapshotMeta green_meta(const Sample& s, const std::string& hash) {
+/// The metadata of a green snapshot; solid_volume: the whole sample's (m^3).
+SnapshotMeta green_meta(const Sample& s, double solid_volume, const std::string& hash) {
   SnapshotMeta meta;
   meta.stage = "green";
   meta.case_hash = hash;
   meta.label = "green packing";
-  meta.porosity = 1.0 - s.solid_volume() / (s.box.lx * s.box.ly * s.box.top_z);
+  meta.porosity = 1.0 - solid_volume / (s.box.lx * s.box.ly * s.box.top_z);
   return meta;
 }
 
 }  // namespace
 
-Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group) {
+Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group, PackingSums* sums,
+                  bool share) {
   PackingReport rep;
-  Sample s = pack_stack(cs.layers, cs.materials, cs.packing, &rep, group);
+  PackingSums sum;
+  Sample s;
+  if (share && !group.serial()) {
+    // Each rank's part of the packing goes to its owner in the green state's spatial order (the
+    // cell of spatial_order: twice the mean radius of the whole in id order).
+    s = pack_stack_part(cs.layers, cs.materials, cs.packing, &rep, &sum, group);
+    int begin = 0, n = 0;
+    s.p = spatial_part(s.p, 2.0 * sum.radius / double(sum.particles), group, begin, n);
+    s.share = Share{true, n, begin, int(s.p.size()), {}, 0.0, 0.0};
+    set_whole_radii(s, group);
+  } else {
+    s = pack_stack(cs.layers, cs.materials, cs.packing, &rep, group, &sum);
+    s.p.reorder(spatial_order(s));  // as a share has it: a green snapshot is the same on any process count
+  }
+  if (sums) *sums = sum;
   if (summary) {
     std::ostringstream os;
     os << "packing: " << s.p.size() << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "
@@ -630,15 +651,31 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGro
   return s;
 }
 
-void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper) {
+void prepare_sintering(Sample& s, ContactNetwork& net, const CaseSettings& cs, SinteringStepper& stepper,
+                       const ProcessGroup& group, double kept_mean_radius) {
+  SINTER_VERIFY(!s.share.active || int(s.p.size()) == s.share.n_owned, std::logic_error,
+                "prepare_sintering: a share of a green state has no ghosts");
   remove_fugitive(s, cs.materials);
-  s.p.reorder(spatial_order(s));  // neighbours close in memory: assembly and K·x stay in cache at large N
+  if (!s.share.active) {
+    s.p.reorder(spatial_order(s));  // neighbours close in memory: assembly and K·x stay in cache at large N
+  } else {
+    // The same order without any rank holding the whole (the whole's kept particles, in id order,
+    // have this mean radius and lowest corner).
+    auto* q = dynamic_cast<QuasiStaticSinterer*>(&stepper);
+    SINTER_VERIFY(q && kept_mean_radius > 0, std::logic_error, "prepare_sintering: a share needs the implicit stepper");
+    int begin = 0, n = 0;
+    s.p = spatial_part(s.p, 2.0 * kept_mean_radius, group, begin, n);
+    s.share = Share{true, n, begin, int(s.p.size()), {}, 0.0, 0.0};
+    set_whole_radii(s, group);
+  }
   s.box.periodic_xy = false;  // free lateral surfaces: bonds across the former boundary are not formed
   s.box.top = cs.top;
   s.time = 0.0;
   s.step = 0;
   net.clear();
+  if (s.share.active) complete_share(s, net, group, dynamic_cast<QuasiStaticSinterer&>(stepper).ghost_halo(s));
   stepper.update_contacts(s, net);
+  if (s.share.active) sort_contacts_globally(s, net);  // the order of a share made from the whole
 }
 
 SinteringLaws make_sintering_laws(const CaseSettings& cs) {
@@ -740,16 +777,24 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
     fs::remove(out.root / "snapshots" / "failed_last_good.h5");
     fs::remove(out.checkpoint());
   }
+  PackingSums sums;
   if (!resuming) {
+    // On several processes sintering on shares, no rank holds the whole packing (pack_stage).
     std::string summary;
-    s = pack_stage(cs, &summary, opt.group);
+    s = pack_stage(cs, &summary, opt.group, &sums, shares_state(cs, opt.group));
     say(summary);
-    meta = green_meta(s, hash);
+    if (s.share.active)
+      say(cs.packing.placement == Placement::Tiled
+              ? "distributed state: each process placed and relaxed its own tiles and holds its share of the green state"
+              : "distributed state: every process placed the whole sample ([packing] placement = \"sequential\"), then "
+                "relaxed its own particles and holds its share of the green state");
+    meta = green_meta(s, sums.volume, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
     const std::string table = StopAnalysis{cs, opt, out, &figures}(out.snapshot(0, "green"));
     if (!table.empty()) say.note(table);
   }
-  const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
+  const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures,
+                              s.share.active ? sums.kept_radius / double(sums.kept) : 0.0);
   if (cs.has_reduction)
     for (int stop : cs.reduction.from_stops)
       reduce_from(cs, opt, out.snapshot(stop, "stop"), out.root / ("reduction_stop" + std::to_string(stop)), say, figures);
@@ -761,9 +806,10 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   OutputFolder out(opt.output_override.empty() ? cs.output_directory : opt.output_override, opt.group);
   Reporter say(out, false, opt.quiet);
   std::string summary;
-  Sample s = pack_stage(cs, &summary, opt.group);
+  PackingSums sums;
+  Sample s = pack_stage(cs, &summary, opt.group, &sums, true);  // a share on several processes
   say(summary);
-  const SnapshotMeta meta = green_meta(s, case_hash(cs.file));
+  const SnapshotMeta meta = green_meta(s, sums.volume, case_hash(cs.file));
   const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);
   save(out, file, s, ContactNetwork{}, cs.materials, meta);
   say("green snapshot: " + file.string());

@@ -63,6 +63,13 @@ std::uint64_t spread2(std::uint64_t v) {
 }
 }  // namespace
 
+std::uint64_t spatial_key(const Vec3& x, const Vec3& lo, double cell, SpatialOrder kind) {
+  const Vec3 c = (x - lo) / cell;
+  const auto cx = std::uint64_t(c.x()), cy = std::uint64_t(c.y()), cz = std::uint64_t(c.z());
+  return kind == SpatialOrder::Morton ? spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2
+                                      : cz << 42 | spread2(cx) | spread2(cy) << 1;
+}
+
 std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind) {
   const std::size_t n = s.p.size();
   std::vector<std::size_t> order(n);
@@ -72,13 +79,11 @@ std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind) {
   for (const Vec3& x : s.p.x) lo = lo.cwiseMin(x);
   const double cell = 2.0 * s.mean_radius();
   std::vector<std::uint64_t> key(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 c = (s.p.x[k] - lo) / cell;
-    const auto cx = std::uint64_t(c.x()), cy = std::uint64_t(c.y()), cz = std::uint64_t(c.z());
-    key[k] = kind == SpatialOrder::Morton ? spread3(cx) | spread3(cy) << 1 | spread3(cz) << 2
-                                          : cz << 42 | spread2(cx) | spread2(cy) << 1;
-  }
-  std::stable_sort(order.begin(), order.end(), [&key](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  for (std::size_t k = 0; k < n; ++k) key[k] = spatial_key(s.p.x[k], lo, cell, kind);
+  // Ties by id: the order does not depend on how the particles were numbered before.
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return key[a] != key[b] ? key[a] < key[b] : s.p.id[a] < s.p.id[b];
+  });
   return order;
 }
 

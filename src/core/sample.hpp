@@ -92,7 +92,11 @@ struct Sample {
 enum class SpatialOrder { Morton, Slabs };
 
 /// Particle indices sorted along that curve, so that particles close in space are close in memory
-/// (cache-friendly assembly and K·x).
+/// (cache-friendly assembly and K·x): by spatial_key with the cell 2 × mean radius and lo the lowest
+/// corner of the centres, ties by id (the same order whatever the particles' numbering before).
 std::vector<std::size_t> spatial_order(const Sample& s, SpatialOrder kind = SpatialOrder::Morton);
+
+/// The position of the cell of centre x (cubic cells of `cell` m from the corner lo) along that curve.
+std::uint64_t spatial_key(const Vec3& x, const Vec3& lo, double cell, SpatialOrder kind = SpatialOrder::Morton);
 
 }  // namespace sinter

@@ -158,6 +158,87 @@ void global_ends(const Sample& s, const ContactNetwork& net, std::vector<int>& g
 }
 }  // namespace
 
+Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& group, int& owned_begin, int& n_whole) {
+  const std::size_t n = mine.size();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  for (const Vec3& x : mine.x) lo = lo.cwiseMin(x);
+  for (int k = 0; k < 3; ++k) lo[k] = group.min(lo[k]);
+  n_whole = int(group.sum(long(n)));
+  // This rank's particles by (key, id).
+  struct Entry {
+    std::uint64_t key;
+    std::int64_t id;
+    bool operator<(const Entry& o) const { return key != o.key ? key < o.key : id < o.id; }
+  };
+  std::vector<Entry> entries(n);
+  for (std::size_t a = 0; a < n; ++a) entries[a] = {spatial_key(mine.x[a], lo, cell), mine.id[a]};
+  std::vector<std::size_t> by_key(n);
+  std::iota(by_key.begin(), by_key.end(), std::size_t(0));
+  std::sort(by_key.begin(), by_key.end(), [&](std::size_t a, std::size_t b) { return entries[a] < entries[b]; });
+  const int P = group.size();
+  auto pack = [&](std::vector<char>& buf, std::size_t a, std::int64_t tag) {
+    put_bytes(buf, tag);
+    put_bytes(buf, GhostRecord{mine.id[a], mine.x[a].x(), mine.x[a].y(), mine.x[a].z(), mine.radius[a], 0,
+                               mine.material[a], mine.species[a], mine.layer[a]});
+  };
+  // 1. Splitters from 8 regular samples of every rank; each particle to the rank of its bucket.
+  std::vector<std::int64_t> samples;
+  for (int k = 0; k < 8 && n > 0; ++k) {
+    const Entry& e = entries[by_key[n * std::size_t(2 * k + 1) / 16]];
+    samples.push_back(std::int64_t(e.key ^ (std::uint64_t(1) << 63)));  // order-preserving as signed
+    samples.push_back(e.id);
+  }
+  const std::vector<std::int64_t> all = group.all_of(samples);
+  std::vector<Entry> pool(all.size() / 2);
+  for (std::size_t k = 0; k < pool.size(); ++k)
+    pool[k] = {std::uint64_t(all[2 * k]) ^ (std::uint64_t(1) << 63), all[2 * k + 1]};
+  std::sort(pool.begin(), pool.end());
+  std::vector<Entry> split;
+  for (int q = 1; q < P && !pool.empty(); ++q) split.push_back(pool[pool.size() * std::size_t(q) / std::size_t(P)]);
+  std::vector<std::vector<char>> out(static_cast<std::size_t>(P));
+  for (std::size_t a : by_key) {
+    const int q = int(std::upper_bound(split.begin(), split.end(), entries[a]) - split.begin());
+    pack(out[std::size_t(q)], a, std::int64_t(entries[a].key ^ (std::uint64_t(1) << 63)));
+  }
+  Particles bucket;
+  std::vector<Entry> bucket_keys;
+  {
+    const std::vector<char> got = group.exchange(out);
+    for (std::size_t at = 0; at < got.size();) {
+      const auto key = std::uint64_t(get_bytes<std::int64_t>(got, at)) ^ (std::uint64_t(1) << 63);
+      const auto g = get_bytes<GhostRecord>(got, at);
+      bucket.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+      bucket_keys.push_back({key, g.id});
+    }
+  }
+  // 2. The bucket in order; its place in the whole order; each particle to the owner of its place.
+  std::vector<std::size_t> order(bucket.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bucket_keys[a] < bucket_keys[b]; });
+  const long first = group.exclusive_sum(long(bucket.size()));
+  for (auto& o : out) o.clear();
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const long place = first + long(k);
+    put_bytes(out[std::size_t(group.owner_of_node(int(place), n_whole + 1))], place);
+    put_bytes(out[std::size_t(group.owner_of_node(int(place), n_whole + 1))],
+              GhostRecord{bucket.id[order[k]], bucket.x[order[k]].x(), bucket.x[order[k]].y(), bucket.x[order[k]].z(),
+                          bucket.radius[order[k]], 0, bucket.material[order[k]], bucket.species[order[k]],
+                          bucket.layer[order[k]]});
+  }
+  const std::vector<char> got = group.exchange(out);
+  Particles own;
+  owned_begin = group.owned_particles(n_whole).begin;
+  long expect = owned_begin;
+  for (std::size_t at = 0; at < got.size();) {
+    const long place = get_bytes<long>(got, at);
+    SINTER_VERIFY(place == expect++, std::logic_error, "spatial_part: particle " << place << " out of order");
+    const auto g = get_bytes<GhostRecord>(got, at);
+    own.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+  }
+  SINTER_VERIFY(expect == group.owned_particles(n_whole).end, std::logic_error, "spatial_part: particles missing");
+  return own;
+}
+
 double whole_mean_radius(double own_sum, long n_global, const ProcessGroup& group) {
   if (n_global <= 0) return 0.0;
   double sum = 0.0;

@@ -78,6 +78,14 @@ class GhostExchange {
 void share_product(const ContactOperator& op, const Sample& s, const Eigen::VectorXd& v, Eigen::VectorXd& xo,
                    Eigen::VectorXd& yo);
 
+/// The particles this rank owns in the spatial order of a whole sample that no rank holds
+/// (collective): every rank passes its part of the whole (`mine`, any split of it), and receives
+/// the particles group.owned_particles(N) of the whole's order by spatial_key (cells of `cell` m from
+/// the lowest corner of the whole's centres), ties by id, in that order; so that for a whole sample
+/// in id order it is the part of the order spatial_order gives. Sets `owned_begin` (the first one's
+/// place in that order) and `n_whole` (N). A sample sort: two personalized all-to-alls.
+Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& group, int& owned_begin, int& n_whole);
+
 /// Puts the contacts of a share in a canonical order (by the global nodes of their ends, then kind),
 /// the same on every rank for the contacts two ranks hold, and independent of how the run got here
 /// (a resumed run then continues exactly like an uninterrupted one).

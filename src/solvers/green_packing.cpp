@@ -694,7 +694,16 @@ std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, co
 }
 
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
-                  PackingReport* rep, const ProcessGroup& group) {
+                  PackingReport* rep, const ProcessGroup& group, PackingSums* sums) {
+  PackingSums sum;
+  Sample s = pack_stack_part(layers, mats, set, rep, &sum, group);
+  if (!group.serial()) s.p = gather_in_id_order(s.p, sum.particles, group);
+  if (sums) *sums = sum;
+  return s;
+}
+
+Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
+                       PackingReport* rep, PackingSums* sums, const ProcessGroup& group) {
   auto t0 = std::chrono::steady_clock::now();
   SINTER_VERIFY(set.lx > 0 && set.ly > 0, InputError, "box lateral size must be > 0");
   SINTER_VERIFY(set.porosity > 0 && set.porosity < 1, InputError, "green porosity must be in (0, 1)");
@@ -724,15 +733,19 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     }
   };
   std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
-  long n = 0;
-  double r_sum = 0.0, r_max = 0.0;
+  PackingSums sum;
   auto tally = [&](std::int64_t, double r, int mat, int, int l) {
     const double v = 4.0 / 3.0 * M_PI * r * r * r;
     v_all[std::size_t(l)] += v;
-    if (!is_fugitive(mats, mat)) v_keep[std::size_t(l)] += v;
-    r_sum += r;
-    r_max = std::max(r_max, r);
-    ++n;
+    sum.volume += v;
+    if (!is_fugitive(mats, mat)) {
+      v_keep[std::size_t(l)] += v;
+      sum.kept_radius += r;
+      ++sum.kept;
+    }
+    sum.radius += r;
+    sum.max_radius = std::max(sum.max_radius, r);
+    ++sum.particles;
   };
   Rng rng(set.seed);
   if (tiled) {
@@ -746,10 +759,13 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
   }
   for (std::size_t l = 0; l < layers.size(); ++l)
     SINTER_VERIFY(v_keep[l] > 0, InputError, "layer " << l << " has no non-fugitive particles");
+  const long n = sum.particles;
+  const double r_max = sum.max_radius;
+  if (sums) *sums = sum;
   SINTER_VERIFY(n > 0, InputError, "the packing has no particles");
   SINTER_VERIFY(2.0 * r_max * 3.0 <= std::min(set.lx, set.ly), InputError,
                 "box lateral size must be at least 3 largest-particle diameters");
-  const double mean_r = tiled ? r_sum / double(n) : s.mean_radius();  // the same sum, in id order
+  const double mean_r = sum.radius / double(n);  // Sample::mean_radius of the whole: the same sum, in id order
   // Each layer's band is proportional to the volume that stays, so that one affine compaction of
   // the whole stack brings every layer to the green porosity (after pore-former removal).
   double keep_total = 0.0;
@@ -871,7 +887,6 @@ Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, c
     x.x() -= set.lx * std::floor(x.x() / set.lx);
     x.y() -= set.ly * std::floor(x.y() / set.ly);
   }
-  if (!group.serial()) s.p = gather_in_id_order(s.p, n, group);
   s.box.top_z = top;
   if (rep) {
     rep->porosity = 1.0 - keep_total / (area * top);

@@ -56,6 +56,17 @@ std::vector<long> species_counts(const Layer& layer, long n_total, double solid_
 std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, const MaterialTable& mats,
                                             const PackingSettings& set);
 
+/// What the particles of a packing add up to, summed in id order as one process adds them, so that
+/// the ranks of a distributed run, none of which holds the whole, use the serial values.
+struct PackingSums {
+  long particles = 0;        ///< all of them
+  long kept = 0;             ///< those that are not pore formers (stay after remove_fugitive)
+  double radius = 0.0;       ///< sum of the radii, m (mean radius: radius / particles)
+  double kept_radius = 0.0;  ///< sum of the kept particles' radii, m
+  double max_radius = 0.0;   ///< m
+  double volume = 0.0;       ///< sum of the volumes, m^3 (Sample::solid_volume of the whole)
+};
+
 /// Packs a stack of layers (the first at the bottom) into a new sample (periodic x/y, planes at z = 0
 /// and z = top): random placement of each layer in its own band, then one affine compaction of the
 /// whole stack, so every layer reaches set.porosity after pore-former removal. Pore formers are
@@ -63,9 +74,15 @@ std::vector<std::vector<long>> stack_counts(const std::vector<Layer>& layers, co
 /// counted over all layers in order, and ids 0..N−1 in the order of the draws; the result is in id
 /// order. On a group of several processes each process places (Placement::Tiled; with Sequential
 /// every process places the whole) and relaxes its own particles, with copies of the others' within
-/// reach, and every process returns the packing of one process, bit for bit (collective).
+/// reach, and every process returns the packing of one process, bit for bit (collective). `sums`:
+/// what the packing's particles add up to.
 Sample pack_stack(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
-                  PackingReport* rep, const ProcessGroup& group = ProcessGroup());
+                  PackingReport* rep, const ProcessGroup& group = ProcessGroup(), PackingSums* sums = nullptr);
+
+/// pack_stack without gathering the result (collective): each rank returns its own particles, in id
+/// order (those of pack_stack's sample split over the ranks), and `sums` of the whole packing.
+Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& mats, const PackingSettings& set,
+                       PackingReport* rep, PackingSums* sums, const ProcessGroup& group);
 
 /// Packs one layer; its size is layer.particles / layer.green_thickness, or else set.n_particles /
 /// set.green_height.
