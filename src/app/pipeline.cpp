@@ -641,7 +641,7 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGro
   if (sums) *sums = sum;
   if (summary) {
     std::ostringstream os;
-    os << "packing: " << s.p.size() << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "
+    os << "packing: " << sum.particles << " particles, box " << cs.packing.lx << " x " << cs.packing.ly << " x "
        << s.box.top_z << " m, green porosity " << fmt("%.4f", rep.porosity) << " (without pore formers), "
        << rep.bonded_pairs << " adhesive bonds, max overlap " << fmt("%.3g", rep.max_overlap) << " R*, residual "
        << fmt("%.2g", rep.residual) << (rep.residual > cs.packing.tolerance ? " (above packing.tolerance!)" : "") << ", "
