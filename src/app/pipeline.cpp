@@ -646,6 +646,7 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGro
        << rep.bonded_pairs << " adhesive bonds, max overlap " << fmt("%.3g", rep.max_overlap) << " R*, residual "
        << fmt("%.2g", rep.residual) << (rep.residual > cs.packing.tolerance ? " (above packing.tolerance!)" : "") << ", "
        << rep.sweeps << " sweeps, " << fmt("%.2f", rep.seconds) << " s";
+    if (!group.serial()) os << "; at most " << rep.largest_part << " particles on one process (its own and ghosts)";
     *summary = os.str();
   }
   return s;

@@ -533,6 +533,8 @@ class Relaxer {
     for (std::size_t k = 0; k < pi_.size(); ++k) c += bonded_[k] && pi_[k] < n_own_;
     return group_.sum(c);
   }
+  /// Most particles this rank held at once (own and ghosts; the whole sample on one process).
+  long largest_part() const { return group_.serial() ? long(s_.p.size()) : group_.max(double(largest_)); }
   /// Drops the ghosts: the sample holds this rank's own particles again.
   void drop_ghosts() { truncate(s_.p, std::size_t(n_own_)); }
   void set_momentum(double beta) { beta_ = beta; }
@@ -586,6 +588,7 @@ class Relaxer {
     }
     const std::vector<char> got = group_.exchange(out);
     for (std::size_t at = 0; at < got.size();) get_particle(got, at, s_.p);
+    largest_ = std::max(largest_, long(s_.p.size()));
   }
 
   /// Every rank's particles to the ranks that hold them as ghosts (the plan of fetch_ghosts), and
@@ -610,6 +613,7 @@ class Relaxer {
   long n_whole_;
   ProcessGroup group_;
   int n_own_;                                // particles [0, n_own_) are this rank's, the rest ghosts
+  long largest_ = 0;                         // most local particles so far
   CellList cells_;
   std::vector<int> by_id_;                   // the local particles in id order (rebuild)
   std::vector<Vec3> xs_;                     // their positions, binned by rebuild
@@ -881,7 +885,7 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
     relax.sweep(top);
     worst = relax.measure(top, &overlap);
   }
-  const long bonded = relax.bonded_pairs();
+  const long bonded = relax.bonded_pairs(), largest = relax.largest_part();
   relax.drop_ghosts();
   for (auto& x : s.p.x) {
     x.x() -= set.lx * std::floor(x.x() / set.lx);
@@ -894,6 +898,7 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
     rep->max_overlap = overlap;
     rep->sweeps = sweeps;
     rep->bonded_pairs = bonded;
+    rep->largest_part = largest;
     rep->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   return s;

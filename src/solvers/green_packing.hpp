@@ -44,6 +44,7 @@ struct PackingReport {
   double max_overlap = 0.0;    ///< largest pair overlap h / R* at the end
   int sweeps = 0;
   long bonded_pairs = 0;
+  long largest_part = 0;       ///< most particles one process held at once while relaxing (its own and ghosts)
   double seconds = 0.0;
 };
 
