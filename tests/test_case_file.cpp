@@ -98,6 +98,7 @@ TEST(CaseFile, ValidCaseLoads) {
   EXPECT_TRUE(cs.solver.petsc_lagged);
   EXPECT_DOUBLE_EQ(cs.solver.pc_setup_iterations, 50.0);
   EXPECT_TRUE(cs.solver.matrix_free);
+  EXPECT_EQ(cs.packing.placement, Placement::Sequential);
 }
 
 TEST(CaseFile, ShippedCasesLoad) {
@@ -175,6 +176,8 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'solver.pc_setup_iterations': must be > 0, got 0"},
       {"name = \"YSZ\"", "name = \"YSZ\"\nbond_strength = -1.0", "bond_strength",
        "key 'materials[1].bond_strength': must be > 0, got -1"},
+      {"[packing]", "[packing]\nplacement = \"parallel\"", "placement",
+       "key 'packing.placement': \"parallel\" is not one of: sequential, tiled"},
   };
   for (const Bad& b : cases) {
     const int line = write_case(b.from, b.to, b.marker);

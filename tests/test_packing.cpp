@@ -157,7 +157,6 @@ TEST(Packing, TiledPackingIsStatisticallyTheSequentialOne) {
   EXPECT_EQ(t.box.top_z, q.box.top_z);  // the same particles: the same green height
   EXPECT_LT(rt.residual, 1e-2);
   EXPECT_LT(rt.max_overlap, 2 * rq.max_overlap) << rq.max_overlap;
-  std::printf("tiled: overlap %g residual %g bonded %ld sweeps %d; sequential %g %g %ld %d\n", rt.max_overlap, rt.residual, rt.bonded_pairs, rt.sweeps, rq.max_overlap, rq.residual, rq.bonded_pairs, rq.sweeps);
   EXPECT_NEAR(double(rt.bonded_pairs) / double(rq.bonded_pairs), 1.0, 0.05);
   PorosityMeter m;
   const double v = 2 * q.mean_radius() / 16.0;
