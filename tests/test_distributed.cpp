@@ -378,6 +378,17 @@ TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
   }
 }
 
+namespace {
+/// Two layers (the lower and upper half), every 23rd particle a pore former (material 2), two species.
+void label_for_analysis(Sample& s) {
+  for (std::size_t k = 0; k < s.p.size(); ++k) {
+    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
+    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
+    s.p.species[k] = int(k % 3 == 0);
+  }
+}
+}  // namespace
+
 // The analysis of shares of a distributed sample (each rank its own particles, their ghosts and
 // contacts; no rank holds the whole) gives every rank the serial report of the whole sample: the
 // counts and porosities exactly, the clusters (joined across the ranks) with the serial sizes and
@@ -389,11 +400,7 @@ TEST(Distributed, AnalysisOfSharesIsTheSerialAnalysis) {
   Sample& s = st.s;
   s.box.periodic_xy = false;
   const MaterialTable mats = test::materials_with_pore_former();
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
-    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
-    s.p.species[k] = int(k % 3 == 0);
-  }
+  label_for_analysis(s);
   AnalysisSettings set;
   set.lateral_margin = 0.5;
   for (const bool free : {false, true}) {
@@ -430,11 +437,7 @@ TEST(Distributed, AnalysisOfPeriodicSharesIsTheSerialAnalysis) {
   ASSERT_TRUE(s.box.periodic_xy);
   s.p.reorder(spatial_order(s));
   const MaterialTable mats = test::materials_with_pore_former();
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    s.p.layer[k] = s.p.x[k].z() > 0.5 * s.box.top_z ? 1 : 0;
-    if (k % 23 == 0) s.p.material[k] = 2;  // pore former
-    s.p.species[k] = int(k % 3 == 0);
-  }
+  label_for_analysis(s);
   AnalysisSettings set;
   const ContactNetwork none;
   const GreenReference green = green_reference(s, mats, set);

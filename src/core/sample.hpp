@@ -30,6 +30,15 @@ struct Particles {
   }
   /// Keeps only the particles with keep[i] true, preserving order.
   void filter(const std::vector<bool>& keep);
+  /// Keeps the first n particles (n <= size), or adds default ones up to n.
+  void resize(std::size_t n) {
+    id.resize(n);
+    x.resize(n);
+    radius.resize(n);
+    material.resize(n);
+    species.resize(n);
+    layer.resize(n);
+  }
   /// Renumbers the particles: new index k holds the particle at old index order[k] (ids move along).
   void reorder(const std::vector<std::size_t>& order);
 };

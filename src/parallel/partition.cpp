@@ -49,12 +49,7 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     }
   const std::size_t per = 3 * carried.size();  // values per particle
   Particles& p = s.p;
-  p.id.resize(std::size_t(n_own));
-  p.x.resize(std::size_t(n_own));
-  p.radius.resize(std::size_t(n_own));
-  p.material.resize(std::size_t(n_own));
-  p.species.resize(std::size_t(n_own));
-  p.layer.resize(std::size_t(n_own));
+  p.resize(std::size_t(n_own));
 
   // Every rank's bounding box of its owned centres.
   std::vector<double> box(6);

@@ -55,16 +55,6 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t k) {
   return z ^ (z >> 31);
 }
 
-/// Removes the particles from index n on.
-void truncate(Particles& p, std::size_t n) {
-  p.id.resize(n);
-  p.x.resize(n);
-  p.radius.resize(n);
-  p.material.resize(n);
-  p.species.resize(n);
-  p.layer.resize(n);
-}
-
 /// Appends particle a of p to a message, and reads one into p.
 void put_particle(std::vector<char>& buf, const Particles& p, std::size_t a) {
   put_bytes(buf, p.id[a]);
@@ -536,7 +526,7 @@ class Relaxer {
   /// Most particles this rank held at once (own and ghosts; the whole sample on one process).
   long largest_part() const { return group_.serial() ? long(s_.p.size()) : group_.max(double(largest_)); }
   /// Drops the ghosts: the sample holds this rank's own particles again.
-  void drop_ghosts() { truncate(s_.p, std::size_t(n_own_)); }
+  void drop_ghosts() { s_.p.resize(std::size_t(n_own_)); }
   void set_momentum(double beta) { beta_ = beta; }
   /// Forgets the momentum (after an affine compaction increment moved every particle).
   void reset_momentum() {
@@ -554,7 +544,7 @@ class Relaxer {
   /// Replaces the ghosts by the owners' copies of every particle within `halo` (m) of this rank's
   /// bounding box (periodic in x and y), and makes the plan of send_positions (collective).
   void fetch_ghosts(double halo) {
-    truncate(s_.p, std::size_t(n_own_));
+    s_.p.resize(std::size_t(n_own_));
     Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
     for (const Vec3& x : s_.p.x) {
       lo = lo.cwiseMin(x);
@@ -647,12 +637,7 @@ Particles gather_in_id_order(const Particles& mine, long n, const ProcessGroup& 
   const std::vector<double> all_reals = group.all_of(reals);
   SINTER_VERIFY(std::int64_t(all_ints.size()) == 4 * n, std::logic_error, "packing: particles lost between ranks");
   Particles whole;
-  whole.id.resize(std::size_t(n));
-  whole.x.resize(std::size_t(n));
-  whole.radius.resize(std::size_t(n));
-  whole.material.resize(std::size_t(n));
-  whole.species.resize(std::size_t(n));
-  whole.layer.resize(std::size_t(n));
+  whole.resize(std::size_t(n));
   for (std::size_t k = 0; k < std::size_t(n); ++k) {
     const std::size_t a = std::size_t(all_ints[4 * k]);
     whole.id[a] = all_ints[4 * k];
