@@ -161,6 +161,9 @@ printf '\n[solver]\nbackend = "petsc"\nrtol = 1e-12\n' >> "$tmp/bilayer/case.tom
 for np in 1 3; do
   run "$np" "$tmp/bilayer/np$np" sinter "$tmp/bilayer" --from "$tmp/bilayer/green/snapshots/000_green.h5"
 done
+# Each of the 3 ranks read its rows of the green snapshot (no rank held the whole).
+grep -q "each process reading its part" "$tmp/bilayer/np3/log.txt" ||
+  { echo "sinter --from a green snapshot on 3 processes read it whole"; exit 1; }
 python3 - "$tmp/bilayer" <<'PY'
 import csv, sys
 t = sys.argv[1]

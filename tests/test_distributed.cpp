@@ -779,6 +779,30 @@ TEST(Distributed, PreparedShareOfAPackingIsTheShareOfThePreparedWhole) {
     EXPECT_EQ(green.box.top_z, want.box.top_z);
     EXPECT_GT(net.size(), 300u);
     expect_same_network(net, want_net);
+    // The same from the green snapshot (a run resuming before its first stop, `sinter sinter
+    // --from`): each rank reads its rows of it and prepares them with the stored mean radius.
+    if (placement == Placement::Tiled) {
+      Sample again = pack_stage(cs, nullptr, g, &sums, true);
+      SnapshotMeta meta;
+      meta.kept_mean_radius = sums.kept_radius / double(sums.kept);
+      namespace fs = std::filesystem;
+      const fs::path dir = fs::path(SINTER_TEST_TMP) / ("prepared_share_np" + std::to_string(g.size()));
+      if (g.writer()) fs::create_directories(dir);
+      g.barrier();
+      const std::string file = (dir / "green.h5").string();
+      write_snapshot(file, again, ContactNetwork{}, cs.materials, meta, g);
+      Sample read;
+      ContactNetwork read_net;
+      MaterialTable read_mats;
+      SnapshotMeta read_meta;
+      read_snapshot_part(file, g, read, read_net, read_mats, read_meta);
+      EXPECT_EQ(read_meta.kept_mean_radius, meta.kept_mean_radius);
+      EXPECT_EQ(read.p.id, again.p.id);
+      prepare_sintering(read, read_net, cs, *stepper, g, read_meta.kept_mean_radius);
+      EXPECT_EQ(read.p.x, want.p.x);
+      EXPECT_EQ(read.share.ghost_node, want.share.ghost_node);
+      expect_same_network(read_net, want_net);
+    }
   }
 }
 

@@ -172,11 +172,8 @@ const char* kHistoryHeader =
     "t_solve_s,t_porosity_s";
 
 /// Sinters s from its current state through the remaining stops; writes snapshots and history.
-/// kept_mean_radius: for a share of a green state, the packing's mean radius without pore formers
-/// (prepare_sintering).
 int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, ContactNetwork net, SnapshotMeta meta,
-                 const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures,
-                 double kept_mean_radius = 0.0) {
+                 const OutputFolder& out, Reporter& say, const MaterialTable& mats, FigureJobs& figures) {
   const auto t_start = std::chrono::steady_clock::now();
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs, opt.group);
   stepper->inject_fault(opt.fault);
@@ -184,17 +181,18 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
   const long resume_step = fresh ? -1 : s.step;
   const bool prepared_share = fresh && s.share.active;  // a share of the green state, made whole below
   if (fresh) {
-    prepare_sintering(s, net, cs, *stepper, opt.group, kept_mean_radius);
+    prepare_sintering(s, net, cs, *stepper, opt.group, meta.kept_mean_radius);
     meta.stage = "sintering";
+    meta.kept_mean_radius = 0.0;  // a green state's
     meta.stops_done = 0;
     meta.eps_rate = 0.0;
   } else {
     stepper->set_dt_next(meta.dt_next);
   }
   // On several processes the implicit stepper works on each rank's share of the state (its own
-  // particles, their ghosts and contacts): made here from the whole state every rank read (a green
-  // snapshot), or from the owned part each rank read of a snapshot (read_state); a fresh run's is
-  // made by prepare_sintering from the share of the packing.
+  // particles, their ghosts and contacts): made here from the owned part each rank read of a
+  // sintering snapshot (read_state), or from the whole state every rank read (a green snapshot
+  // written before kept_mean_radius was stored); prepare_sintering makes a green share's.
   if (auto* q = dynamic_cast<QuasiStaticSinterer*>(stepper.get()); q && !opt.group.serial() && !prepared_share) {
     if (!s.share.active) {
       Sample whole = std::move(s);
@@ -609,13 +607,14 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
         " ghost fetches after the first");
 }
 
-/// The metadata of a green snapshot; solid_volume: the whole sample's (m^3).
-SnapshotMeta green_meta(const Sample& s, double solid_volume, const std::string& hash) {
+/// The metadata of a green snapshot, from the packing's sums.
+SnapshotMeta green_meta(const Sample& s, const PackingSums& sums, const std::string& hash) {
   SnapshotMeta meta;
   meta.stage = "green";
   meta.case_hash = hash;
   meta.label = "green packing";
-  meta.porosity = 1.0 - solid_volume / (s.box.lx * s.box.ly * s.box.top_z);
+  meta.porosity = 1.0 - sums.volume / (s.box.lx * s.box.ly * s.box.top_z);
+  meta.kept_mean_radius = sums.kept > 0 ? sums.kept_radius / double(sums.kept) : 0.0;
   return meta;
 }
 
@@ -700,17 +699,21 @@ bool shares_state(const CaseSettings& cs, const ProcessGroup& group) {
   return !group.serial() && cs.method != SinteringMethod::Explicit;
 }
 
-/// Reads a snapshot to sinter from (collective on a group): a sintering state that will be sintered
-/// on shares is read by ranges, each rank its owned part (read_snapshot_part), so that no rank
-/// holds the whole; a green state (prepared whole first) or a run on one process reads it whole.
+/// Reads a snapshot to sinter from (collective on a group): a state that will be sintered on shares
+/// is read by ranges, each rank its owned part (read_snapshot_part), so that no rank holds the
+/// whole; a green state without its packing's kept_mean_radius (written before it was stored) and a
+/// run on one process read it whole.
 void read_state(const std::string& path, const CaseSettings& cs, const ProcessGroup& group, Sample& s,
                 ContactNetwork& net, MaterialTable& mats, SnapshotMeta& meta) {
   std::size_t n = 0;
   double time = 0.0;
   std::string stage;
   if (shares_state(cs, group)) read_snapshot_header(path, n, time, &stage);
-  if (stage == "sintering") read_snapshot_part(path, group, s, net, mats, meta);
-  else read_snapshot(path, s, net, mats, meta);
+  if (stage == "sintering" || stage == "green") {
+    read_snapshot_part(path, group, s, net, mats, meta);
+    if (stage == "sintering" || group.all_true(meta.kept_mean_radius > 0)) return;
+  }
+  read_snapshot(path, s, net, mats, meta);
 }
 
 /// The memory estimate of a run from a snapshot of n particles, checked against the limit.
@@ -789,13 +792,12 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
               ? "distributed state: each process placed and relaxed its own tiles and holds its share of the green state"
               : "distributed state: every process placed the whole sample ([packing] placement = \"sequential\"), then "
                 "relaxed its own particles and holds its share of the green state");
-    meta = green_meta(s, sums.volume, hash);
+    meta = green_meta(s, sums, hash);
     save(out, out.snapshot(0, "green"), s, net, mats, meta);
     const std::string table = StopAnalysis{cs, opt, out, &figures}(out.snapshot(0, "green"));
     if (!table.empty()) say.note(table);
   }
-  const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures,
-                              s.share.active ? sums.kept_radius / double(sums.kept) : 0.0);
+  const int rc = sinter_stops(cs, opt, s, net, meta, out, say, mats, figures);
   if (cs.has_reduction)
     for (int stop : cs.reduction.from_stops)
       reduce_from(cs, opt, out.snapshot(stop, "stop"), out.root / ("reduction_stop" + std::to_string(stop)), say, figures);
@@ -810,7 +812,7 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   PackingSums sums;
   Sample s = pack_stage(cs, &summary, opt.group, &sums, true);  // a share on several processes
   say(summary);
-  const SnapshotMeta meta = green_meta(s, sums.volume, case_hash(cs.file));
+  const SnapshotMeta meta = green_meta(s, sums, case_hash(cs.file));
   const fs::path file = out_file.empty() ? out.snapshot(0, "green") : fs::path(out_file);
   save(out, file, s, ContactNetwork{}, cs.materials, meta);
   say("green snapshot: " + file.string());

@@ -301,6 +301,7 @@ bool fill_snapshot(hid_t f, const Sample& s, const ContactNetwork& net, const Ma
   attr_double(f, "dt_next", meta.dt_next);
   attr_double(f, "porosity", meta.porosity);
   attr_double(f, "eps_rate", meta.eps_rate);
+  attr_double(f, "kept_mean_radius", meta.kept_mean_radius);
   attr_double(f, "lx", s.box.lx);
   attr_double(f, "ly", s.box.ly);
   attr_double(f, "top_z", s.box.top_z);
@@ -512,6 +513,7 @@ void read_attributes(hid_t f, const std::string& path, Sample& s, SnapshotMeta& 
   meta.porosity = read_attr_double(f, "porosity", path);
   meta.tau = read_attr_double(f, "tau", path);
   meta.eps_rate = read_attr_double(f, "eps_rate", path);
+  meta.kept_mean_radius = H5Aexists(f, "kept_mean_radius") > 0 ? read_attr_double(f, "kept_mean_radius", path) : 0.0;  // optional
   s = Sample();
   s.step = read_attr_long(f, "step", path);
   s.time = read_attr_double(f, "time", path);

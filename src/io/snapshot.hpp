@@ -21,6 +21,10 @@ struct SnapshotMeta {
   double porosity = 0.0;        ///< measured porosity when written
   double tau = 0.0;             ///< normalized-time unit of the run, s
   double eps_rate = 0.0;        ///< last d(porosity)/dt, 1/s (stop landing state)
+  /// A green state's mean radius (m) of its particles without pore formers, as the packing added
+  /// them (in id order; 0: unknown): what numbers a distributed run's shares as one process numbers
+  /// the whole (prepare_sintering).
+  double kept_mean_radius = 0.0;
 };
 
 /// Writes s, its contacts and meta to path atomically (path.tmp, then rename). On a group of several
