@@ -379,6 +379,21 @@ TEST(Distributed, AnalysisOnTheGroupIsTheSerialAnalysis) {
 }
 
 namespace {
+/// The analysis of a whole sample, and of its shares (ghosts within 3 largest radii), with the share.
+struct BothReports {
+  MicrostructureReport serial, shared;
+  Sample share;
+};
+BothReports analyse_both(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                         const AnalysisSettings& set, const GreenReference& green, const ProcessGroup& g) {
+  BothReports r;
+  r.serial = analyze_microstructure(s, net, mats, set, &green);
+  ContactNetwork share_net;
+  make_share(s, net, g, 3.0 * s.max_radius(), r.share, share_net);
+  r.shared = analyze_microstructure(r.share, share_net, mats, set, &green, g);
+  return r;
+}
+
 /// Two layers (the lower and upper half), every 23rd particle a pore former (material 2), two species.
 void label_for_analysis(Sample& s) {
   for (std::size_t k = 0; k < s.p.size(); ++k) {
@@ -410,11 +425,9 @@ TEST(Distributed, AnalysisOfSharesIsTheSerialAnalysis) {
       const ContactNetwork none;
       const ContactNetwork& n = net ? *net : none;
       const GreenReference green = green_reference(s, mats, set);
-      const MicrostructureReport a = analyze_microstructure(s, n, mats, set, &green);
-      Sample sh;
-      ContactNetwork shn;
-      make_share(s, n, g, 3.0 * s.max_radius(), sh, shn);
-      const MicrostructureReport b = analyze_microstructure(sh, shn, mats, set, &green, g);
+      const BothReports both = analyse_both(s, n, mats, set, green, g);
+      const MicrostructureReport &a = both.serial, &b = both.shared;
+      const Sample& sh = both.share;
       expect_report_is(b, a);
       EXPECT_NEAR(b.height, a.height, 1e-13 * a.height) << "free " << free;
       EXPECT_EQ(b.extent_x, a.extent_x);
@@ -441,11 +454,9 @@ TEST(Distributed, AnalysisOfPeriodicSharesIsTheSerialAnalysis) {
   AnalysisSettings set;
   const ContactNetwork none;
   const GreenReference green = green_reference(s, mats, set);
-  const MicrostructureReport a = analyze_microstructure(s, none, mats, set, &green);
-  Sample sh;
-  ContactNetwork shn;
-  make_share(s, none, g, 3.0 * s.max_radius(), sh, shn);
-  const MicrostructureReport b = analyze_microstructure(sh, shn, mats, set, &green, g);
+  const BothReports both = analyse_both(s, none, mats, set, green, g);
+  const MicrostructureReport &a = both.serial, &b = both.shared;
+  const Sample& sh = both.share;
   expect_report_is(b, a);
   EXPECT_NEAR(b.height, a.height, 1e-13 * a.height);
   EXPECT_EQ(b.extent_x, a.extent_x);
