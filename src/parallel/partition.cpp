@@ -11,16 +11,14 @@
 
 namespace sinter {
 
-namespace {
-/// A particle as it travels to the rank that holds it as a ghost.
-struct GhostRecord {
-  std::int64_t id;
-  double x, y, z, r;
-  int node, material, species, layer;
-};
+ParticleRecord record_of(const Particles& p, std::size_t a, int node) {
+  return ParticleRecord{p.id[a], p.x[a].x(), p.x[a].y(), p.x[a].z(), p.radius[a], node, p.material[a], p.species[a], p.layer[a]};
+}
 
-/// Distance (m) from point p to the box [lo, hi] (0 inside; +inf for an empty box); with periods
-/// (a periodic x and y: the box's lx, ly; 0 otherwise) over the images p ± period too.
+void add_particle(Particles& p, const ParticleRecord& g) {
+  p.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+}
+
 double box_distance(const Vec3& p, const double* lo, const double* hi, const double* period) {
   if (lo[0] > hi[0]) return std::numeric_limits<double>::infinity();
   double d2 = 0.0;
@@ -33,6 +31,7 @@ double box_distance(const Vec3& p, const double* lo, const double* hi, const dou
   return std::sqrt(d2);
 }
 
+namespace {
 /// s holds its owned particles (the first share.n_owned; anything after them is dropped); gi, gj
 /// are the contacts' ends as global nodes (gj < 0 for planes). Fetches the ghosts from their
 /// owners and renumbers the contacts locally.
@@ -74,23 +73,21 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
     for (int a = 0; a < n_own; ++a) {
       const std::size_t k = std::size_t(a);
       if (box_distance(p.x[k], lo, hi, period) > halo) continue;
-      const GhostRecord g{p.id[k], p.x[k].x(), p.x[k].y(), p.x[k].z(), p.radius[k], sh.owned_begin + a, p.material[k],
-                          p.species[k], p.layer[k]};
-      put_bytes(send[std::size_t(q)], g);
+      put_bytes(send[std::size_t(q)], record_of(p, k, sh.owned_begin + a));
       for (Eigen::VectorXd* f : carried)
         put_bytes(send_values[std::size_t(q)], std::array<double, 3>{(*f)[3 * a], (*f)[3 * a + 1], (*f)[3 * a + 2]});
     }
   }
   const std::vector<char> recv = group.exchange(send);
   const std::vector<char> recv_values = per ? group.exchange(send_values) : std::vector<char>();
-  std::vector<GhostRecord> cand(recv.size() / sizeof(GhostRecord));
-  if (!cand.empty()) std::memcpy(cand.data(), recv.data(), cand.size() * sizeof(GhostRecord));
+  std::vector<ParticleRecord> cand(recv.size() / sizeof(ParticleRecord));
+  if (!cand.empty()) std::memcpy(cand.data(), recv.data(), cand.size() * sizeof(ParticleRecord));
 
   // Keep the candidates within halo of an owned centre (cells of edge halo).
   std::vector<char> keep(cand.size(), 0);
   if (!cand.empty() && n_own > 0) {
     std::vector<Vec3> pts(p.x.begin(), p.x.end());
-    for (const GhostRecord& g : cand) pts.emplace_back(g.x, g.y, g.z);
+    for (const ParticleRecord& g : cand) pts.emplace_back(g.x, g.y, g.z);
     CellList cells;
     cells.build(pts, halo, periodic, s.box.lx, s.box.ly);
     const double h2 = halo * halo;
@@ -112,9 +109,8 @@ void rebuild_ghosts(Sample& s, ContactNetwork& net, const std::vector<int>& gi, 
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cand[a].node < cand[b].node; });
   sh.ghost_node.clear();
   for (std::size_t k : order) {
-    const GhostRecord& g = cand[k];
-    p.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
-    sh.ghost_node.push_back(g.node);
+    add_particle(p, cand[k]);
+    sh.ghost_node.push_back(cand[k].node);
   }
   const int n_after = int(p.size());
   for (std::size_t f = 0; f < carried.size(); ++f) {
@@ -171,11 +167,6 @@ Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& g
   std::iota(by_key.begin(), by_key.end(), std::size_t(0));
   std::sort(by_key.begin(), by_key.end(), [&](std::size_t a, std::size_t b) { return entries[a] < entries[b]; });
   const int P = group.size();
-  auto pack = [&](std::vector<char>& buf, std::size_t a, std::int64_t tag) {
-    put_bytes(buf, tag);
-    put_bytes(buf, GhostRecord{mine.id[a], mine.x[a].x(), mine.x[a].y(), mine.x[a].z(), mine.radius[a], 0,
-                               mine.material[a], mine.species[a], mine.layer[a]});
-  };
   // 1. Splitters from 8 regular samples of every rank; each particle to the rank of its bucket.
   std::vector<std::int64_t> samples;
   for (int k = 0; k < 8 && n > 0; ++k) {
@@ -193,7 +184,8 @@ Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& g
   std::vector<std::vector<char>> out(static_cast<std::size_t>(P));
   for (std::size_t a : by_key) {
     const int q = int(std::upper_bound(split.begin(), split.end(), entries[a]) - split.begin());
-    pack(out[std::size_t(q)], a, std::int64_t(entries[a].key ^ (std::uint64_t(1) << 63)));
+    put_bytes(out[std::size_t(q)], std::int64_t(entries[a].key ^ (std::uint64_t(1) << 63)));
+    put_bytes(out[std::size_t(q)], record_of(mine, a));
   }
   Particles bucket;
   std::vector<Entry> bucket_keys;
@@ -201,8 +193,8 @@ Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& g
     const std::vector<char> got = group.exchange(out);
     for (std::size_t at = 0; at < got.size();) {
       const auto key = std::uint64_t(get_bytes<std::int64_t>(got, at)) ^ (std::uint64_t(1) << 63);
-      const auto g = get_bytes<GhostRecord>(got, at);
-      bucket.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+      const auto g = get_bytes<ParticleRecord>(got, at);
+      add_particle(bucket, g);
       bucket_keys.push_back({key, g.id});
     }
   }
@@ -214,11 +206,9 @@ Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& g
   for (auto& o : out) o.clear();
   for (std::size_t k = 0; k < order.size(); ++k) {
     const long place = first + long(k);
-    put_bytes(out[std::size_t(group.owner_of_node(int(place), n_whole + 1))], place);
-    put_bytes(out[std::size_t(group.owner_of_node(int(place), n_whole + 1))],
-              GhostRecord{bucket.id[order[k]], bucket.x[order[k]].x(), bucket.x[order[k]].y(), bucket.x[order[k]].z(),
-                          bucket.radius[order[k]], 0, bucket.material[order[k]], bucket.species[order[k]],
-                          bucket.layer[order[k]]});
+    std::vector<char>& to = out[std::size_t(group.owner_of_node(int(place), n_whole + 1))];
+    put_bytes(to, place);
+    put_bytes(to, record_of(bucket, order[k]));
   }
   const std::vector<char> got = group.exchange(out);
   Particles own;
@@ -227,8 +217,7 @@ Particles spatial_part(const Particles& mine, double cell, const ProcessGroup& g
   for (std::size_t at = 0; at < got.size();) {
     const long place = get_bytes<long>(got, at);
     SINTER_VERIFY(place == expect++, std::logic_error, "spatial_part: particle " << place << " out of order");
-    const auto g = get_bytes<GhostRecord>(got, at);
-    own.add(g.id, Vec3(g.x, g.y, g.z), g.r, g.material, g.species, g.layer);
+    add_particle(own, get_bytes<ParticleRecord>(got, at));
   }
   SINTER_VERIFY(expect == group.owned_particles(n_whole).end, std::logic_error, "spatial_part: particles missing");
   return own;

@@ -15,6 +15,22 @@
 
 namespace sinter {
 
+/// A particle as it travels between ranks (ghost fetches, spatial_part, the packing's ghosts):
+/// id, centre and radius (m), its global node (where the receiver needs it), material, species, layer.
+struct ParticleRecord {
+  std::int64_t id;
+  double x, y, z, r;
+  int node, material, species, layer;
+};
+/// The record of particle a of p, with global node `node`.
+ParticleRecord record_of(const Particles& p, std::size_t a, int node = 0);
+/// Appends the particle of a record to p.
+void add_particle(Particles& p, const ParticleRecord& g);
+
+/// Distance (m) from point p to the box [lo, hi] (0 inside; +inf for an empty box, lo[0] > hi[0]);
+/// along an axis with period[k] > 0 (a periodic x or y) over the images p ± period too.
+double box_distance(const Vec3& p, const double* lo, const double* hi, const double* period);
+
 /// The whole sample's mean radius (m) from this rank's sum of its own particles' radii (collective):
 /// the ranks' sums added in rank order, so that a share made from the whole state and one read by
 /// ranges (io/snapshot.hpp, read_snapshot_part) have the same bits.

@@ -10,6 +10,7 @@
 
 #include "assembly/cell_list.hpp"
 #include "core/error.hpp"
+#include "parallel/partition.hpp"
 
 namespace sinter {
 
@@ -55,32 +56,57 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t k) {
   return z ^ (z >> 31);
 }
 
-/// Appends particle a of p to a message, and reads one into p.
-void put_particle(std::vector<char>& buf, const Particles& p, std::size_t a) {
-  put_bytes(buf, p.id[a]);
-  for (int d = 0; d < 3; ++d) put_bytes(buf, p.x[a][d]);
-  put_bytes(buf, p.radius[a]);
-  put_bytes(buf, p.material[a]);
-  put_bytes(buf, p.species[a]);
-  put_bytes(buf, p.layer[a]);
-}
-void get_particle(const std::vector<char>& buf, std::size_t& at, Particles& p) {
-  const auto id = get_bytes<std::int64_t>(buf, at);
-  Vec3 x;
-  for (int d = 0; d < 3; ++d) x[d] = get_bytes<double>(buf, at);
-  const double r = get_bytes<double>(buf, at);
-  const int mat = get_bytes<int>(buf, at), spec = get_bytes<int>(buf, at), lay = get_bytes<int>(buf, at);
-  p.add(id, x, r, mat, spec, lay);
-}
+/// The spheres placed so far by random sequential addition in [0, lx) × [0, ly) × [0, h] (periodic
+/// in x and y), binned by cells of one largest diameter (only the cells that hold one are stored),
+/// and the overlap test of a new sphere against them.
+class PlacedSpheres {
+ public:
+  PlacedSpheres(double lx, double ly, double h, double r_max)
+      : lx_(lx), ly_(ly), h_(h), nx_(std::max(1, int(lx / (2.0 * r_max)))), ny_(std::max(1, int(ly / (2.0 * r_max)))),
+        nz_(std::max(1, int(h / (2.0 * r_max)))) {}
+  /// True if a sphere of radius r at x overlaps none of them.
+  bool free_at(const Vec3& x, double r) const {
+    int cx, cy, cz;
+    cell_of(x, cx, cy, cz);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z2 = cz + dz;
+      if (z2 < 0 || z2 >= nz_) continue;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(z2, (cy + dy + ny_) % ny_, (cx + dx + nx_) % nx_));
+          if (it == cells_.end()) continue;
+          for (int b : it->second) {
+            Vec3 d = x_[std::size_t(b)] - x;
+            d.x() -= lx_ * std::round(d.x() / lx_);
+            d.y() -= ly_ * std::round(d.y() / ly_);
+            const double rr = r + r_[std::size_t(b)];
+            if (d.squaredNorm() < rr * rr) return false;
+          }
+        }
+    }
+    return true;
+  }
+  void add(const Vec3& x, double r) {
+    int cx, cy, cz;
+    cell_of(x, cx, cy, cz);
+    cells_[key(cz, cy, cx)].push_back(int(x_.size()));
+    x_.push_back(x);
+    r_.push_back(r);
+  }
 
-/// Distance from v to [lo, hi] along an axis of period `period` (0: not periodic), over the images
-/// v and v ± period (the packing's particles stray far less than a period from [0, period)).
-double axis_gap(double v, double lo, double hi, double period) {
-  double best = std::max({0.0, lo - v, v - hi});
-  if (period > 0)
-    for (double w : {v - period, v + period}) best = std::min(best, std::max({0.0, lo - w, w - hi}));
-  return best;
-}
+ private:
+  void cell_of(const Vec3& x, int& cx, int& cy, int& cz) const {
+    cx = std::min(nx_ - 1, int(x.x() / lx_ * nx_));
+    cy = std::min(ny_ - 1, int(x.y() / ly_ * ny_));
+    cz = std::clamp(int(x.z() / h_ * nz_), 0, nz_ - 1);
+  }
+  std::int64_t key(int cz, int cy, int cx) const { return (std::int64_t(cz) * ny_ + cy) * nx_ + cx; }
+  double lx_, ly_, h_;
+  int nx_, ny_, nz_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+  std::vector<Vec3> x_;
+  std::vector<double> r_;
+};
 
 // Random sequential addition of spheres (largest first) into [0,lx)×[0,ly)×[0,h]; the centre of
 // particle a goes in [zlo[a], zhi[a]].
@@ -89,46 +115,16 @@ void place_random(Sample& s, double h, const std::vector<double>& zlo, const std
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return s.p.radius[a] > s.p.radius[b]; });
-  const double rmax = s.max_radius();
-  const double cell = 2.0 * rmax;
-  const int nx = std::max(1, int(s.box.lx / cell)), ny = std::max(1, int(s.box.ly / cell));
-  const int nz = std::max(1, int(h / cell));
-  std::vector<std::vector<int>> grid(std::size_t(nx) * ny * nz);
-  auto cell_of = [&](const Vec3& x, int& cx, int& cy, int& cz) {
-    cx = std::min(nx - 1, int(x.x() / s.box.lx * nx));
-    cy = std::min(ny - 1, int(x.y() / s.box.ly * ny));
-    cz = std::clamp(int(x.z() / h * nz), 0, nz - 1);
-  };
+  PlacedSpheres placed(s.box.lx, s.box.ly, h, s.max_radius());
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t a = order[q];
     const double r = s.p.radius[a];
     bool ok = false;
     for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
-      Vec3 x(rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(zlo[a], zhi[a]));
-      int cx, cy, cz;
-      cell_of(x, cx, cy, cz);
-      ok = true;
-      for (int dz = -1; dz <= 1 && ok; ++dz) {
-        const int z2 = cz + dz;
-        if (z2 < 0 || z2 >= nz) continue;
-        for (int dy = -1; dy <= 1 && ok; ++dy)
-          for (int dx = -1; dx <= 1 && ok; ++dx) {
-            const int x2 = (cx + dx + nx) % nx, y2 = (cy + dy + ny) % ny;
-            for (int b : grid[(std::size_t(z2) * ny + y2) * nx + x2]) {
-              Vec3 d = s.p.x[b] - x;
-              d.x() -= s.box.lx * std::round(d.x() / s.box.lx);
-              d.y() -= s.box.ly * std::round(d.y() / s.box.ly);
-              const double rr = r + s.p.radius[b];
-              if (d.squaredNorm() < rr * rr) {
-                ok = false;
-                break;
-              }
-            }
-          }
-      }
-      if (ok) {
+      const Vec3 x(rng.uniform(0, s.box.lx), rng.uniform(0, s.box.ly), rng.uniform(zlo[a], zhi[a]));
+      if ((ok = placed.free_at(x, r))) {
         s.p.x[a] = x;
-        grid[(std::size_t(cz) * ny + cy) * nx + cx].push_back(int(a));
+        placed.add(x, r);
       }
     }
     SINTER_VERIFY(ok, InputError, "random placement failed: the box is too small for the particles");
@@ -198,46 +194,8 @@ struct Tiles {
 void place_tiled(Particles& mine, const std::vector<int>& tile, const std::vector<double>& zlo,
                  const std::vector<double>& zhi, const Tiles& tiles, const std::vector<int>& owner, double lx,
                  double ly, double h, double r_max, std::uint64_t seed, const ProcessGroup& group) {
-  // Overlap checks on a grid of cells of one largest diameter, over the placed particles (this
-  // rank's, and copies of its neighbours' in the tiles next to its own), by cell.
-  const double cell = 2.0 * r_max;
-  const int nx = std::max(1, int(lx / cell)), ny = std::max(1, int(ly / cell)), nz = std::max(1, int(h / cell));
-  std::unordered_map<std::int64_t, std::vector<int>> grid;
-  std::vector<Vec3> px;
-  std::vector<double> pr;
-  auto cell_of = [&](const Vec3& x, int& cx, int& cy, int& cz) {
-    cx = std::min(nx - 1, int(x.x() / lx * nx));
-    cy = std::min(ny - 1, int(x.y() / ly * ny));
-    cz = std::clamp(int(x.z() / h * nz), 0, nz - 1);
-  };
-  auto add = [&](const Vec3& x, double r) {
-    int cx, cy, cz;
-    cell_of(x, cx, cy, cz);
-    grid[(std::int64_t(cz) * ny + cy) * nx + cx].push_back(int(px.size()));
-    px.push_back(x);
-    pr.push_back(r);
-  };
-  auto free_at = [&](const Vec3& x, double r) {
-    int cx, cy, cz;
-    cell_of(x, cx, cy, cz);
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z2 = cz + dz;
-      if (z2 < 0 || z2 >= nz) continue;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = grid.find((std::int64_t(z2) * ny + (cy + dy + ny) % ny) * nx + (cx + dx + nx) % nx);
-          if (it == grid.end()) continue;
-          for (int b : it->second) {
-            Vec3 d = px[std::size_t(b)] - x;
-            d.x() -= lx * std::round(d.x() / lx);
-            d.y() -= ly * std::round(d.y() / ly);
-            const double rr = r + pr[std::size_t(b)];
-            if (d.squaredNorm() < rr * rr) return false;
-          }
-        }
-    }
-    return true;
-  };
+  // The placed particles: this rank's, and copies of its neighbours' in the tiles next to its own.
+  PlacedSpheres placed(lx, ly, h, r_max);
   // This rank's tiles and their particles, largest first (then by id).
   std::map<int, std::vector<std::size_t>> own_tiles;
   for (std::size_t a = 0; a < mine.size(); ++a) own_tiles[tile[a]].push_back(a);
@@ -260,9 +218,9 @@ void place_tiled(Particles& mine, const std::vector<int>& tile, const std::vecto
               for (int attempt = 0; attempt < 100000 && !ok; ++attempt) {
                 const Vec3 x(tx * tiles.wx + rng.uniform() * tiles.wx, ty * tiles.wy + rng.uniform() * tiles.wy,
                              rng.uniform(z0, std::max(z0, z1)));
-                if ((ok = free_at(x, r))) {
+                if ((ok = placed.free_at(x, r))) {
                   mine.x[a] = x;
-                  add(x, r);
+                  placed.add(x, r);
                 }
               }
               SINTER_VERIFY(ok, InputError,
@@ -291,7 +249,7 @@ void place_tiled(Particles& mine, const std::vector<int>& tile, const std::vecto
     for (std::size_t at = 0; at < got.size();) {
       Vec3 x;
       for (int d = 0; d < 3; ++d) x[d] = get_bytes<double>(got, at);
-      add(x, get_bytes<double>(got, at));
+      placed.add(x, get_bytes<double>(got, at));
     }
   }
 }
@@ -568,16 +526,13 @@ class Relaxer {
     for (int q : near) {
       const double* b = &boxes[6 * std::size_t(q)];
       for (int a = 0; a < n_own_; ++a) {
-        const Vec3& x = s_.p.x[std::size_t(a)];
-        double g2 = 0.0;
-        for (int d = 0; d < 3; ++d) g2 += std::pow(axis_gap(x[d], b[d], b[3 + d], period[d]), 2);
-        if (g2 > halo * halo) continue;
+        if (box_distance(s_.p.x[std::size_t(a)], b, b + 3, period) > halo) continue;
         send_[std::size_t(q)].push_back(a);
-        put_particle(out[std::size_t(q)], s_.p, std::size_t(a));
+        put_bytes(out[std::size_t(q)], record_of(s_.p, std::size_t(a)));
       }
     }
     const std::vector<char> got = group_.exchange(out);
-    for (std::size_t at = 0; at < got.size();) get_particle(got, at, s_.p);
+    for (std::size_t at = 0; at < got.size();) add_particle(s_.p, get_bytes<ParticleRecord>(got, at));
     largest_ = std::max(largest_, long(s_.p.size()));
   }
 
@@ -738,8 +693,7 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
   };
   Rng rng(set.seed);
   if (tiled) {
-    Rng first(set.seed);
-    draw(first, tally);
+    draw(rng, tally);
   } else {
     draw(rng, [&](std::int64_t id, double r, int mat, int spec, int l) {
       s.p.add(id, Vec3::Zero(), r, mat, spec, l);
