@@ -107,8 +107,11 @@ if(SINTER_FUZZ)
   endforeach()
 endif()
 
-# Benchmarks (bench/README.md): not part of ctest's pass/fail.
-add_executable(sinter_bench bench/solver_bench.cpp)
-target_link_libraries(sinter_bench PRIVATE sinter_core CLI11::CLI11)
-add_executable(snapshot_io_bench bench/snapshot_io_bench.cpp)
-target_link_libraries(snapshot_io_bench PRIVATE sinter_core)
+# Benchmarks (bench/README.md): not part of ctest's pass/fail (the sanitizer pass leaves them out).
+option(SINTER_BENCH "Build the benchmark programs (sinter_bench, snapshot_io_bench)" ON)
+if(SINTER_BENCH)
+  add_executable(sinter_bench bench/solver_bench.cpp)
+  target_link_libraries(sinter_bench PRIVATE sinter_core CLI11::CLI11)
+  add_executable(snapshot_io_bench bench/snapshot_io_bench.cpp)
+  target_link_libraries(snapshot_io_bench PRIVATE sinter_core)
+endif()
