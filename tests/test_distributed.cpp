@@ -769,7 +769,7 @@ TEST(Distributed, PreparedShareOfAPackingIsTheShareOfThePreparedWhole) {
     }
     auto stepper = make_stepper(cs, g);
     ContactNetwork net;
-    prepare_sintering(green, net, cs, *stepper, g, sums.kept_radius / double(sums.kept));
+    prepare_sintering(green, net, cs, *stepper, g, sums.kept_mean_radius());
     Sample want;
     ContactNetwork want_net;
     make_share(whole, whole_net, g, dynamic_cast<QuasiStaticSinterer&>(*stepper).ghost_halo(green), want, want_net);
@@ -795,7 +795,7 @@ TEST(Distributed, PreparedShareOfAPackingIsTheShareOfThePreparedWhole) {
     if (placement == Placement::Tiled) {
       Sample again = pack_stage(cs, nullptr, g, &sums, true);
       SnapshotMeta meta;
-      meta.kept_mean_radius = sums.kept_radius / double(sums.kept);
+      meta.kept_mean_radius = sums.kept_mean_radius();
       namespace fs = std::filesystem;
       const fs::path dir = fs::path(SINTER_TEST_TMP) / ("prepared_share_np" + std::to_string(g.size()));
       if (g.writer()) fs::create_directories(dir);

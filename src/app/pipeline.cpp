@@ -614,7 +614,7 @@ SnapshotMeta green_meta(const Sample& s, const PackingSums& sums, const std::str
   meta.case_hash = hash;
   meta.label = "green packing";
   meta.porosity = 1.0 - sums.volume / (s.box.lx * s.box.ly * s.box.top_z);
-  meta.kept_mean_radius = sums.kept > 0 ? sums.kept_radius / double(sums.kept) : 0.0;
+  meta.kept_mean_radius = sums.kept_mean_radius();
   return meta;
 }
 

@@ -66,6 +66,8 @@ struct PackingSums {
   double kept_radius = 0.0;  ///< sum of the kept particles' radii, m
   double max_radius = 0.0;   ///< m
   double volume = 0.0;       ///< sum of the volumes, m^3 (Sample::solid_volume of the whole)
+  /// The kept particles' mean radius, m (0 when none is kept).
+  double kept_mean_radius() const { return kept > 0 ? kept_radius / double(kept) : 0.0; }
 };
 
 /// Packs a stack of layers (the first at the bottom) into a new sample (periodic x/y, planes at z = 0
