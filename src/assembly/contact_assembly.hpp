@@ -71,6 +71,15 @@ class ContactAssembler {
     record_op_ = on;
     invalidate();
   }
+  /// Whether K leaves out the plate's off-diagonal blocks (those coupling the top plate to the
+  /// particles), keeping its diagonal block and the plate's share of its particles' diagonal
+  /// blocks: K is then a preconditioning matrix only, and the true K·x comes from the contact
+  /// operator (set_record_operator), which keeps every block. Forces a rebuild.
+  void set_decouple_plate(bool on) {
+    decouple_plate_ = on;
+    invalidate();
+  }
+  bool decouple_plate() const { return decouple_plate_; }
   /// K as its contacts' blocks, from the last assemble() (empty unless recorded).
   ContactOperator& contact_operator() { return op_; }
   const ContactOperator& contact_operator() const { return op_; }
@@ -92,6 +101,7 @@ class ContactAssembler {
   ProcessGroup group_;
   ContactOperator op_;
   bool record_op_ = false;
+  bool decouple_plate_ = false;
   std::vector<int> gi_, gj_;  // a share (Sample::share): the contacts' ends as global nodes (gj_: plate N, ground −1)
   bool share_ = false;
   /// The global node of contact c's first particle.
@@ -133,7 +143,7 @@ void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::V
         }
         if (o.jj >= 0) {
           v[o.jj + r * o.sj + s] += b.C(r, s);
-          v[o.ji + r * o.sj + s] -= b.C(r, s);
+          if (o.ji >= 0) v[o.ji + r * o.sj + s] -= b.C(r, s);
         }
       }
     if (o.ii >= 0) F.segment<3>(3 * i - f0) += b.f;

@@ -94,6 +94,10 @@ class LinearSolver {
   /// K as its contacts' blocks, the same operator as the next set_matrix's K (pinning included),
   /// for a backend that uses_operator(); the caller keeps it alive and unchanged as it does K.
   virtual void set_operator(const ContactOperator* /*op*/) {}
+  /// The global unknown whose couplings to the others the matrix K leaves out while the operator
+  /// keeps them (the top plate's vertical velocity, ContactAssembler::set_decouple_plate), or −1:
+  /// the solver then corrects its preconditioner built from K for that low-rank difference.
+  virtual void set_border_dof(int /*dof*/) {}
   virtual std::string name() const = 0;
   /// The sparsity-pattern skin (× mean radius) this backend wants when the case gives none: a
   /// backend that reuses work across matrices only while the pattern stays asks for one.

@@ -3,6 +3,7 @@
 #include <petscksp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -148,13 +149,37 @@ struct PetscSolver::Impl {
   double cost_since_setup = 0.0;
   long setups = 0, reused_solves = 0, iterations = 0;
   Eigen::VectorXd coords;
+  // Border correction (set_border_dof): K, which M (the configured preconditioner, `inner`) is
+  // built from, lacks the couplings c of one unknown d that the operator S has: S = K + U W Uᵀ with
+  // U = [e_d, c], W = [[0, 1], [1, 0]] (c = (S − K) e_d). The shell applies Woodbury's formula with
+  // M for K⁻¹: P = M − Z G⁻¹ Zᵀ, Z = M U, G = W + Uᵀ Z, exact when M is.
+  int border = -1;
+  PC inner = nullptr;
+  Vec bu[2] = {nullptr, nullptr}, bz[2] = {nullptr, nullptr};
+  double sigma = 0, sigma_ratio = 0;
+  // CG steps for w (from the uniform-compression guess). On the 300,000-particle column σ/k came
+  // out 1.85e-2, 1.90e-4, 1.76e-4 and 1.73e-4 after 0, 1, 3 and 8 steps (8 from a zero guess).
+  static constexpr int border_iterations = 2;
+  bool border_active = false;  // false: c = 0 (the unknown is pinned), P = M
   ~Impl() {
     if (A) MatDestroy(&A);
     if (S) MatDestroy(&S);
+    free_border();
     if (ksp) KSPDestroy(&ksp);
     if (b) VecDestroy(&b);
     if (x) VecDestroy(&x);
   }
+  void free_border() {
+    if (inner) PCDestroy(&inner);
+    for (Vec* v : {&bu[0], &bu[1], &bz[0], &bz[1]})
+      if (*v) VecDestroy(v);
+    border_active = false;
+  }
+  /// Puts the configured preconditioner inside the border shell (once per KSP).
+  void wrap_border();
+  PetscErrorCode border_setup();
+  static PetscErrorCode border_setup_cb(PC pc);
+  static PetscErrorCode border_apply_cb(PC pc, Vec r, Vec y);
   /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
   void create_ksp();
   void attach_near_null_space() {
@@ -251,6 +276,141 @@ void PetscSolver::Impl::create_ksp() {
   }
 }
 
+void PetscSolver::Impl::wrap_border() {
+  if (inner || border < 0 || direct) return;
+  PC pc, shell;
+  check(KSPGetPC(ksp, &pc), "KSPGetPC");
+  check(PetscObjectReference(reinterpret_cast<PetscObject>(pc)), "PetscObjectReference");
+  inner = pc;
+  check(PCCreate(group.comm(), &shell), "PCCreate");
+  check(PCSetType(shell, PCSHELL), "PCSetType");
+  check(PCShellSetContext(shell, this), "PCShellSetContext");
+  check(PCShellSetSetUp(shell, border_setup_cb), "PCShellSetSetUp");
+  check(PCShellSetApply(shell, border_apply_cb), "PCShellSetApply");
+  check(PCShellSetName(shell, "border correction (Woodbury) around the configured preconditioner"),
+        "PCShellSetName");
+  check(KSPSetPC(ksp, shell), "KSPSetPC");
+  PCDestroy(&shell);  // the KSP holds it
+}
+
+PetscErrorCode PetscSolver::Impl::border_setup() {
+  PetscCall(PCSetUp(inner));
+  if (!bu[0]) {
+    for (Vec* v : {&bu[0], &bu[1], &bz[0], &bz[1]}) PetscCall(VecDuplicate(b, v));
+  }
+  const bool here = border >= row0 && border < row0 + rows;
+  PetscCall(VecSet(bu[0], 0.0));
+  if (here) PetscCall(VecSetValue(bu[0], border, 1.0, INSERT_VALUES));
+  PetscCall(VecAssemblyBegin(bu[0]));
+  PetscCall(VecAssemblyEnd(bu[0]));
+  PetscCall(MatMult(S, bu[0], bu[1]));  // S e: the border's column, c and its diagonal k
+  PetscScalar k = 0;
+  PetscCall(VecDot(bu[0], bu[1], &k));
+  if (here) PetscCall(VecSetValue(bu[1], border, 0.0, INSERT_VALUES));
+  PetscCall(VecAssemblyBegin(bu[1]));
+  PetscCall(VecAssemblyEnd(bu[1]));
+  // w ≈ K̂⁻¹ c (K̂: S without the border's row and column) by a few steps of CG preconditioned by M:
+  // each iterate minimizes the energy error over its Krylov space, so cᵀw ≤ cᵀK̂⁻¹c < k and σ > 0
+  // (M alone is no safe estimate: on the 300,000-particle column cᵀMc was 3.1 k).
+  Vec w = bz[0], r = bz[1], z = bu[0], p = nullptr, q = nullptr;
+  auto zero_border = [&](Vec v) -> PetscErrorCode {
+    if (here) PetscCall(VecSetValue(v, border, 0.0, INSERT_VALUES));
+    PetscCall(VecAssemblyBegin(v));
+    PetscCall(VecAssemblyEnd(v));
+    return 0;
+  };
+  PetscCall(VecSet(w, 0.0));
+  if (coords.size() == n || coords.size() == rows) {
+    // The initial guess: the sample compressed uniformly under the plate, −z/z_top on each z.
+    const Eigen::Index off = coords.size() == n ? row0 : 0;
+    double ztop = 0;
+    for (int kk = 2; kk < rows; kk += 3) ztop = std::max(ztop, coords[off + kk]);
+    ztop = group.max(ztop);
+    PetscScalar* pw;
+    PetscCall(VecGetArray(w, &pw));
+    if (ztop > 0)
+      for (int kk = 2; kk < rows; kk += 3) pw[kk] = -coords[off + kk] / ztop;
+    PetscCall(VecRestoreArray(w, &pw));
+    PetscCall(zero_border(w));
+  }
+  PetscCall(VecDuplicate(b, &p));
+  PetscCall(VecDuplicate(b, &q));
+  PetscCall(MatMult(S, w, q));
+  PetscCall(zero_border(q));
+  PetscCall(VecWAXPY(r, -1.0, q, bu[1]));
+  PetscScalar rz_old = 0;
+  for (int it = 0; it < border_iterations; ++it) {
+    PetscCall(PCApply(inner, r, z));
+    PetscCall(zero_border(z));
+    PetscScalar rz = 0;
+    PetscCall(VecDot(r, z, &rz));
+    if (it == 0) PetscCall(VecCopy(z, p));
+    else PetscCall(VecAYPX(p, rz / rz_old, z));
+    rz_old = rz;
+    PetscCall(MatMult(S, p, q));
+    PetscCall(zero_border(q));
+    PetscScalar pq = 0;
+    PetscCall(VecDot(p, q, &pq));
+    if (!(pq > 0)) break;
+    PetscCall(VecAXPY(w, rz / pq, p));
+    PetscCall(VecAXPY(r, -rz / pq, q));
+  }
+  // w scaled to its energy-optimal multiple (the guess breaks the Krylov argument): cᵀw ≤ cᵀK̂⁻¹c.
+  PetscCall(MatMult(S, w, q));
+  PetscCall(zero_border(q));
+  PetscScalar wq = 0, cw = 0;
+  PetscCall(VecDot(w, q, &wq));
+  PetscCall(VecDot(bu[1], w, &cw));
+  if (wq > 0) {
+    PetscCall(VecScale(w, cw / wq));
+    cw = cw * cw / wq;
+  }
+  PetscCall(VecDestroy(&p));
+  PetscCall(VecDestroy(&q));
+  sigma = k - cw;
+  sigma_ratio = k > 0 ? sigma / k : 0.0;
+  border_active = k > 0 && cw > 0 && sigma > 1e-12 * k;
+  PetscCall(PetscInfo(inner, "border correction: k %g, c'w %g, sigma/k %g, %s\n", double(k), double(cw), sigma_ratio,
+                      border_active ? "applied" : "not applied"));
+  if (here) PetscCall(VecSetValue(bz[0], border, -1.0, INSERT_VALUES));  // v = [w; −1]
+  PetscCall(VecAssemblyBegin(bz[0]));
+  PetscCall(VecAssemblyEnd(bz[0]));
+  return 0;
+}
+
+PetscErrorCode PetscSolver::Impl::border_setup_cb(PC pc) {
+  void* ctx = nullptr;
+  PetscCall(PCShellGetContext(pc, &ctx));
+  return static_cast<PetscSolver::Impl*>(ctx)->border_setup();
+}
+PetscErrorCode PetscSolver::Impl::border_apply_cb(PC pc, Vec r, Vec y) {
+  void* ctx = nullptr;
+  PetscCall(PCShellGetContext(pc, &ctx));
+  auto* m = static_cast<PetscSolver::Impl*>(ctx);
+  if (!m->border_active) return PCApply(m->inner, r, y);
+  // P r = M̂ r + v (vᵀ r) / σ, M̂: M on the other unknowns (the border's entry zero in and out).
+  const bool here = m->border >= m->row0 && m->border < m->row0 + m->rows;
+  PetscCall(VecCopy(r, m->bz[1]));
+  if (here) PetscCall(VecSetValue(m->bz[1], m->border, 0.0, INSERT_VALUES));
+  PetscCall(VecAssemblyBegin(m->bz[1]));
+  PetscCall(VecAssemblyEnd(m->bz[1]));
+  PetscCall(PCApply(m->inner, m->bz[1], y));
+  if (here) PetscCall(VecSetValue(y, m->border, 0.0, INSERT_VALUES));
+  PetscCall(VecAssemblyBegin(y));
+  PetscCall(VecAssemblyEnd(y));
+  PetscScalar t = 0;
+  PetscCall(VecDot(m->bz[0], r, &t));
+  PetscCall(VecAXPY(y, t / m->sigma, m->bz[0]));
+  return 0;
+}
+
+void PetscSolver::set_border_dof(int dof) {
+  Impl& m = *impl_;
+  if (!uses_operator() || dof == m.border) return;
+  m.border = dof;
+  m.have_pc = false;
+}
+
 PetscSolver::~PetscSolver() = default;
 
 std::string PetscSolver::name() const {
@@ -259,6 +419,7 @@ std::string PetscSolver::name() const {
   PC pc;
   KSPGetType(impl_->ksp, &kt);
   KSPGetPC(impl_->ksp, &pc);
+  if (impl_->inner) pc = impl_->inner;
   PCGetType(pc, &pt);
   return std::string("petsc(") + (kt ? kt : "?") + "+" + (pt ? pt : "?") + ")";
 }
@@ -275,7 +436,8 @@ void PetscSolver::set_rtol(double rtol) {
 }
 
 void PetscSolver::set_coordinates(const Eigen::VectorXd& xyz) {
-  if (impl_->opts.near_null_space == "rigid") impl_->coords = xyz;  // only the rigid-body modes use them
+  // The rigid-body modes and the border correction's initial guess use them.
+  if (impl_->opts.near_null_space == "rigid" || impl_->border >= 0) impl_->coords = xyz;
 }
 
 void PetscSolver::set_matrix(const CsrMatrix& K) {
@@ -369,7 +531,9 @@ void PetscSolver::set_matrix(const CsrMatrix& K) {
       check(MatAssemblyBegin(m.S, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
       check(MatAssemblyEnd(m.S, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
     }
+    if (m.border >= 0) m.wrap_border();
     check(KSPSetOperators(m.ksp, m.S, m.A), "KSPSetOperators");
+    if (m.inner) check(PCSetOperators(m.inner, m.S, m.A), "PCSetOperators");
   } else {
     check(KSPSetOperators(m.ksp, m.A, m.A), "KSPSetOperators");
   }
@@ -411,6 +575,7 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
     const PetscInt cap = std::min<PetscInt>(maxit, PetscInt(m.fresh_iterations + m.opts.pc_setup_iterations));
     check(KSPSetTolerances(m.ksp, rtol, abstol, dtol, cap), "KSPSetTolerances");
     check(KSPSetReusePreconditioner(m.ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
+    if (m.inner) check(PCSetReusePreconditioner(m.inner, PETSC_TRUE), "PCSetReusePreconditioner");
     const PetscErrorCode ierr = KSPSolve(m.ksp, m.b, m.x);
     check(KSPSetTolerances(m.ksp, rtol, abstol, dtol, maxit), "KSPSetTolerances");
     check(ierr, "KSPSolve");
@@ -429,6 +594,7 @@ SolveReport PetscSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   PetscInt lagged_its = fresh ? its : 0;
   if (fresh) {
     check(KSPSetReusePreconditioner(m.ksp, PETSC_FALSE), "KSPSetReusePreconditioner");
+    if (m.inner) check(PCSetReusePreconditioner(m.inner, PETSC_FALSE), "PCSetReusePreconditioner");
     check(KSPSolve(m.ksp, m.b, m.x), "KSPSolve");
     KSPGetConvergedReason(m.ksp, &reason);
     KSPGetIterationNumber(m.ksp, &its);
@@ -473,6 +639,7 @@ void PetscSolver::release() {
   // Without a Mat the KSP holds nothing built (operators are set with one): a stop's release and
   // the rebuild right after it then create one KSP, not two.
   if (!m.A) return;
+  m.free_border();
   KSPDestroy(&m.ksp);  // the constructor made one, and every release makes the next
   MatDestroy(&m.A);
   if (m.S) MatDestroy(&m.S);

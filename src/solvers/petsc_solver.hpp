@@ -47,6 +47,9 @@ class PetscSolver final : public LinearSolver {
   /// True with SolverOptions::matrix_free.
   bool uses_operator() const override;
   void set_operator(const ContactOperator* op) override;
+  /// With the operator: wraps the configured preconditioner M (built from K) in a shell that adds
+  /// the Woodbury correction for the border unknown's couplings, which the operator has and K lacks.
+  void set_border_dof(int dof) override;
   /// Products with the matrix-free operator so far (0 unless uses_operator()).
   long operator_products() const;
   /// Sets the KSP rtol, unless -ksp_rtol is in the options database (the user's flag wins).

@@ -87,6 +87,14 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
   auto t0 = std::chrono::steady_clock::now();
   asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
+  // With K·x from the contacts' blocks, the assembled K only builds the preconditioner, and it
+  // leaves out the plate's couplings to its particles: GAMG's smoothed prolongator would spread
+  // the plate's row (one row coupled to every particle under it) over the aggregates below it,
+  // adding a dense block to the first coarse operator, all on the plate's rank (bench/RESULTS.md).
+  // The residual check below then uses the contacts' blocks too.
+  const bool decouple = solver_->uses_operator() && s.box.top == TopMode::Plate;
+  if (decouple != asm_.decouple_plate()) asm_.set_decouple_plate(decouple);
+  solver_->set_border_dof(decouple ? 3 * N + 2 : -1);  // the plate's vertical velocity
   asm_.prepare(s, net, [this] { solver_->release(); });
   double fmax = 0.0;
   asm_.assemble(
@@ -176,6 +184,22 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   if (share) {  // from the contacts' blocks, on the operator's local vector of V
     share_product(asm_.contact_operator(), s, V, xo_, yo_);
     r_ = F_unpinned_ - yo_.head(K.rows());
+  } else if (asm_.decouple_plate()) {  // K lacks the plate's couplings; the contacts' blocks have them
+    const ContactOperator& op = asm_.contact_operator();
+    if (group_.serial()) {
+      r_.resize(K.rows());
+      op.multiply(V.data(), r_.data(), false);
+    } else {  // the whole V on every rank: the operator's local vector is its owned nodes, then ghosts
+      const int op_own = op.owned_dofs() / 3, first = asm_.owned().begin;
+      xo_.resize(op.n_dofs());
+      yo_.resize(op.n_dofs());
+      for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = V.segment<3>(3 * Eigen::Index(first + k));
+      for (std::size_t k = 0; k < op.ghosts().size(); ++k)
+        xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * Eigen::Index(op.ghosts()[k]));
+      op.multiply(xo_.data(), yo_.data(), false);
+      r_ = yo_.head(K.rows());
+    }
+    r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
   } else {
     swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
     K.multiply(V, r_);
