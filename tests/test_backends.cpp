@@ -462,6 +462,7 @@ TEST(Backends, MatrixFreeOperatorIsTheAssembledMatrix) {
     SolverOptions so;
     so.backend = "petsc";
     so.matrix_free = true;
+    so.petsc_split_plate = false;  // K keeps the plate's couplings (PetscSplitPlate... below: without)
     so.rtol = 1e-10;
     QuasiStaticSinterer q(law, StepControl{}, make_linear_solver(so));
     ContactNetwork net;
@@ -497,6 +498,7 @@ TEST(Backends, PetscMatrixFreeMatchesAssembled) {
     so.rtol = 1e-11;
     so.max_iterations = 20000;
     so.matrix_free = mf;
+    so.petsc_split_plate = false;  // the same preconditioning matrix both ways
     auto solver = std::make_unique<PetscSolver>(so);
     PetscSolver* raw = solver.get();
     EXPECT_EQ(raw->uses_operator(), mf);
@@ -512,4 +514,57 @@ TEST(Backends, PetscMatrixFreeMatchesAssembled) {
   std::printf("CG iterations: %d assembled, %d matrix-free\n", its[0], its[1]);
   EXPECT_LE(std::abs(its[1] - its[0]), 1);
   EXPECT_LT((V[1] - V[0]).norm(), 1e-8 * V[0].norm());
+}
+
+// The top plate split off the preconditioning matrix (solver.petsc_split_plate): K holds the
+// plate's diagonal block alone and no block coupling it to a particle, the operator keeps those
+// couplings (K·x and the operator agree on every row for an x that does not move the plate, and
+// differ for one that does), and CG with the corrected preconditioner reaches the velocities of
+// CHOLMOD, the plate's included, in no more iterations than with the couplings in K.
+TEST(Backends, PetscSplitPlateMatchesCoupled) {
+  test::SinteringStart st(1000, 4e-6, 5);
+  ASSERT_EQ(st.s.box.top, TopMode::Plate);
+  const int N = int(st.s.p.size()), zp = 3 * N + 2;
+  Eigen::VectorXd v_ref;
+  {
+    SolverOptions so;
+    so.backend = "cholmod";
+    QuasiStaticSinterer q(st.law, StepControl{}, make_linear_solver(so));
+    q.solve_velocities(st.s, st.net, v_ref);
+  }
+  ASSERT_GT(std::abs(v_ref[zp]), 0.0);  // the plate moves
+  std::vector<int> its;
+  for (bool split : {false, true}) {
+    SolverOptions so;
+    so.backend = "petsc";
+    so.rtol = 1e-11;
+    so.max_iterations = 20000;
+    so.petsc_split_plate = split;
+    QuasiStaticSinterer q(st.law, StepControl{}, make_linear_solver(so));
+    Eigen::VectorXd v;
+    const StepRecord r = q.solve_velocities(st.s, st.net, v);
+    EXPECT_LT(r.residual, 1e-6);
+    its.push_back(r.iterations);
+    EXPECT_LT((v - v_ref).norm(), 1e-8 * v_ref.norm()) << "split " << split;
+    EXPECT_NEAR(v[zp], v_ref[zp], 1e-8 * std::abs(v_ref[zp])) << "split " << split;
+    const CsrMatrix& K = q.assembler().matrix();
+    const ContactOperator& op = q.assembler().contact_operator();
+    ASSERT_EQ(q.assembler().decouple_plate(), split);
+    int plate_row = 0;  // entries of the plate's z row
+    for (int k = K.rowptr[zp]; k < K.rowptr[zp + 1]; ++k) plate_row += K.val[std::size_t(k)] != 0.0 ? 1 : 0;
+    if (split) EXPECT_EQ(K.rowptr[zp + 1] - K.rowptr[zp], 3);  // its diagonal block's row, nothing else
+    else EXPECT_GT(plate_row, 10);
+    Eigen::VectorXd x = Eigen::VectorXd::Random(K.n), y_csr, y_op(K.n);
+    x.tail(3).setZero();  // the plate stays: the couplings K lacks contribute nothing
+    K.multiply(x, y_csr);
+    op.multiply(x.data(), y_op.data());
+    EXPECT_LT((y_op.head(3 * N) - y_csr.head(3 * N)).norm(), 1e-13 * y_csr.norm());
+    x[zp] = 1.0;  // now it moves: without the couplings in K, the rows of its particles differ
+    K.multiply(x, y_csr);
+    op.multiply(x.data(), y_op.data());
+    if (split) EXPECT_GT((y_op - y_csr).norm(), 1e-3 * y_csr.norm());
+    else EXPECT_LT((y_op - y_csr).norm(), 1e-13 * y_csr.norm());
+  }
+  std::printf("CG iterations: %d with the plate in K, %d split off with the correction\n", its[0], its[1]);
+  EXPECT_LE(its[1], its[0] + 1);
 }

@@ -383,6 +383,7 @@ CaseSettings load_case(const std::string& path) {
   cs.solver.pc_setup_iterations = positive(so, "pc_setup_iterations", cs.solver.pc_setup_iterations);
   cs.solver.near_null_space = so.choice("near_null_space", cs.solver.near_null_space, {"rigid", "translations"});
   cs.solver.matrix_free = so.boolean("matrix_free", cs.solver.matrix_free);
+  cs.solver.petsc_split_plate = so.boolean("petsc_split_plate", cs.solver.petsc_split_plate);
   cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
   cs.solver.blas_threads = int(so.integer("blas_threads", cs.solver.blas_threads));
   if (cs.solver.blas_threads < 0 || cs.solver.blas_threads > 256) so.fail("blas_threads", "must be in 0 … 256");

@@ -56,6 +56,11 @@ struct SolverOptions {
   /// product (cases/nio-ysz: 26.6 against 40.9 s, bench/RESULTS.md). On several processes each
   /// rank applies its rows, with the other ends of its contacts scattered from their owners.
   bool matrix_free = true;
+  /// PETSc with matrix_free (an iterative solve): build the preconditioner from K without the top
+  /// plate's couplings to its particles, and correct it for them by a rank-one term for the plate
+  /// mode (set_border_dof). false: the couplings stay in K. 300,000 particles: 84 against 90 CG
+  /// iterations in a step, and no dense block in GAMG's first coarse level (bench/RESULTS.md).
+  bool petsc_split_plate = true;
 };
 
 /// Sets the BLAS thread count (OpenBLAS, found at run time; a BLAS without threads is left alone).
@@ -98,6 +103,9 @@ class LinearSolver {
   /// keeps them (the top plate's vertical velocity, ContactAssembler::set_decouple_plate), or −1:
   /// the solver then corrects its preconditioner built from K for that low-rank difference.
   virtual void set_border_dof(int /*dof*/) {}
+  /// True if the solver takes K as a preconditioning matrix from which a border unknown's
+  /// couplings may be left out (its Krylov method applies the operator, set_operator).
+  virtual bool corrects_border() const { return false; }
   virtual std::string name() const = 0;
   /// The sparsity-pattern skin (× mean radius) this backend wants when the case gives none: a
   /// backend that reuses work across matrices only while the pattern stays asks for one.

@@ -404,9 +404,12 @@ PetscErrorCode PetscSolver::Impl::border_apply_cb(PC pc, Vec r, Vec y) {
   return 0;
 }
 
+bool PetscSolver::corrects_border() const { return uses_operator() && impl_->opts.petsc_split_plate && !impl_->direct; }
+
 void PetscSolver::set_border_dof(int dof) {
   Impl& m = *impl_;
-  if (!uses_operator() || dof == m.border) return;
+  if (!corrects_border()) dof = -1;
+  if (dof == m.border) return;
   m.border = dof;
   m.have_pc = false;
 }

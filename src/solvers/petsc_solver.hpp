@@ -50,6 +50,8 @@ class PetscSolver final : public LinearSolver {
   /// With the operator: wraps the configured preconditioner M (built from K) in a shell that adds
   /// the Woodbury correction for the border unknown's couplings, which the operator has and K lacks.
   void set_border_dof(int dof) override;
+  /// True with the operator, SolverOptions::petsc_split_plate and an iterative method (not preonly).
+  bool corrects_border() const override;
   /// Products with the matrix-free operator so far (0 unless uses_operator()).
   long operator_products() const;
   /// Sets the KSP rtol, unless -ksp_rtol is in the options database (the user's flag wins).

@@ -92,7 +92,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   // the plate's row (one row coupled to every particle under it) over the aggregates below it,
   // adding a dense block to the first coarse operator, all on the plate's rank (bench/RESULTS.md).
   // The residual check below then uses the contacts' blocks too.
-  const bool decouple = solver_->uses_operator() && s.box.top == TopMode::Plate;
+  const bool decouple = solver_->corrects_border() && s.box.top == TopMode::Plate;
   if (decouple != asm_.decouple_plate()) asm_.set_decouple_plate(decouple);
   solver_->set_border_dof(decouple ? 3 * N + 2 : -1);  // the plate's vertical velocity
   asm_.prepare(s, net, [this] { solver_->release(); });
