@@ -149,18 +149,20 @@ struct PetscSolver::Impl {
   double cost_since_setup = 0.0;
   long setups = 0, reused_solves = 0, iterations = 0;
   Eigen::VectorXd coords;
-  // Border correction (set_border_dof): K, which M (the configured preconditioner, `inner`) is
-  // built from, lacks the couplings c of one unknown d that the operator S has: S = K + U W Uᵀ with
-  // U = [e_d, c], W = [[0, 1], [1, 0]] (c = (S − K) e_d). The shell applies Woodbury's formula with
-  // M for K⁻¹: P = M − Z G⁻¹ Zᵀ, Z = M U, G = W + Uᵀ Z, exact when M is.
+  // Border correction (set_border_dof). K, which M (the configured preconditioner, `inner`) is
+  // built from, lacks the couplings c of one unknown d (the plate's vertical velocity) that the
+  // operator S has. With K̂ the rest of S (without row and column d) and k = S_dd, S⁻¹ by blocks is
+  // [K̂⁻¹ 0; 0 0] + v vᵀ / σ with v = [K̂⁻¹c; −1] and the Schur complement σ = k − cᵀK̂⁻¹c. The shell
+  // applies P = [M̂ 0; 0 0] + v vᵀ / σ (M̂: M with entry d zero in and out), w ≈ K̂⁻¹c from a few CG
+  // steps: P is symmetric positive definite when M is and σ > 0, which the steps guarantee.
   int border = -1;
   PC inner = nullptr;
-  Vec bu[2] = {nullptr, nullptr}, bz[2] = {nullptr, nullptr};
+  Vec bv = nullptr, bscratch = nullptr;  // v, and a work vector of the shell's apply
   double sigma = 0, sigma_ratio = 0;
   // CG steps for w (from the uniform-compression guess). On the 300,000-particle column σ/k came
   // out 1.85e-2, 1.90e-4, 1.76e-4 and 1.73e-4 after 0, 1, 3 and 8 steps (8 from a zero guess).
   static constexpr int border_iterations = 2;
-  bool border_active = false;  // false: c = 0 (the unknown is pinned), P = M
+  bool border_active = false;  // false: c = 0 (d is pinned, or no contact holds the plate): P = M
   ~Impl() {
     if (A) MatDestroy(&A);
     if (S) MatDestroy(&S);
@@ -171,15 +173,25 @@ struct PetscSolver::Impl {
   }
   void free_border() {
     if (inner) PCDestroy(&inner);
-    for (Vec* v : {&bu[0], &bu[1], &bz[0], &bz[1]})
-      if (*v) VecDestroy(v);
+    if (bv) VecDestroy(&bv);
+    if (bscratch) VecDestroy(&bscratch);
     border_active = false;
+  }
+  /// Sets entry `border` of v to value on the rank that holds it (no communication).
+  PetscErrorCode set_border_entry(Vec v, double value) const {
+    if (border < row0 || border >= row0 + rows) return 0;
+    PetscScalar* a;
+    PetscCall(VecGetArray(v, &a));
+    a[border - row0] = value;
+    PetscCall(VecRestoreArray(v, &a));
+    return 0;
   }
   /// Puts the configured preconditioner inside the border shell (once per KSP).
   void wrap_border();
   PetscErrorCode border_setup();
   static PetscErrorCode border_setup_cb(PC pc);
   static PetscErrorCode border_apply_cb(PC pc, Vec r, Vec y);
+  static PetscErrorCode border_view_cb(PC pc, PetscViewer viewer);
   /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
   void create_ksp();
   void attach_near_null_space() {
@@ -287,7 +299,8 @@ void PetscSolver::Impl::wrap_border() {
   check(PCShellSetContext(shell, this), "PCShellSetContext");
   check(PCShellSetSetUp(shell, border_setup_cb), "PCShellSetSetUp");
   check(PCShellSetApply(shell, border_apply_cb), "PCShellSetApply");
-  check(PCShellSetName(shell, "border correction (Woodbury) around the configured preconditioner"),
+  check(PCShellSetView(shell, border_view_cb), "PCShellSetView");
+  check(PCShellSetName(shell, "top plate split off K: rank-one correction around the configured preconditioner"),
         "PCShellSetName");
   check(KSPSetPC(ksp, shell), "KSPSetPC");
   PCDestroy(&shell);  // the KSP holds it
@@ -295,86 +308,71 @@ void PetscSolver::Impl::wrap_border() {
 
 PetscErrorCode PetscSolver::Impl::border_setup() {
   PetscCall(PCSetUp(inner));
-  if (!bu[0]) {
-    for (Vec* v : {&bu[0], &bu[1], &bz[0], &bz[1]}) PetscCall(VecDuplicate(b, v));
+  if (!bv) {
+    PetscCall(VecDuplicate(b, &bv));
+    PetscCall(VecDuplicate(b, &bscratch));
   }
-  const bool here = border >= row0 && border < row0 + rows;
-  PetscCall(VecSet(bu[0], 0.0));
-  if (here) PetscCall(VecSetValue(bu[0], border, 1.0, INSERT_VALUES));
-  PetscCall(VecAssemblyBegin(bu[0]));
-  PetscCall(VecAssemblyEnd(bu[0]));
-  PetscCall(MatMult(S, bu[0], bu[1]));  // S e: the border's column, c and its diagonal k
+  // Work vectors of the setup only: e_d, c, and CG's r, z, p, q (w is bv).
+  Vec c, r, z, p, q, w = bv;
+  for (Vec* v : {&c, &r, &z, &p, &q}) PetscCall(VecDuplicate(b, v));
+  PetscCall(VecSet(z, 0.0));
+  PetscCall(set_border_entry(z, 1.0));
+  PetscCall(MatMult(S, z, c));  // S e_d: the border's column, c and its diagonal k
   PetscScalar k = 0;
-  PetscCall(VecDot(bu[0], bu[1], &k));
-  if (here) PetscCall(VecSetValue(bu[1], border, 0.0, INSERT_VALUES));
-  PetscCall(VecAssemblyBegin(bu[1]));
-  PetscCall(VecAssemblyEnd(bu[1]));
-  // w ≈ K̂⁻¹ c (K̂: S without the border's row and column) by a few steps of CG preconditioned by M:
-  // each iterate minimizes the energy error over its Krylov space, so cᵀw ≤ cᵀK̂⁻¹c < k and σ > 0
-  // (M alone is no safe estimate: on the 300,000-particle column cᵀMc was 3.1 k).
-  Vec w = bz[0], r = bz[1], z = bu[0], p = nullptr, q = nullptr;
-  auto zero_border = [&](Vec v) -> PetscErrorCode {
-    if (here) PetscCall(VecSetValue(v, border, 0.0, INSERT_VALUES));
-    PetscCall(VecAssemblyBegin(v));
-    PetscCall(VecAssemblyEnd(v));
-    return 0;
-  };
+  PetscCall(VecDot(z, c, &k));
+  PetscCall(set_border_entry(c, 0.0));
+  // w ≈ K̂⁻¹c by CG preconditioned by M̂ from a guess: the sample compressed uniformly under the
+  // plate, −z/z_top on each vertical velocity (σ/k 1.85e-2 from it alone, 1.90e-4 after one step).
   PetscCall(VecSet(w, 0.0));
   if (coords.size() == n || coords.size() == rows) {
-    // The initial guess: the sample compressed uniformly under the plate, −z/z_top on each z.
     const Eigen::Index off = coords.size() == n ? row0 : 0;
     double ztop = 0;
     for (int kk = 2; kk < rows; kk += 3) ztop = std::max(ztop, coords[off + kk]);
-    ztop = group.max(ztop);
+    ztop = group.max(ztop);  // the plate's height (its node has the largest z)
     PetscScalar* pw;
     PetscCall(VecGetArray(w, &pw));
     if (ztop > 0)
       for (int kk = 2; kk < rows; kk += 3) pw[kk] = -coords[off + kk] / ztop;
     PetscCall(VecRestoreArray(w, &pw));
-    PetscCall(zero_border(w));
+    PetscCall(set_border_entry(w, 0.0));
   }
-  PetscCall(VecDuplicate(b, &p));
-  PetscCall(VecDuplicate(b, &q));
   PetscCall(MatMult(S, w, q));
-  PetscCall(zero_border(q));
-  PetscCall(VecWAXPY(r, -1.0, q, bu[1]));
-  PetscScalar rz_old = 0;
+  PetscCall(set_border_entry(q, 0.0));
+  PetscCall(VecWAXPY(r, -1.0, q, c));
+  PetscScalar rz_old = 1;
   for (int it = 0; it < border_iterations; ++it) {
     PetscCall(PCApply(inner, r, z));
-    PetscCall(zero_border(z));
-    PetscScalar rz = 0;
+    PetscCall(set_border_entry(z, 0.0));
+    PetscScalar rz = 0, pq = 0;
     PetscCall(VecDot(r, z, &rz));
     if (it == 0) PetscCall(VecCopy(z, p));
     else PetscCall(VecAYPX(p, rz / rz_old, z));
     rz_old = rz;
     PetscCall(MatMult(S, p, q));
-    PetscCall(zero_border(q));
-    PetscScalar pq = 0;
+    PetscCall(set_border_entry(q, 0.0));
     PetscCall(VecDot(p, q, &pq));
     if (!(pq > 0)) break;
     PetscCall(VecAXPY(w, rz / pq, p));
     PetscCall(VecAXPY(r, -rz / pq, q));
   }
-  // w scaled to its energy-optimal multiple (the guess breaks the Krylov argument): cᵀw ≤ cᵀK̂⁻¹c.
+  // w scaled to its energy-optimal multiple, the projection of K̂⁻¹c on it: then cᵀw ≤ cᵀK̂⁻¹c < k
+  // (from zero, CG's iterates have that property themselves; the guess takes it away).
   PetscCall(MatMult(S, w, q));
-  PetscCall(zero_border(q));
+  PetscCall(set_border_entry(q, 0.0));
   PetscScalar wq = 0, cw = 0;
   PetscCall(VecDot(w, q, &wq));
-  PetscCall(VecDot(bu[1], w, &cw));
+  PetscCall(VecDot(c, w, &cw));
   if (wq > 0) {
     PetscCall(VecScale(w, cw / wq));
     cw = cw * cw / wq;
   }
-  PetscCall(VecDestroy(&p));
-  PetscCall(VecDestroy(&q));
+  for (Vec* v : {&c, &r, &z, &p, &q}) PetscCall(VecDestroy(v));
   sigma = k - cw;
   sigma_ratio = k > 0 ? sigma / k : 0.0;
   border_active = k > 0 && cw > 0 && sigma > 1e-12 * k;
   PetscCall(PetscInfo(inner, "border correction: k %g, c'w %g, sigma/k %g, %s\n", double(k), double(cw), sigma_ratio,
                       border_active ? "applied" : "not applied"));
-  if (here) PetscCall(VecSetValue(bz[0], border, -1.0, INSERT_VALUES));  // v = [w; −1]
-  PetscCall(VecAssemblyBegin(bz[0]));
-  PetscCall(VecAssemblyEnd(bz[0]));
+  PetscCall(set_border_entry(w, -1.0));  // v = [w; −1]
   return 0;
 }
 
@@ -383,24 +381,30 @@ PetscErrorCode PetscSolver::Impl::border_setup_cb(PC pc) {
   PetscCall(PCShellGetContext(pc, &ctx));
   return static_cast<PetscSolver::Impl*>(ctx)->border_setup();
 }
+PetscErrorCode PetscSolver::Impl::border_view_cb(PC pc, PetscViewer viewer) {
+  void* ctx = nullptr;
+  PetscCall(PCShellGetContext(pc, &ctx));
+  auto* m = static_cast<PetscSolver::Impl*>(ctx);
+  PetscCall(PetscViewerASCIIPrintf(viewer, "  unknown %d split off, sigma/k %g (%s); inside:\n", m->border,
+                                   m->sigma_ratio, m->border_active ? "applied" : "not applied"));
+  PetscCall(PetscViewerASCIIPushTab(viewer));
+  PetscCall(PCView(m->inner, viewer));
+  PetscCall(PetscViewerASCIIPopTab(viewer));
+  return 0;
+}
 PetscErrorCode PetscSolver::Impl::border_apply_cb(PC pc, Vec r, Vec y) {
   void* ctx = nullptr;
   PetscCall(PCShellGetContext(pc, &ctx));
   auto* m = static_cast<PetscSolver::Impl*>(ctx);
   if (!m->border_active) return PCApply(m->inner, r, y);
-  // P r = M̂ r + v (vᵀ r) / σ, M̂: M on the other unknowns (the border's entry zero in and out).
-  const bool here = m->border >= m->row0 && m->border < m->row0 + m->rows;
-  PetscCall(VecCopy(r, m->bz[1]));
-  if (here) PetscCall(VecSetValue(m->bz[1], m->border, 0.0, INSERT_VALUES));
-  PetscCall(VecAssemblyBegin(m->bz[1]));
-  PetscCall(VecAssemblyEnd(m->bz[1]));
-  PetscCall(PCApply(m->inner, m->bz[1], y));
-  if (here) PetscCall(VecSetValue(y, m->border, 0.0, INSERT_VALUES));
-  PetscCall(VecAssemblyBegin(y));
-  PetscCall(VecAssemblyEnd(y));
+  // P r = M̂ r + v (vᵀ r) / σ.
+  PetscCall(VecCopy(r, m->bscratch));
+  PetscCall(m->set_border_entry(m->bscratch, 0.0));
+  PetscCall(PCApply(m->inner, m->bscratch, y));
+  PetscCall(m->set_border_entry(y, 0.0));
   PetscScalar t = 0;
-  PetscCall(VecDot(m->bz[0], r, &t));
-  PetscCall(VecAXPY(y, t / m->sigma, m->bz[0]));
+  PetscCall(VecDot(m->bv, r, &t));
+  PetscCall(VecAXPY(y, t / m->sigma, m->bv));
   return 0;
 }
 
