@@ -160,7 +160,8 @@ struct PetscSolver::Impl {
   Vec bv = nullptr, bscratch = nullptr;  // v, and a work vector of the shell's apply
   double sigma = 0, sigma_ratio = 0;
   // CG steps for w (from the uniform-compression guess). On the 300,000-particle column σ/k came
-  // out 1.85e-2, 1.90e-4, 1.76e-4 and 1.73e-4 after 0, 1, 3 and 8 steps (8 from a zero guess).
+  // out 1.85e-2, 1.90e-4, 1.83e-4 and 1.76e-4 after 0, 1, 2 and 3 steps, and 4 sintering steps
+  // took 215, 164, 163 and 160 CG iterations (177 with the plate in K).
   static constexpr int border_iterations = 2;
   bool border_active = false;  // false: c = 0 (d is pinned, or no contact holds the plate): P = M
   ~Impl() {
