@@ -58,8 +58,8 @@ struct SolverOptions {
   bool matrix_free = true;
   /// PETSc with matrix_free (an iterative solve): build the preconditioner from K without the top
   /// plate's couplings to its particles, and correct it for them by a rank-one term for the plate
-  /// mode (set_border_dof). false: the couplings stay in K. 300,000 particles: 84 against 90 CG
-  /// iterations in a step, and no dense block in GAMG's first coarse level (bench/RESULTS.md).
+  /// mode (set_border_dof). false: the couplings stay in K. 300,000 particles: 163 against 177 CG
+  /// iterations in 4 steps, and no dense block in GAMG's first coarse level (bench/RESULTS.md).
   bool petsc_split_plate = true;
 };
 

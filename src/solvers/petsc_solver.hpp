@@ -48,7 +48,8 @@ class PetscSolver final : public LinearSolver {
   bool uses_operator() const override;
   void set_operator(const ContactOperator* op) override;
   /// With the operator: wraps the configured preconditioner M (built from K) in a shell that adds
-  /// the Woodbury correction for the border unknown's couplings, which the operator has and K lacks.
+  /// a rank-one term for the border unknown (its Schur complement), whose couplings the operator
+  /// has and K lacks.
   void set_border_dof(int dof) override;
   /// True with the operator, SolverOptions::petsc_split_plate and an iterative method (not preonly).
   bool corrects_border() const override;
