@@ -55,7 +55,7 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const
   const NodeRange& own = pattern_.owned();
   for (std::size_t c = 0; c < net.size() && !rebuild_needed; ++c) {
     const int i = end_i(net, c), j = share_ ? gj_[c] : node_j(net, c, n);
-    if (j < 0 || (decouple_plate_ && j == n)) continue;
+    if (!couples(j, n)) continue;
     // The pattern holds an edge in the row of each owned end: one look, in a row held here.
     const bool held = own.contains(i) ? pattern_.has(i, j) : !own.contains(j) || pattern_.has(j, i);
     if (!held) rebuild_needed = true;
@@ -78,7 +78,7 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   edges.reserve(2 * net.size());
   for (std::size_t c = 0; c < net.size(); ++c) {
     const int j = share_ ? gj_[c] : node_j(net, c, plate);
-    if (j >= 0 && !(decouple_plate_ && j == plate)) edges.emplace_back(end_i(net, c), j);
+    if (couples(j, plate)) edges.emplace_back(end_i(net, c), j);
   }
   if (skin_ > 0) {
     const std::size_t first = edges.size();
@@ -88,7 +88,7 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
         edges[e] = {s.share.global_node(edges[e].first, n_local), s.share.global_node(edges[e].second, n_local)};
     if (decouple_plate_)
       edges.erase(std::remove_if(edges.begin() + long(first), edges.end(),
-                                 [plate](const std::pair<int, int>& e) { return e.second == plate; }),
+                                 [&](const std::pair<int, int>& e) { return !couples(e.second, plate); }),
                   edges.end());
   }
   pattern_.build(n + 1, edges, K_, group_.owned_nodes(n + 1));
@@ -133,11 +133,11 @@ void ContactAssembler::compute_offsets(const ContactNetwork& net) {
     if (mine_i) {
       o.ii = pattern_.offset(i, i);
       o.si = pattern_.row_stride(i);
-      if (j >= 0 && !(decouple_plate_ && j == plate)) o.ij = pattern_.offset(i, j);
+      if (couples(j, plate)) o.ij = pattern_.offset(i, j);
     }
     if (mine_j) {
       o.jj = pattern_.offset(j, j);
-      if (!(decouple_plate_ && j == plate)) o.ji = pattern_.offset(j, i);
+      if (couples(j, plate)) o.ji = pattern_.offset(j, i);
       o.sj = pattern_.row_stride(j);
     }
     if (!group_.serial() && (mine_i || mine_j)) push_back_growing(local_, int(c));

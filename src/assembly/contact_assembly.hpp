@@ -104,6 +104,9 @@ class ContactAssembler {
   bool decouple_plate_ = false;
   std::vector<int> gi_, gj_;  // a share (Sample::share): the contacts' ends as global nodes (gj_: plate N, ground −1)
   bool share_ = false;
+  /// Whether a contact's second end j (plate `plate`, ground −1) has blocks coupling it to the
+  /// first in K: not the ground, and not the plate when it is decoupled.
+  bool couples(int j, int plate) const { return j >= 0 && !(decouple_plate_ && j == plate); }
   /// The global node of contact c's first particle.
   int end_i(const ContactNetwork& net, std::size_t c) const { return share_ ? gi_[c] : net.i[c]; }
   void map_ends(const Sample& s, const ContactNetwork& net);

@@ -28,6 +28,15 @@ int ContactOperator::local_node(int a) const {
   return owned_.size() + int(it - ghosts_.begin());
 }
 
+void ContactOperator::gather(const double* whole, double* local) const {
+  const bool serial = owned_.end < owned_.begin;  // local = global
+  const double* first = whole + (serial ? 0 : 3 * std::size_t(owned_.begin));
+  const std::size_t own = std::size_t(owned_dofs());  // all of them in a serial run (no ghosts)
+  std::copy(first, first + own, local);
+  for (std::size_t g = 0; g < ghosts_.size(); ++g)
+    std::copy(whole + 3 * std::size_t(ghosts_[g]), whole + 3 * std::size_t(ghosts_[g]) + 3, local + own + 3 * g);
+}
+
 void ContactOperator::set_pinning(const std::vector<int>& pinned_dofs, double diag) {
   diag_ = diag;
   pinned_.clear();

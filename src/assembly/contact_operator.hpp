@@ -49,6 +49,9 @@ class ContactOperator {
   const std::vector<int>& ghosts() const { return ghosts_; }
   /// Changes whenever set_layout changes the ghosts (a scatter built for them must be rebuilt).
   std::uint64_t layout_version() const { return layout_version_; }
+  /// Copies into `local` (n_dofs() entries) the operator's local vector of `whole`, a vector of
+  /// every global node's 3 unknowns: its owned nodes, then its ghosts (in a serial run, all of it).
+  void gather(const double* whole, double* local) const;
   /// Local node of global node a (−1 if neither owned nor a ghost).
   int local_node(int a) const;
   std::size_t size() const { return entries_.size(); }

@@ -187,7 +187,8 @@ struct PetscSolver::Impl {
     PetscCall(VecRestoreArray(v, &a));
     return 0;
   }
-  /// Puts the configured preconditioner inside the border shell (once per KSP).
+  /// Puts the configured preconditioner inside the border shell (once per KSP; border ≥ 0, and an
+  /// iterative method: corrects_border).
   void wrap_border();
   PetscErrorCode border_setup();
   static PetscErrorCode border_setup_cb(PC pc);
@@ -195,15 +196,20 @@ struct PetscSolver::Impl {
   static PetscErrorCode border_view_cb(PC pc, PetscViewer viewer);
   /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
   void create_ksp();
+  /// Whether set_coordinates gave coordinates for the current matrix: all nodes', or this rank's
+  /// rows (true as well on a rank without rows, which must join the collective calls that use them).
+  bool have_coords() const { return coords.size() == n || coords.size() == rows; }
+  /// This rank's rows of the node coordinates (have_coords()).
+  const double* local_coords() const { return coords.data() + (coords.size() == n ? row0 : 0); }
   void attach_near_null_space() {
-    if ((coords.size() != n && coords.size() != rows) || opts.near_null_space != "rigid") return;
-    const Eigen::Index off = coords.size() == n ? row0 : 0;  // all nodes' coordinates, or the rank's
+    if (!have_coords() || opts.near_null_space != "rigid") return;
+    const double* xyz = local_coords();
     Vec c;
     create_vector(group, rows, n, &c);
     check(VecSetBlockSize(c, 3), "VecSetBlockSize");
     PetscScalar* pc;
     VecGetArray(c, &pc);
-    copy_doubles(pc, coords.data() + off, rows);
+    copy_doubles(pc, xyz, rows);
     VecRestoreArray(c, &pc);
     MatNullSpace ns;
     // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
@@ -290,7 +296,7 @@ void PetscSolver::Impl::create_ksp() {
 }
 
 void PetscSolver::Impl::wrap_border() {
-  if (inner || border < 0 || direct) return;
+  if (inner) return;
   PC pc, shell;
   check(KSPGetPC(ksp, &pc), "KSPGetPC");
   check(PetscObjectReference(reinterpret_cast<PetscObject>(pc)), "PetscObjectReference");
@@ -325,15 +331,15 @@ PetscErrorCode PetscSolver::Impl::border_setup() {
   // w ≈ K̂⁻¹c by CG preconditioned by M̂ from a guess: the sample compressed uniformly under the
   // plate, −z/z_top on each vertical velocity (σ/k 1.85e-2 from it alone, 1.90e-4 after one step).
   PetscCall(VecSet(w, 0.0));
-  if (coords.size() == n || coords.size() == rows) {
-    const Eigen::Index off = coords.size() == n ? row0 : 0;
+  if (have_coords()) {
+    const double* xyz = local_coords();
     double ztop = 0;
-    for (int kk = 2; kk < rows; kk += 3) ztop = std::max(ztop, coords[off + kk]);
+    for (int kk = 2; kk < rows; kk += 3) ztop = std::max(ztop, xyz[kk]);
     ztop = group.max(ztop);  // the plate's height (its node has the largest z)
     PetscScalar* pw;
     PetscCall(VecGetArray(w, &pw));
     if (ztop > 0)
-      for (int kk = 2; kk < rows; kk += 3) pw[kk] = -coords[off + kk] / ztop;
+      for (int kk = 2; kk < rows; kk += 3) pw[kk] = -xyz[kk] / ztop;
     PetscCall(VecRestoreArray(w, &pw));
     PetscCall(set_border_entry(w, 0.0));
   }

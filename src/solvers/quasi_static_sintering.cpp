@@ -186,20 +186,15 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     r_ = F_unpinned_ - yo_.head(K.rows());
   } else if (asm_.decouple_plate()) {  // K lacks the plate's couplings; the contacts' blocks have them
     const ContactOperator& op = asm_.contact_operator();
-    if (group_.serial()) {
-      r_.resize(K.rows());
-      op.multiply(V.data(), r_.data(), false);
-    } else {  // the whole V on every rank: the operator's local vector is its owned nodes, then ghosts
-      const int op_own = op.owned_dofs() / 3, first = asm_.owned().begin;
+    const double* x = V.data();  // serial: the operator's numbering is V's
+    if (!group_.serial()) {      // the whole V on every rank: its owned nodes, then its ghosts
       xo_.resize(op.n_dofs());
-      yo_.resize(op.n_dofs());
-      for (int k = 0; k < op_own; ++k) xo_.segment<3>(3 * k) = V.segment<3>(3 * Eigen::Index(first + k));
-      for (std::size_t k = 0; k < op.ghosts().size(); ++k)
-        xo_.segment<3>(3 * (op_own + Eigen::Index(k))) = V.segment<3>(3 * Eigen::Index(op.ghosts()[k]));
-      op.multiply(xo_.data(), yo_.data(), false);
-      r_ = yo_.head(K.rows());
+      op.gather(V.data(), xo_.data());
+      x = xo_.data();
     }
-    r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
+    yo_.resize(op.n_dofs());
+    op.multiply(x, yo_.data(), false);
+    r_ = F_unpinned_.segment(K.row0, K.rows()) - yo_.head(K.rows());
   } else {
     swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
     K.multiply(V, r_);
