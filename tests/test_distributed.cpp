@@ -58,7 +58,7 @@ struct System {
         },
         F);
     const NullSpaceInfo ns = analyze_null_space(int(s.p.size()), net, true, false);
-    const double diag = apply_pinning(ns, a.matrix(), F, nullptr, a.group());
+    const double diag = apply_pinning(ns, a.matrix(), a.pattern(), F, nullptr, a.group());
     a.contact_operator().set_pinning(ns.pinned_dofs, diag);  // recorded only if asked for
   }
 };

@@ -34,6 +34,13 @@ void BlockPattern::build(int n_nodes, const std::vector<std::pair<int, int>>& ed
     if (owned.contains(e.first)) nbr_[fill[e.first - b0]++] = e.second;
     if (owned.contains(e.second)) nbr_[fill[e.second - b0]++] = e.first;
   }
+  // The blocks of owned rows in the columns of nodes owned elsewhere, by column node.
+  foreign_.clear();
+  for (const auto& e : edges)
+    if (owned.contains(e.first) != owned.contains(e.second))
+      foreign_.emplace_back(owned.contains(e.first) ? std::make_pair(e.second, e.first) : e);
+  std::sort(foreign_.begin(), foreign_.end());
+  foreign_.erase(std::unique(foreign_.begin(), foreign_.end()), foreign_.end());
   // Sort and remove duplicate edges.
   std::vector<int> new_start(n_own + 1, 0);
   std::size_t w = 0;
@@ -79,6 +86,17 @@ bool BlockPattern::has(int I, int J) const {
   auto b = nbr_.begin() + nbr_start_[I], e = nbr_.begin() + nbr_start_[I + 1];
   auto it = std::lower_bound(b, e, J);
   return it != e && *it == J;
+}
+
+void BlockPattern::rows_with_block(int J, std::vector<int>& rows) const {
+  if (owned_.contains(J)) {  // the pattern is symmetric: J's own row lists them
+    const int k = J - owned_.begin;
+    for (int a = nbr_start_[k]; a < nbr_start_[k + 1]; ++a)
+      if (owned_.contains(nbr_[a])) rows.push_back(nbr_[a]);
+    return;
+  }
+  auto it = std::lower_bound(foreign_.begin(), foreign_.end(), std::make_pair(J, -1));
+  for (; it != foreign_.end() && it->first == J; ++it) rows.push_back(it->second);
 }
 
 int BlockPattern::offset(int I, int J) const {

@@ -36,6 +36,10 @@ class BlockPattern {
   /// True if block (I, J) is in the pattern (false when I is not owned).
   bool has(int I, int J) const;
   int row_stride(int I) const { return 3 * int(nbr_start_[I - owned_.begin + 1] - nbr_start_[I - owned_.begin]); }
+  /// The owned nodes I whose block row holds block (I, J), J itself included when owned, in
+  /// ascending order (appended to rows). J may be any node: for a node owned elsewhere they come
+  /// from the pattern's record of the edges that cross to other ranks.
+  void rows_with_block(int J, std::vector<int>& rows) const;
   int n_nodes() const { return n_nodes_; }
   const NodeRange& owned() const { return owned_; }
 
@@ -45,6 +49,7 @@ class BlockPattern {
   std::vector<int> nbr_start_;  // CSR over the owned nodes (sorted neighbour lists including self)
   std::vector<int> nbr_;
   std::vector<int> row0_;       // first scalar offset of each owned node's row 3I
+  std::vector<std::pair<int, int>> foreign_;  // (J not owned, I owned) for each block (I, J), sorted
 };
 
 /// Adds the 3×3 matrix B into block (I, J) of m.

@@ -65,6 +65,8 @@ class ContactAssembler {
   void assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F);
   CsrMatrix& matrix() { return K_; }
   const CsrMatrix& matrix() const { return K_; }
+  /// K's block pattern (valid after prepare()).
+  const BlockPattern& pattern() const { return pattern_; }
   /// Whether assemble() also records K as its contacts' blocks (the matrix-free operator; in a
   /// distributed run the contacts that touch an owned node, in the operator's local numbering).
   void set_record_operator(bool on) {

@@ -100,37 +100,52 @@ NullSpaceInfo analyze_null_space(int n, const ContactNetwork& net, bool plate_pr
   return info;
 }
 
-double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved,
-                   const ProcessGroup& group) {
+double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, const BlockPattern& pattern, Eigen::VectorXd& F,
+                     SavedEntries* saved, const ProcessGroup& group) {
   if (saved) saved->clear();
-  // F holds every unknown, or (a distributed state) only K's rows. The pinned unknowns as bits.
+  // F holds every unknown, or (a distributed state) only K's rows.
   const bool rows_only = F.size() == K.rows() && !K.all_rows();
-  std::vector<std::uint64_t> bits((std::size_t(K.n) + 63) / 64, 0);
-  for (int d : info.pinned_dofs) bits[std::size_t(d) >> 6] |= std::uint64_t(1) << (d & 63);
-  auto pinned = [&bits](int d) { return (bits[std::size_t(d) >> 6] >> (d & 63)) & 1u; };
+  const NodeRange& own = pattern.owned();
+  // The mean nonzero diagonal of the rows held (over the group's rows): three entries per node.
   double diag = 0.0;
   long count = 0;
-  for (int k = 0; k < K.rows(); ++k)
-    for (int e = K.rowptr[k]; e < K.rowptr[k + 1]; ++e)
-      if (K.col[e] == K.row0 + k && K.val[e] != 0.0) {
-        diag += K.val[e];
+  for (int a = own.begin; a < own.end; ++a) {
+    const int p = pattern.offset(a, a), stride = pattern.row_stride(a);
+    for (int r = 0; r < 3; ++r)
+      if (const double v = K.val[std::size_t(p + r * (stride + 1))]; v != 0.0) {
+        diag += v;
         ++count;
       }
+  }
   if (!group.serial()) {
     diag = group.sum(diag);
     count = group.sum(count);
   }
   diag = count ? diag / double(count) : 1.0;
-  for (int k = 0; k < K.rows(); ++k) {
-    const int r = K.row0 + k;
-    for (int e = K.rowptr[k]; e < K.rowptr[k + 1]; ++e) {
-      const int c = K.col[e];
-      if (pinned(r) || pinned(c)) {
-        if (saved) saved->emplace_back(e, K.val[e]);
-        K.val[e] = (r == c) ? diag : 0.0;
-      }
+  // Only the pinned rows and the blocks in the pinned columns are visited, not the whole of K.
+  const std::vector<int>& pin = info.pinned_dofs;  // sorted
+  auto pinned = [&pin](int d) { return std::binary_search(pin.begin(), pin.end(), d); };
+  auto set = [&](int e, double v) {
+    if (saved) saved->emplace_back(e, K.val[std::size_t(e)]);
+    K.val[std::size_t(e)] = v;
+  };
+  std::vector<int> rows;
+  for (std::size_t q = 0; q < pin.size(); ++q) {
+    const int d = pin[q], a = d / 3, c = d % 3;
+    if (q > 0 && d == pin[q - 1]) continue;
+    if (own.contains(a)) {  // the pinned row: the mean diagonal alone
+      const int k = d - K.row0;
+      for (int e = K.rowptr[std::size_t(k)]; e < K.rowptr[std::size_t(k) + 1]; ++e) set(e, K.col[std::size_t(e)] == d ? diag : 0.0);
+      F[rows_only ? k : d] = 0.0;
     }
-    if (pinned(r)) F[rows_only ? k : r] = 0.0;
+    // The pinned column, in the rows held that are not pinned themselves (those are done above).
+    rows.clear();
+    pattern.rows_with_block(a, rows);
+    for (int b : rows) {
+      const int p = pattern.offset(b, a), stride = pattern.row_stride(b);
+      for (int r = 0; r < 3; ++r)
+        if (!pinned(3 * b + r)) set(p + r * stride + c, 0.0);
+    }
   }
   return diag;
 }

@@ -55,13 +55,14 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
 /// An entry of CsrMatrix::val that was replaced, and the value it held: (offset, value).
 using SavedEntries = std::vector<std::pair<int, double>>;
 
-/// Replaces pinned rows/columns of K by the mean diagonal and zeros F there. If saved is given, it
-/// receives every replaced entry with its former value (a handful, not a copy of K). K may hold
-/// some rows only (a distributed run): the mean diagonal is then taken over the group's rows, and F
-/// may hold those rows only.
+/// Replaces pinned rows/columns of K by the mean diagonal and zeros F there. K has the block
+/// pattern `pattern` (ContactAssembler::pattern()); only the pinned rows and the blocks in the pinned
+/// columns are visited. If saved is given, it receives every replaced entry with its former value
+/// (a handful, not a copy of K). K may hold some rows only (a distributed run): the mean diagonal
+/// is then taken over the group's rows, and F may hold those rows only.
 /// Returns the value the pinned diagonal entries got.
-double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, Eigen::VectorXd& F, SavedEntries* saved = nullptr,
-                   const ProcessGroup& group = ProcessGroup());
+double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, const BlockPattern& pattern, Eigen::VectorXd& F,
+                     SavedEntries* saved = nullptr, const ProcessGroup& group = ProcessGroup());
 
 /// Swaps the saved values with those in K: after apply_pinning, one call restores the unpinned
 /// matrix (saved then holds the pinned values), a second call pins it again.

@@ -18,10 +18,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 /// A solver's fault with the step, the particle of its unknown and the particles K leaves unheld
 /// (collective in a distributed run: every rank's solver reports the same fault).
-NumericalFault located(const Sample& s, const CsrMatrix& K, const NumericalFault& f, const ProcessGroup& g) {
+NumericalFault located(const Sample& s, const CsrMatrix& K, const BlockPattern& pattern, const NumericalFault& f,
+                       const ProcessGroup& g) {
   std::ostringstream os;
   os << "step " << s.step + 1 << ": " << f.what();
-  std::vector<std::int64_t> ids = g.all_of(unsupported_particles(s, K));
+  std::vector<std::int64_t> ids = g.all_of(unsupported_particles(s, K, pattern));
   if (f.dof >= 0) {
     os << " (unknown " << f.dof << ": " << describe_dof(s, f.dof) << ")";
     if (const std::int64_t id = particle_id(s, f.dof / 3); id >= 0) ids.insert(ids.begin(), id);
@@ -113,13 +114,13 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   ns_ = share ? analyze_null_space(s, net, s.box.top == TopMode::Plate, law_.any_plane_shear(), group_)
               : analyze_null_space(n, net, s.box.top == TopMode::Plate, law_.any_plane_shear());
   label_rounds_max_ = std::max(label_rounds_max_, ns_.label_rounds);
-  const double pinned_diag = apply_pinning(ns_, K, F_, &pinned_entries_, group_);
+  const double pinned_diag = apply_pinning(ns_, K, asm_.pattern(), F_, &pinned_entries_, group_);
   ContactOperator& op = asm_.contact_operator();
   if (solver_->uses_operator()) op.set_pinning(ns_.pinned_dofs, pinned_diag);
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, N / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
-  if (std::vector<std::int64_t> loose = group_.all_of(unsupported_particles(s, K)); !loose.empty()) {
+  if (std::vector<std::int64_t> loose = group_.all_of(unsupported_particles(s, K, asm_.pattern())); !loose.empty()) {
     std::ostringstream os;
     os << "step " << s.step + 1 << ": singular system: nothing holds particle";
     for (auto id : loose) os << " " << id;
@@ -162,7 +163,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     sr = solver_->solve(F_, Vs);
   } catch (const NumericalFault& f) {
     solver_->set_ordering_hint(nullptr);
-    throw located(s, K, f, group_);
+    throw located(s, K, asm_.pattern(), f, group_);
   }
   solver_->set_ordering_hint(nullptr);  // it refers to s
   if (share) {  // the rank's own velocities, then its ghosts' (and the plate's) from their owners

@@ -351,7 +351,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
   for (int it = 0; it <= set_.newton.max_iterations; ++it) {
     auto t0 = std::chrono::steady_clock::now();
     const double W = evaluate(s_.p.x, true, &R_);
-    apply_pinning(pins, asm_.matrix(), R_, nullptr, group_);
+    apply_pinning(pins, asm_.matrix(), asm_.pattern(), R_, nullptr, group_);
     rec.t_assembly += seconds_since(t0);
     // R_ holds this rank's rows (the others are zero; a share's R_ has its rows only): the largest
     // entry over the ranks.

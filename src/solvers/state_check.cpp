@@ -169,14 +169,14 @@ void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vec
   }
 }
 
-std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, std::size_t limit) {
+std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, const BlockPattern& pattern,
+                                                std::size_t limit) {
   std::vector<std::int64_t> ids;
   const int first = K.row0 / 3, nodes = K.rows() / 3;
   for (int a = first; a < first + nodes && ids.size() < limit; ++a) {
+    const int p = pattern.offset(a, a), stride = pattern.row_stride(a);
     bool bad = false;
-    for (int r = 3 * a; r < 3 * a + 3; ++r)
-      for (int k = K.rowptr[std::size_t(r - K.row0)]; k < K.rowptr[std::size_t(r - K.row0) + 1]; ++k)
-        if (K.col[std::size_t(k)] == r && !(K.val[std::size_t(k)] > 0.0)) bad = true;
+    for (int r = 0; r < 3; ++r) bad |= !(K.val[std::size_t(p + r * (stride + 1))] > 0.0);
     if (bad) ids.push_back(id_of(s, a));
   }
   return ids;

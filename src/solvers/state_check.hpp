@@ -77,7 +77,9 @@ void check_bond_radii(const Sample& s, const ContactNetwork& net, const std::vec
 
 /// The particles (global ids) whose diagonal 3×3 block in K is not positive (a zero or negative
 /// pivot: nothing holds them), at most `limit` of them. K has a node per particle and the plate last;
-/// of a K that holds some rows only (a distributed run), the particles of those rows.
-std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, std::size_t limit = 5);
+/// of a K that holds some rows only (a distributed run), the particles of those rows. K has the
+/// block pattern `pattern` (its diagonal entries are read, not the whole of K).
+std::vector<std::int64_t> unsupported_particles(const Sample& s, const CsrMatrix& K, const BlockPattern& pattern,
+                                                std::size_t limit = 5);
 
 }  // namespace sinter
