@@ -21,7 +21,12 @@ bool set_blas_threads(int n) {
 }
 
 std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts, const ProcessGroup& group) {
-  if (opts.blas_threads > 0) set_blas_threads(opts.blas_threads);
+  // A distributed run is one process per core, and Open MPI binds each rank to its core: a BLAS
+  // thread beside a rank would share that core, and OpenBLAS's idle threads spin (sched_yield) for
+  // a while after every call, here after the solve's vector operations, slowing the assembly that
+  // follows (bench/RESULTS.md, "Distributed runs: one BLAS thread per process"). One thread each.
+  if (!group.serial()) set_blas_threads(1);
+  else if (opts.blas_threads > 0) set_blas_threads(opts.blas_threads);
   if (!group.serial()) {
     SINTER_VERIFY(opts.backend == "petsc", InputError,
                   "solver.backend = \"" << opts.backend << "\" is serial: a run on " << group.size()

@@ -45,10 +45,12 @@ struct SolverOptions {
   /// PETSc lagged: the cost of one preconditioner setup in CG iterations (measured for GAMG).
   double pc_setup_iterations = 50.0;
   std::string eigen_preconditioner = "ic";  ///< ic | jacobi
-  /// Threads of the BLAS (OpenBLAS) inside CHOLMOD's supernodal factorization. The threaded BLAS
-  /// sums in an order set by its thread count, so this is a numerical setting: a fixed count makes a
-  /// run bit-identical whatever OPENBLAS_NUM_THREADS or the machine's core count say. 0 = leave the
-  /// BLAS as the environment sets it (results then depend on it at round-off).
+  /// Threads of the BLAS (OpenBLAS) of a serial run: inside CHOLMOD's supernodal factorization,
+  /// and in PETSc's vector operations (dot products, norms and updates of long vectors). The
+  /// threaded BLAS sums in an order set by its thread count, so this is a numerical setting: a
+  /// fixed count makes a run bit-identical whatever OPENBLAS_NUM_THREADS or the machine's core
+  /// count say. 0 = leave the BLAS as the environment sets it (results then depend on it at
+  /// round-off). A distributed run always uses 1 (make_linear_solver).
   int blas_threads = 2;
   /// PETSc: apply K in the Krylov method and in the finest level's smoother from the
   /// contacts' 3×3 blocks (ContactOperator) instead of the assembled matrix, which the
