@@ -3,6 +3,7 @@
 // the distributed result with an independent serial one computed on each rank: the serial
 // assembler (all rows), CHOLMOD (a direct solve), the serial porosity meter and reduction.
 #include <gtest/gtest.h>
+#include <dlfcn.h>
 #include <hdf5.h>
 #include <petscsys.h>
 
@@ -1216,6 +1217,23 @@ TEST(Distributed, AShareWithNoParticleTakesPartInTheSteps) {
   EXPECT_LT(g.max(dx), 1e-9 * ref.mean_radius());
   EXPECT_GT((ref.p.x[1] - whole.p.x[1]).norm(), 1e-6 * ref.mean_radius()) << "the particles should have moved";
   EXPECT_EQ(whole_contacts(s, net, g), long(rnet.size()));
+}
+
+// A distributed run gives each process one BLAS thread whatever blas_threads says (a second one
+// would share the rank's core and spin there after every call); a serial solver keeps the setting.
+TEST(Distributed, EachProcessUsesOneBlasThread) {
+  using GetThreads = int (*)();
+  auto get = reinterpret_cast<GetThreads>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  if (!get) GTEST_SKIP() << "the BLAS loaded is not OpenBLAS";
+  SolverOptions so;
+  so.backend = "petsc";
+  so.blas_threads = 2;
+  auto serial = make_linear_solver(so, ProcessGroup());
+  const int serial_threads = get();
+  auto dist = make_linear_solver(so, world());
+  EXPECT_EQ(get(), 1);
+  if (serial_threads == 1) GTEST_SKIP() << "this OpenBLAS runs one thread whatever it is asked";
+  EXPECT_EQ(serial_threads, 2);
 }
 
 int main(int argc, char** argv) {
