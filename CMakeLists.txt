@@ -74,6 +74,7 @@ add_library(sinter_core
   src/app/progress.cpp
   src/app/analyze.cpp
   src/app/resources.cpp
+  src/app/huge_pages.cpp
   src/parallel/process_group.cpp
   src/parallel/partition.cpp
   src/parallel/null_space_share.cpp

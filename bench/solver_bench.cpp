@@ -18,6 +18,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "app/huge_pages.hpp"
 #include "app/pipeline.hpp"
 #include "core/error.hpp"
 #include "io/case_file.hpp"
@@ -73,6 +74,7 @@ double peak_rss_mb() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  restart_with_huge_pages(argv);  // as sinter does (app/huge_pages.hpp)
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
   std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
@@ -138,6 +140,8 @@ int main(int argc, char** argv) {
     out["particles"] = s.p.size();
     out["processes"] = group.size();  // the K·x and copy figures below are rank 0's rows alone
     out["contacts"] = net.size();
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    out["glibc_tunables"] = tunables ? tunables : "";  // glibc.malloc.hugetlb=1: transparent huge pages
     out["dt_s"] = dt;
 
     // Contact detection: a full cell-list pass that finds every touching pair (no new ones here).

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "app/pipeline.hpp"
+#include "app/huge_pages.hpp"
 #include "app/resources.hpp"
 #include "core/error.hpp"
 #include "solvers/green_packing.hpp"
@@ -61,4 +62,22 @@ TEST(Resources, RunThatDoesNotFitIsRefusedWithTheEstimate) {
     EXPECT_NE(m.find("--memory-limit of 0.101 GB"), std::string::npos) << m;
   }
   EXPECT_GT(available_memory_bytes(), 0.0);
+}
+
+// The restart for transparent huge pages happens only in THP mode "madvise", once (the restarted
+// process finds the tunable set), keeps the tunables already set, and can be switched off.
+TEST(HugePages, RestartsOnlyInMadviseModeOnceAndKeepsOtherTunables) {
+  const std::string madvise = "always [madvise] never\n", always = "[always] madvise never\n",
+                    never = "always madvise [never]\n";
+  EXPECT_EQ(huge_page_tunables(madvise, nullptr, nullptr), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables(madvise, "", nullptr), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables(madvise, "glibc.malloc.arena_max=2", nullptr),
+            "glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1");
+  EXPECT_EQ(huge_page_tunables(madvise, "glibc.malloc.hugetlb=1", nullptr), "");  // the restarted process
+  EXPECT_EQ(huge_page_tunables(madvise, "glibc.malloc.hugetlb=0", nullptr), "");  // the user's choice
+  EXPECT_EQ(huge_page_tunables(always, nullptr, nullptr), "");
+  EXPECT_EQ(huge_page_tunables(never, nullptr, nullptr), "");
+  EXPECT_EQ(huge_page_tunables("", nullptr, nullptr), "");  // no THP in this kernel
+  EXPECT_EQ(huge_page_tunables(madvise, nullptr, "0"), "");
+  EXPECT_EQ(huge_page_tunables(madvise, nullptr, "1"), "glibc.malloc.hugetlb=1");
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/analyze.hpp"
+#include "app/huge_pages.hpp"
 #include "app/pipeline.hpp"
 #include "io/snapshot.hpp"
 #include "core/error.hpp"
@@ -135,6 +136,7 @@ int analyze_main(const AnalyzeFlags& f, const ProcessGroup& group) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  restart_with_huge_pages(argv);  // once, before anything is allocated (app/huge_pages.hpp)
   // Everything after "--" is passed to PETSc's options database.
   std::vector<std::string> petsc_args;
   int cli_argc = argc;
