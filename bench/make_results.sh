@@ -28,8 +28,10 @@ stages=${STAGES:-"reference scaling large explicit"}
 mkdir -p "$out"
 cd "$here"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Local changes to the code, not to the results this script rewrites (asked before it writes any).
+dirty=$(git diff --quiet HEAD -- . ':(exclude)bench/results' ':(exclude)bench/RESULTS.md' 2>/dev/null || echo ' (with local changes)')
 {
-  echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 2>/dev/null || echo ' (with local changes)')"
+  echo "commit $(git rev-parse --short HEAD 2>/dev/null || echo '?')$dirty"
   echo "date $(date -u +%F)"
   echo "machine $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(free -g | awk '/Mem:/ {print $2}') GiB"
 } > "$out/machine.txt"
