@@ -1,7 +1,6 @@
 #include "assembly/null_space.hpp"
 
 #include <algorithm>
-#include <cstdint>
 #include <numeric>
 
 #include "core/union_find.hpp"
