@@ -63,6 +63,16 @@ struct CholmodSolver::Impl {
     const std::string& ord = opts.cholmod_ordering;
     common.method[0].ordering = ord == "amd" ? CHOLMOD_AMD : ord == "nesdis" ? CHOLMOD_NESDIS : CHOLMOD_METIS;
     common.print = 0;
+    // Supernode amalgamation: CHOLMOD merges supernodes of up to nrelax[0..2] columns when the merged
+    // one has few explicit zeros (zrelax). K's unknowns come in 3×3 node blocks, and its factor's
+    // small supernodes run the BLAS far below its peak: 4× CHOLMOD's defaults (4, 16, 48) gave
+    // fresh factorizations 19 % faster at 10,000 particles (0.107 -> 0.087 s), 10 % at 87,825
+    // (lsm-ysz-pf, 2.2 -> 1.98 s) and 5 % at 100,000 (3.2-3.5 -> 3.0-3.3 s), for 6-10 % more memory
+    // and 10 % slower factor applications (sinter_bench, 2-core machine; docs/method.md). Larger
+    // values (24, 96, 288) were no faster and used more memory.
+    common.nrelax[0] = 16;
+    common.nrelax[1] = 64;
+    common.nrelax[2] = 192;
   }
   bool node_ordering() const { return opts.cholmod_ordering.rfind("node-", 0) == 0; }
   /// METIS (or AMD) on the node graph of K (3×3 blocks) plus the hint's pairs, expanded to scalar
