@@ -66,7 +66,8 @@ TEST(Porosity, MeasuringRegionExcludesTheMargin) {
 }
 
 // The grid is marked in chunks of z layers that fit a bounded buffer (a million-particle grid would
-// otherwise stay allocated through the run): every chunking gives the same layer counts as one chunk.
+// otherwise stay allocated through the run), by one or more threads: every chunking and thread count
+// gives the same layer counts as one chunk on one thread.
 TEST(Porosity, ChunkedMarkingCountsTheSameVoxels) {
   for (const bool periodic : {false, true}) {
     Sample s;
@@ -84,15 +85,19 @@ TEST(Porosity, ChunkedMarkingCountsTheSameVoxels) {
     box.hi = Vec3(10, 10, 12);
     const int nx = 150, ny = 150, nz = 180;
     PorosityMeter whole;
+    whole.set_threads(1);
     const std::vector<std::size_t> ref = whole.solid_per_layer(s, box, nx, ny, nz);
     std::size_t solid = 0;
     for (std::size_t c : ref) solid += c;
     EXPECT_GT(solid, std::size_t(nx) * ny * nz / 10);  // the spheres fill a good part of the box
     const std::size_t per_layer = std::size_t((nx + 63) / 64) * ny;
-    for (const std::size_t words : {std::size_t(1), per_layer, 3 * per_layer, 7 * per_layer + 5}) {
-      PorosityMeter m;
-      m.set_chunk_words(words);
-      EXPECT_EQ(m.solid_per_layer(s, box, nx, ny, nz), ref) << "periodic " << periodic << ", chunk " << words;
-    }
+    for (const std::size_t words : {std::size_t(1), per_layer, 3 * per_layer, 7 * per_layer + 5})
+      for (const int threads : {1, 2, 3}) {
+        PorosityMeter m;
+        m.set_chunk_words(words);
+        m.set_threads(threads);
+        EXPECT_EQ(m.solid_per_layer(s, box, nx, ny, nz), ref)
+            << "periodic " << periodic << ", chunk " << words << ", threads " << threads;
+      }
   }
 }

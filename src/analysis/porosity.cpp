@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "core/error.hpp"
 
@@ -72,8 +73,8 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   const int last = int(long(nz) * (group_.rank() + 1) / group_.size());
   const std::size_t per_layer = std::size_t(words) * ny;
   const int chunk = int(std::max<std::size_t>(1, chunk_words_ / per_layer));
-  int l0 = first, l1 = first;
-  auto mark = [&](const Vec3& c, double r) {
+  // Marks sphere (c, r) in the bits of layers [l0, l1).
+  auto mark = [&](const Vec3& c, double r, int l0, int l1, std::uint64_t* bits) {
     const int z0 = std::max(l0, int(std::ceil((c.z() - r - reg.lo.z()) / dz - 0.5)));
     const int z1 = std::min(l1 - 1, int(std::floor((c.z() + r - reg.lo.z()) / dz - 0.5)));
     const int y0 = std::max(0, int(std::ceil((c.y() - r - reg.lo.y()) / dy - 0.5)));
@@ -90,7 +91,7 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
         const int x0 = std::max(0, int(std::ceil((c.x() - hw - reg.lo.x()) / dx - 0.5)));
         const int x1 = std::min(nx - 1, int(std::floor((c.x() + hw - reg.lo.x()) / dx - 0.5)));
         if (x1 < x0) continue;
-        std::uint64_t* row = &bits_[(std::size_t(iz - l0) * ny + iy) * words];
+        std::uint64_t* row = &bits[(std::size_t(iz - l0) * ny + iy) * words];
         const int w0 = x0 >> 6, w1 = x1 >> 6;
         const std::uint64_t m0 = ~std::uint64_t(0) << (x0 & 63);
         const std::uint64_t m1 = ~std::uint64_t(0) >> (63 - (x1 & 63));
@@ -124,37 +125,54 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
     if (!spheres_.empty()) std::memcpy(spheres_.data(), got.data(), spheres_.size() * 4 * sizeof(double));
   }
   layer_counts_.assign(std::size_t(nz), 0);
-  bits_.resize(per_layer * std::size_t(std::min(chunk, std::max(0, last - first))));  // zeroed per chunk
-  for (l0 = first; l0 < last; l0 = l1) {
-    l1 = std::min(last, l0 + chunk);
-    std::fill(bits_.begin(), bits_.end(), 0);
-    // The layers of the chunk hold the centres z in [zlo, zhi): a sphere reaching none is skipped.
-    const double zlo = reg.lo.z() + l0 * dz, zhi = reg.lo.z() + l1 * dz;
-    const std::size_t count = share ? spheres_.size() : s.p.size();
-    for (std::size_t a = 0; a < count; ++a) {
-      if (!share && !skip.empty() && skip[a]) continue;
-      const Vec3 c = share ? Vec3(spheres_[a][0], spheres_[a][1], spheres_[a][2]) : s.p.x[a];
-      const double r = share ? spheres_[a][3] : s.p.radius[a];
-      if (c.z() + r < zlo - dz || c.z() - r > zhi + dz) continue;  // mark() clamps to the chunk anyway
-      if (!s.box.periodic_xy) {
-        mark(c, r);
-        continue;
-      }
-      for (int ix = -1; ix <= 1; ++ix)
-        for (int iy = -1; iy <= 1; ++iy) {
-          const Vec3 ci = c + Vec3(ix * s.box.lx, iy * s.box.ly, 0);
-          if (ci.x() + r < reg.lo.x() || ci.x() - r > reg.hi.x() || ci.y() + r < reg.lo.y() || ci.y() - r > reg.hi.y())
-            continue;
-          mark(ci, r);
+  // Chunks are marked by up to threads_ threads (one in a distributed run: a rank is a core), each
+  // with its own bits, chunk k by thread k % T; every layer's count is one thread's integer, so the
+  // result does not depend on the thread count.
+  const int n_layers_here = std::max(0, last - first);
+  const int T = group_.serial() ? std::max(1, std::min(threads_, n_layers_here)) : 1;
+  const int chunk_t = std::max(1, std::min(chunk, (n_layers_here + T - 1) / T));
+  const int n_chunks = n_layers_here > 0 ? (n_layers_here + chunk_t - 1) / chunk_t : 0;
+  if (bits_.size() < std::size_t(T)) bits_.resize(std::size_t(T));
+  for (int t = 0; t < T; ++t)
+    bits_[std::size_t(t)].resize(per_layer * std::size_t(std::min(chunk_t, n_layers_here)));  // zeroed per chunk
+  const std::size_t count = share ? spheres_.size() : s.p.size();
+  auto work = [&](int t) {
+    std::vector<std::uint64_t>& bits = bits_[std::size_t(t)];
+    for (int k = t; k < n_chunks; k += T) {
+      const int l0 = first + k * chunk_t, l1 = std::min(last, l0 + chunk_t);
+      std::fill(bits.begin(), bits.end(), 0);
+      // The layers of the chunk hold the centres z in [zlo, zhi): a sphere reaching none is skipped.
+      const double zlo = reg.lo.z() + l0 * dz, zhi = reg.lo.z() + l1 * dz;
+      for (std::size_t a = 0; a < count; ++a) {
+        if (!share && !skip.empty() && skip[a]) continue;
+        const Vec3 c = share ? Vec3(spheres_[a][0], spheres_[a][1], spheres_[a][2]) : s.p.x[a];
+        const double r = share ? spheres_[a][3] : s.p.radius[a];
+        if (c.z() + r < zlo - dz || c.z() - r > zhi + dz) continue;  // mark() clamps to the chunk anyway
+        if (!s.box.periodic_xy) {
+          mark(c, r, l0, l1, bits.data());
+          continue;
         }
+        for (int ix = -1; ix <= 1; ++ix)
+          for (int iy = -1; iy <= 1; ++iy) {
+            const Vec3 ci = c + Vec3(ix * s.box.lx, iy * s.box.ly, 0);
+            if (ci.x() + r < reg.lo.x() || ci.x() - r > reg.hi.x() || ci.y() + r < reg.lo.y() ||
+                ci.y() - r > reg.hi.y())
+              continue;
+            mark(ci, r, l0, l1, bits.data());
+          }
+      }
+      for (int iz = l0; iz < l1; ++iz) {
+        std::size_t filled = 0;
+        const std::uint64_t* w = &bits[std::size_t(iz - l0) * per_layer];
+        for (std::size_t q = 0; q < per_layer; ++q) filled += std::size_t(__builtin_popcountll(w[q]));
+        layer_counts_[std::size_t(iz)] = filled;
+      }
     }
-    for (int iz = l0; iz < l1; ++iz) {
-      std::size_t filled = 0;
-      const std::uint64_t* w = &bits_[std::size_t(iz - l0) * per_layer];
-      for (std::size_t k = 0; k < per_layer; ++k) filled += std::size_t(__builtin_popcountll(w[k]));
-      layer_counts_[std::size_t(iz)] = filled;
-    }
-  }
+  };
+  std::vector<std::thread> helpers;
+  for (int t = 1; t < T; ++t) helpers.emplace_back(work, t);
+  work(0);
+  for (std::thread& h : helpers) h.join();
   group_.sum_in_place(layer_counts_);
   return layer_counts_;
 }

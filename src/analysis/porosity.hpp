@@ -48,7 +48,7 @@ Region measuring_region(const Sample& s, double lateral_margin, double top_margi
 /// The box holding every rank's box (collective; serial: local itself).
 Region whole_bounds(const Region& local, const ProcessGroup& group);
 
-/// Reusable porosity evaluator (keeps its bit buffer, at most kChunkWords, between calls). On a
+/// Reusable porosity evaluator (keeps its bit buffers, at most kChunkWords each, between calls). On a
 /// process group of several ranks (set_group) each rank marks a slab of the z layers and the layer
 /// counts are summed: the same integers, hence the same porosity, as one process; every call is then
 /// collective. The sample may be the whole one on every rank or each rank's share (Sample::share):
@@ -57,8 +57,12 @@ class PorosityMeter {
  public:
   void set_group(const ProcessGroup& g) { group_ = g; }
   const ProcessGroup& group() const { return group_; }
-  /// Largest bit buffer in 64-bit words (default kChunkWords; a smaller one only makes more chunks).
+  /// Largest bit buffer in 64-bit words per thread (default kChunkWords; a smaller one only makes
+  /// more chunks).
   void set_chunk_words(std::size_t words) { chunk_words_ = words; }
+  /// Threads that mark the chunks of one process (default 2; a distributed run uses 1 per rank).
+  /// The counts are the same for any number.
+  void set_threads(int n) { threads_ = n; }
   /// Porosity in region r using voxels of edge ~ voxel (m); periodic x/y images when s is periodic.
   /// Particles with skip[i] true count as pore (skip may be empty).
   double porosity(const Sample& s, const Region& r, double voxel, const std::vector<bool>& skip = {});
@@ -73,7 +77,8 @@ class PorosityMeter {
   /// Largest bit buffer (64-bit words, 4 MB): the grid is marked in chunks of z layers that fit it.
   static constexpr std::size_t kChunkWords = std::size_t(1) << 19;
   std::size_t chunk_words_ = kChunkWords;
-  std::vector<std::uint64_t> bits_;
+  int threads_ = 2;
+  std::vector<std::vector<std::uint64_t>> bits_;  // one bit buffer per thread
   std::vector<std::size_t> layer_counts_;
   std::vector<std::array<double, 4>> spheres_;  // a share: the spheres (centre, radius) that reach this rank's layers
   ProcessGroup group_;
