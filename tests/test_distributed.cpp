@@ -894,6 +894,7 @@ TEST(Distributed, ReductionReachesTheSerialEquilibrium) {
 // The interfaces between the layers of a share's whole sample (found from the band where two layers
 // interpenetrate, not from every centre) are the serial ones exactly: layers cleanly apart, mixed
 // over a band, one layer missing, a layer of one particle, some particles skipped (pore formers).
+// So is the porosity from the particles' volumes.
 TEST(Distributed, LayerInterfacesOfSharesAreTheSerialOnes) {
   const ProcessGroup g = world();
   std::mt19937 rng(5);
@@ -920,6 +921,14 @@ TEST(Distributed, LayerInterfacesOfSharesAreTheSerialOnes) {
         local_skip[a] = skip[std::size_t(sh.share.global_node(int(a), int(sh.p.size())))];
       EXPECT_EQ(layer_interfaces(sh, local_skip, g), want) << "mix " << mix << " variant " << variant;
       ASSERT_EQ(want.size(), 2u);
+      // The porosity from the particles' volumes of the shares, each counting its own particles,
+      // is the serial one bit for bit (integer sums).
+      Region r;
+      r.lo = Vec3(0.2e-6, 0.1e-6, 1e-6);
+      r.hi = Vec3(0.9e-6, 1.0e-6, 7e-6);
+      const double ev = particle_volume_porosity(whole, r, skip);
+      EXPECT_LT(ev, 0.5);  // it holds particles (here more than fill it: the spheres overlap a lot)
+      EXPECT_EQ(particle_volume_porosity(sh, r, local_skip, g), ev) << "mix " << mix << " variant " << variant;
     }
   }
 }

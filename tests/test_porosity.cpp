@@ -101,3 +101,45 @@ TEST(Porosity, ChunkedMarkingCountsTheSameVoxels) {
       }
   }
 }
+
+// The porosity from the particles' volumes against exact geometry: a simple cubic lattice of n³
+// spheres of radius R, spacing d, centred in the cells of the region [0, n d]³ (the outer spheres
+// cross its faces, and count wholly). Apart (d = 2.2 R) the union of the spheres (PorosityMeter,
+// which clips them at the faces) holds less solid only by the clipped caps; overlapping (d = 1.6 R,
+// no three spheres sharing a point since d/√2 > R) it also loses the lens of every bonded pair,
+// 3 per cell: the union porosity is higher by those lenses, and the volumes' value is unchanged by them.
+TEST(Porosity, ParticleVolumesCountEachParticleWhole) {
+  const double R = 1.0;
+  const int n = 6;
+  for (const double d : {2.2, 1.6}) {
+    Sample s;
+    s.box.periodic_xy = false;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k)
+          s.p.add(long(s.p.size()), Vec3((i + 0.5) * d, (j + 0.5) * d, (k + 0.5) * d), R, 0, 0, 0);
+    Region box;
+    box.lo = Vec3(0, 0, 0);
+    box.hi = Vec3(n * d, n * d, n * d);
+    const double exact = 1.0 - n * n * n * (4.0 / 3.0) * M_PI * R * R * R / std::pow(n * d, 3);
+    EXPECT_NEAR(particle_volume_porosity(s, box), exact, 1e-12) << "d " << d;
+    // Leaving particles out, or a region holding no centre, counts them as pore.
+    std::vector<bool> skip(s.p.size(), false);
+    for (std::size_t a = 0; a < skip.size(); a += 2) skip[a] = true;
+    EXPECT_NEAR(particle_volume_porosity(s, box, skip), 1.0 - 0.5 * (1.0 - exact), 1e-12) << "d " << d;
+    Region empty = box;
+    empty.hi.x() = 0.4 * d;
+    EXPECT_EQ(particle_volume_porosity(s, empty), 1.0);
+    // The union: each sphere's volume inside the box minus the lenses.
+    PorosityMeter meter;
+    const double union_eps = meter.porosity(s, box, d / 40.0);
+    const double c = d / 2.0 < R ? R - d / 2.0 : 0.0;  // height of a cap outside a face (0 when apart)
+    const double cap = M_PI * c * c * (3.0 * R - c) / 3.0;
+    const double lens = d < 2.0 * R ? M_PI * (4.0 * R + d) * std::pow(2.0 * R - d, 2) / 12.0 : 0.0;
+    const double outer_faces = 6.0 * n * n;  // sphere faces crossing the box's faces
+    const double inner_pairs = 3.0 * n * n * (n - 1);
+    const double solid = n * n * n * (4.0 / 3.0) * M_PI * R * R * R - outer_faces * cap - inner_pairs * lens;
+    EXPECT_NEAR(union_eps, 1.0 - solid / std::pow(n * d, 3), 2e-3) << "d " << d;
+    if (d < 2.0 * R) EXPECT_GT(union_eps - particle_volume_porosity(s, box), 0.05) << "d " << d;
+  }
+}

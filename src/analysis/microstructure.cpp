@@ -330,6 +330,7 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
     return ext.x() > 0 && ext.y() > 0 && ext.z() > 0 ? meter.porosity(s, r, voxel, skip) : kNaN;
   };
   out.total = porosity_of(reg);
+  out.total_volumes = particle_volume_porosity(s, reg, skip, meter.group());
   out.interfaces = layer_interfaces(s, skip, meter.group());
   out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
   out.z_bounds = {reg.lo.z()};
@@ -350,6 +351,10 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
       r.hi.y() = b.hi.y() - margin;
     }
     out.layer.push_back(porosity_of(r));
+    const Vec3 ext = r.hi - r.lo;
+    out.layer_volumes.push_back(ext.x() > 0 && ext.y() > 0 && ext.z() > 0
+                                    ? particle_volume_porosity(s, r, skip, meter.group())
+                                    : kNaN);
   }
   return out;
 }

@@ -120,11 +120,14 @@ double e11_thickness_form(double eps, double thickness_ratio, double phi, double
 struct LayeredPorosity {
   double total = 0.0;              ///< porosity of the whole region
   std::vector<double> layer;       ///< porosity of each layer's z-range (one entry per layer)
+  double total_volumes = 0.0;      ///< the same from the particles' volumes (particle_volume_porosity)
+  std::vector<double> layer_volumes;  ///< each layer's, from the particles' volumes
   std::vector<double> interfaces;  ///< interface heights (layers − 1 entries), m
   std::vector<double> z_bounds;    ///< each layer's z-range in the region: layer l is [z_bounds[l], z_bounds[l+1]), m
 };
 
-/// Measures LayeredPorosity with voxels of edge ~ voxel (m); n_layers = number of layers of the case.
+/// Measures LayeredPorosity with voxels of edge ~ voxel (m) (and from the particles' volumes, in the
+/// same regions); n_layers = number of layers of the case.
 /// Each layer is measured between its interfaces and, laterally, inside the bounding box of its own
 /// particles shrunk by lateral_margin (m) (layers shrink laterally at their own rates); a periodic
 /// sample uses the whole box laterally.

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "parallel/partition.hpp"
 
 namespace sinter {
 
@@ -175,6 +176,26 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   for (std::thread& h : helpers) h.join();
   group_.sum_in_place(layer_counts_);
   return layer_counts_;
+}
+
+double particle_volume_porosity(const Sample& s, const Region& r, const std::vector<bool>& skip,
+                                const ProcessGroup& group) {
+  const Vec3 ext = r.hi - r.lo;
+  const double volume = ext.x() * ext.y() * ext.z();
+  SINTER_VERIFY(volume > 0, InputError, "porosity region has no volume");
+  const double unit = std::ldexp(1.0, 50) / volume;  // a particle's share in 2^-50 of the region's volume
+  const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+  long solid = 0;
+  for (std::size_t a = 0; a < own; ++a) {
+    if (!skip.empty() && skip[a]) continue;
+    const Vec3& c = s.p.x[a];
+    if (c.x() < r.lo.x() || c.x() >= r.hi.x() || c.y() < r.lo.y() || c.y() >= r.hi.y() || c.z() < r.lo.z() ||
+        c.z() >= r.hi.z())
+      continue;
+    const double R = s.p.radius[a];
+    solid += std::lround(4.0 / 3.0 * M_PI * R * R * R * unit);
+  }
+  return 1.0 - std::ldexp(double(share_group(s, group).sum(solid)), -50);
 }
 
 double mean_coordination(std::size_t n, std::size_t pairs) { return n ? 2.0 * double(pairs) / double(n) : 0.0; }

@@ -84,6 +84,18 @@ class PorosityMeter {
   ProcessGroup group_;
 };
 
+/// Porosity from the particles' own volumes in region r: 1 − Σ (4/3)π R_i³ over the particles whose
+/// centres lie in r (skip[i] true: left out) / the volume of r. Each particle keeps its volume as it
+/// sinters, so this is the porosity that conservation of mass gives, the one the sample's shrinkage
+/// implies; the union of the overlapping spheres (PorosityMeter) counts the lens where two spheres
+/// overlap once, and so holds less solid as bonds grow. A particle straddling r's boundary counts
+/// wholly or not at all (an error of order R/L for a region of size L, zero on average). Each
+/// particle's share is rounded to a multiple of 2^-50 of r's volume and summed as an integer, so
+/// the value is the same on any number of processes. A share (Sample::share) counts its own
+/// particles, summed over group (collective).
+double particle_volume_porosity(const Sample& s, const Region& r, const std::vector<bool>& skip = {},
+                                const ProcessGroup& group = ProcessGroup());
+
 /// Mean coordination number: 2 × particle–particle contacts / particles.
 double mean_coordination(std::size_t n_particles, std::size_t n_pair_contacts);
 

@@ -217,12 +217,18 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     auto t0 = std::chrono::steady_clock::now();
     const Region reg = measuring_region(s, margin, margin, opt.group);
     if (n_layers > 1) lp = layered_porosity(s, reg, voxel, n_layers, margin, meter);
-    else lp.total = meter.porosity(s, reg, voxel);
+    else {
+      lp.total = meter.porosity(s, reg, voxel);
+      lp.total_volumes = particle_volume_porosity(s, reg, {}, opt.group);
+    }
     if (seconds) *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return cs.stop_layer >= 0 ? lp.layer[std::size_t(cs.stop_layer)] : lp.total;
+    const bool v = cs.stop_on_particle_volumes;
+    if (cs.stop_layer >= 0) return (v ? lp.layer_volumes : lp.layer)[std::size_t(cs.stop_layer)];
+    return v ? lp.total_volumes : lp.total;
   };
   const std::string what =
-      cs.stop_layer >= 0 ? "porosity of layer " + cs.layers[std::size_t(cs.stop_layer)].name : std::string("porosity");
+      (cs.stop_layer >= 0 ? "porosity of layer " + cs.layers[std::size_t(cs.stop_layer)].name : std::string("porosity")) +
+      (cs.stop_on_particle_volumes ? " (particle volumes)" : "");
   double t_por = 0.0;
   double eps = measure(&t_por);
   const double eps_start = eps;
@@ -231,6 +237,9 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
     for (const auto& l : cs.layers) header += ",porosity_" + l.name;
     for (int k = 0; k + 1 < n_layers; ++k) header += ",interface_" + std::to_string(k) + "_m";
   }
+  header += ",porosity_volumes";  // from the particles' volumes (particle_volume_porosity)
+  if (n_layers > 1)
+    for (const auto& l : cs.layers) header += ",porosity_volumes_" + l.name;
   std::unique_ptr<HistoryWriter> hist;
   if (out.writer) hist = std::make_unique<HistoryWriter>((out.root / "history.csv").string(), header, resume_step);
   // The whole sample's counts (summed over the ranks for a share: collective).
@@ -252,6 +261,9 @@ int sinter_stops(const CaseSettings& cs, const RunOptions& opt, Sample s, Contac
       for (double e : lp.layer) os << "," << e;
       for (double z : lp.interfaces) os << "," << z;
     }
+    os << "," << lp.total_volumes;
+    if (n_layers > 1)
+      for (double e : lp.layer_volumes) os << "," << e;
     if (hist) hist->row(os.str());
   };
   if (fresh) row(StepRecord{});

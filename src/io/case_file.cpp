@@ -305,6 +305,9 @@ CaseSettings load_case(const std::string& path) {
     if (cs.stop_layer < 0) s.fail("stop_layer", "no layer is named \"" + name + "\"");
     if (cs.stop_porosities.empty()) s.fail("stop_layer", "a stop layer needs porosity 'stops'");
   }
+  cs.stop_on_particle_volumes = s.choice("stop_porosity", "union", {"union", "particle-volumes"}) == "particle-volumes";
+  if (cs.stop_on_particle_volumes && cs.stop_porosities.empty())
+    s.fail("stop_porosity", "'particle-volumes' needs porosity 'stops'");
   cs.stop_times = s.numbers("stop_times");
   if (cs.stop_porosities.empty() && cs.stop_times.empty())
     s.fail("stops", "give a list of porosity 'stops' or normalized 'stop_times'");
