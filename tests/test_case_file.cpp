@@ -178,6 +178,8 @@ TEST(CaseFile, MalformedInputsGiveExactErrors) {
        "key 'materials[1].bond_strength': must be > 0, got -1"},
       {"[packing]", "[packing]\nplacement = \"parallel\"", "placement",
        "key 'packing.placement': \"parallel\" is not one of: sequential, tiled"},
+      {"stops = [0.45, 0.40]", "stops = [0.45, 0.40]\nstop_porosity = \"mass\"", "stop_porosity",
+       "key 'sintering.stop_porosity': \"mass\" is not one of: union, particle-volumes"},
   };
   for (const Bad& b : cases) {
     const int line = write_case(b.from, b.to, b.marker);

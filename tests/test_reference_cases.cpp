@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "app/pipeline.hpp"
 #include "io/case_file.hpp"
@@ -19,18 +20,27 @@ namespace fs = std::filesystem;
 namespace {
 
 /// The last row of a CSV file as name → value.
-std::map<std::string, double> last_row(const std::string& file) {
+/// Every row of a CSV file, as column name -> number (cells that are not numbers left out).
+std::vector<std::map<std::string, double>> rows(const std::string& file) {
   std::ifstream in(file);
-  std::string header, line, last;
+  std::string header, line;
   std::getline(in, header);
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  std::map<std::string, double> out;
-  std::istringstream h(header), r(last);
-  std::string name, cell;
-  while (std::getline(h, name, ',') && std::getline(r, cell, ','))
-    if (!cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-')) out[name] = std::stod(cell);
+  std::vector<std::map<std::string, double>> out;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::map<std::string, double> row;
+    std::istringstream h(header), r(line);
+    std::string name, cell;
+    while (std::getline(h, name, ',') && std::getline(r, cell, ','))
+      if (!cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-')) row[name] = std::stod(cell);
+    out.push_back(std::move(row));
+  }
   return out;
+}
+
+std::map<std::string, double> last_row(const std::string& file) {
+  const auto all = rows(file);
+  return all.empty() ? std::map<std::string, double>{} : all.back();
 }
 
 struct Reference {
@@ -75,6 +85,33 @@ TEST_P(ReferenceCase, FinalFiguresMatchTheRecord) {
     EXPECT_NEAR(h["porosity_active"], 0.40, 1e-3);  // the stop refers to the active layer
     EXPECT_NEAR(h["porosity_collector"], 0.4479, 0.01);
   }
+  fs::remove_all(out);
+}
+
+// Stops on the porosity from the particles' volumes (stop_porosity = "particle-volumes"): the run
+// stops when that porosity of the active layer reaches the stop, not earlier, while the union of the
+// spheres, which loses the lens of every bond, is still higher there.
+TEST(ReferenceCases, StopsOnTheParticlesVolumes) {
+  CaseSettings cs = load_case(std::string(SINTER_SOURCE_DIR) + "/cases/lsm-ysz-pf-small");
+  ASSERT_EQ(cs.stop_porosities.back(), 0.40);
+  cs.stop_on_particle_volumes = true;
+  const fs::path out = fs::path(SINTER_TEST_TMP) / "ref_particle_volumes";
+  fs::remove_all(out);
+  RunOptions opt;
+  opt.quiet = true;
+  opt.output_override = out.string();
+  ASSERT_EQ(run_case(cs, opt), 0);
+  const std::vector<std::map<std::string, double>> h = rows((out / "history.csv").string());
+  ASSERT_GT(h.size(), 3u);
+  const auto& last = h.back();
+  const auto& before = h[h.size() - 2];
+  EXPECT_NEAR(last.at("porosity_volumes_active"), 0.40, 1e-3);
+  EXPECT_LE(last.at("porosity_volumes_active"), 0.40 + 1e-4);
+  EXPECT_GT(before.at("porosity_volumes_active"), 0.40 + 1e-4);
+  EXPECT_GT(last.at("porosity_active"), 0.40 + 5e-3);
+  // The whole sample's and the collector's columns are there and ordered as the layers densify.
+  EXPECT_LT(last.at("porosity_volumes"), h.front().at("porosity_volumes"));
+  EXPECT_LT(last.at("porosity_volumes_collector"), h.front().at("porosity_volumes_collector"));
   fs::remove_all(out);
 }
 
