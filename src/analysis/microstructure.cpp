@@ -35,11 +35,6 @@ Vec3 separation(const Sample& s, int i, int j) {
   return d;
 }
 
-bool inside(const Region& r, const Vec3& p) {
-  return p.x() >= r.lo.x() && p.x() < r.hi.x() && p.y() >= r.lo.y() && p.y() < r.hi.y() && p.z() >= r.lo.z() &&
-         p.z() < r.hi.z();
-}
-
 struct Size {
   double height, ex, ey;
 };
@@ -325,12 +320,12 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
                                  PorosityMeter& meter, const std::vector<bool>& skip_in) {
   const std::vector<bool> skip = skip_in.empty() ? std::vector<bool>(s.p.size(), false) : skip_in;
   LayeredPorosity out;
-  auto porosity_of = [&](const Region& r) {
-    const Vec3 ext = r.hi - r.lo;
-    return ext.x() > 0 && ext.y() > 0 && ext.z() > 0 ? meter.porosity(s, r, voxel, skip) : kNaN;
+  auto porosity_of = [&](const Region& r) { return r.has_volume() ? meter.porosity(s, r, voxel, skip) : kNaN; };
+  auto volumes_of = [&](const Region& r) {
+    return r.has_volume() ? particle_volume_porosity(s, r, skip, meter.group()) : kNaN;
   };
   out.total = porosity_of(reg);
-  out.total_volumes = particle_volume_porosity(s, reg, skip, meter.group());
+  out.total_volumes = volumes_of(reg);
   out.interfaces = layer_interfaces(s, skip, meter.group());
   out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
   out.z_bounds = {reg.lo.z()};
@@ -351,10 +346,7 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
       r.hi.y() = b.hi.y() - margin;
     }
     out.layer.push_back(porosity_of(r));
-    const Vec3 ext = r.hi - r.lo;
-    out.layer_volumes.push_back(ext.x() > 0 && ext.y() > 0 && ext.z() > 0
-                                    ? particle_volume_porosity(s, r, skip, meter.group())
-                                    : kNaN);
+    out.layer_volumes.push_back(volumes_of(r));
   }
   return out;
 }
@@ -475,7 +467,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
   std::vector<Phase> phase_of(n);
   for (std::size_t k = 0; k < n; ++k) {
     in_region[k] = !skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
-                                                   : inside(reg, s.p.x[k]));
+                                                   : reg.contains(s.p.x[k]));
     if (k < n_own) rep.particles_in_region += in_region[k];
     phase_of[k] = mats.items[std::size_t(s.p.material[k])].phase;
   }
@@ -554,7 +546,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     const double xi = dn > 0 ? (dn * dn + ri * ri - rj * rj) / (2.0 * dn) : 0.0;
     // A periodic sample's region is the whole box in x and y: only z can put a contact outside.
     const Vec3 point = s.p.x[i] + (dn > 0 ? Vec3(d * (xi / dn)) : Vec3(Vec3::Zero()));
-    if (s.box.periodic_xy ? (point.z() < reg.lo.z() || point.z() >= reg.hi.z()) : !inside(reg, point)) continue;
+    if (s.box.periodic_xy ? (point.z() < reg.lo.z() || point.z() >= reg.hi.z()) : !reg.contains(point)) continue;
     ++rep.pair_contacts;
     area += 2.0 * M_PI * b.a * neck_length(ri, rj, dn, b.a);
     const double ar = b.a / std::min(ri, rj);

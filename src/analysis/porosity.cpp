@@ -18,7 +18,7 @@ Region region_in(const Sample& s, const Region& b, double margin, double top_mar
   r.lo = Vec3(lo.x() + margin, lo.y() + margin, s.box.bottom_free ? lo.z() + top_margin : 0.0);
   const double top = s.box.top == TopMode::Plate ? s.box.top_z : hi.z() - top_margin;
   r.hi = Vec3(hi.x() - margin, hi.y() - margin, top);
-  SINTER_VERIFY(r.hi.x() > r.lo.x() && r.hi.y() > r.lo.y() && r.hi.z() > r.lo.z(), InputError,
+  SINTER_VERIFY(r.has_volume(), InputError,
                 "measuring region is empty: the lateral margin " << margin << " m is too large for the sample");
   return r;
 }
@@ -180,18 +180,12 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
 
 double particle_volume_porosity(const Sample& s, const Region& r, const std::vector<bool>& skip,
                                 const ProcessGroup& group) {
-  const Vec3 ext = r.hi - r.lo;
-  const double volume = ext.x() * ext.y() * ext.z();
-  SINTER_VERIFY(volume > 0, InputError, "porosity region has no volume");
-  const double unit = std::ldexp(1.0, 50) / volume;  // a particle's share in 2^-50 of the region's volume
+  SINTER_VERIFY(r.has_volume(), InputError, "porosity region has no volume");
+  const double unit = std::ldexp(1.0, 50) / r.volume();  // a particle's share in 2^-50 of the region's volume
   const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
   long solid = 0;
   for (std::size_t a = 0; a < own; ++a) {
-    if (!skip.empty() && skip[a]) continue;
-    const Vec3& c = s.p.x[a];
-    if (c.x() < r.lo.x() || c.x() >= r.hi.x() || c.y() < r.lo.y() || c.y() >= r.hi.y() || c.z() < r.lo.z() ||
-        c.z() >= r.hi.z())
-      continue;
+    if ((!skip.empty() && skip[a]) || !r.contains(s.p.x[a])) continue;
     const double R = s.p.radius[a];
     solid += std::lround(4.0 / 3.0 * M_PI * R * R * R * unit);
   }

@@ -17,6 +17,12 @@ namespace sinter {
 struct Region {
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
   double volume() const { return (hi - lo).prod(); }
+  /// Whether point p lies in the half-open box [lo, hi).
+  bool contains(const Vec3& p) const {
+    return p.x() >= lo.x() && p.x() < hi.x() && p.y() >= lo.y() && p.y() < hi.y() && p.z() >= lo.z() && p.z() < hi.z();
+  }
+  /// Whether the box has a positive extent along every axis.
+  bool has_volume() const { return hi.x() > lo.x() && hi.y() > lo.y() && hi.z() > lo.z(); }
 };
 
 /// Bounding box of the surfaces of the particles i with keep(i) true (an inverted box if none).
