@@ -31,7 +31,7 @@ NAMES = {"cholmod": "CHOLMOD (node-metis)", "gamg": "PETSc CG + GAMG", "hypre": 
 
 def scaling_block(out):
     rows = []
-    for sub in ("scaling", "large"):
+    for sub in ("scaling", "large", "large_others"):
         p = os.path.join(out, sub, "scaling.csv")
         if os.path.exists(p):
             rows += read_csv(p)
@@ -39,17 +39,22 @@ def scaling_block(out):
         return None
     order = list(NAMES)
     rows.sort(key=lambda r: (order.index(r["backend"]) if r["backend"] in order else 99, int(r["particles"])))
-    lines = ["| backend | N | contacts (s) | assembly (s) | solve (s) | iterations | peak RSS | step in a run (s) | setups in those steps | peak RSS in the run |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| backend | N | contacts (s) | assembly (s) | solve (s) | iterations | peak RSS | step in a run (s) | per particle-step (µs) | setups in those steps | peak RSS in the run |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r.get("note") == "failed":
-            lines.append(f"| {NAMES.get(r['backend'], r['backend'])} | {int(r['particles']):,} | failed | | | | | | | |")
+            lines.append(f"| {NAMES.get(r['backend'], r['backend'])} | {int(r['particles']):,} | failed | | | | | | | | |")
             continue
         setups = f"{r['steps_setups']} in {r['steps']} steps" if r.get("steps") else ""
-        lines.append("| {} | {:,} | {} | {} | {} | {} | {} MB ({} kB/particle) | {} | {} | {} |".format(
+        try:  # the step in a run per particle, in microseconds
+            per_particle = float(r["t_step_in_run_s"]) / int(r["particles"]) * 1e6
+        except (KeyError, TypeError, ValueError):
+            per_particle = ""
+        lines.append("| {} | {:,} | {} | {} | {} | {} | {} MB ({} kB/particle) | {} | {} | {} | {} |".format(
             NAMES.get(r["backend"], r["backend"]), int(r["particles"]), num(r["t_contacts_s"], ".3g"),
             num(r["t_assembly_s"], ".3g"), num(r["t_solve_s"], ".3g"), r["iterations"], num(r["peak_rss_mb"], ",.0f"),
-            num(r["peak_rss_kb_per_particle"], ".1f"), num(r.get("t_step_in_run_s"), ".3g"), setups,
+            num(r["peak_rss_kb_per_particle"], ".1f"), num(r.get("t_step_in_run_s"), ".3g"),
+            num(per_particle, ".3g"), setups,
             (num(r.get("steps_peak_rss_mb"), ",.0f") + " MB") if r.get("steps_peak_rss_mb") else ""))
     return "\n".join(lines + [""] + fitted(rows))
 
@@ -85,7 +90,7 @@ def limit_block(out):
     in a run expressed in matrix-vector products, from the JSON lines of scaling.sh."""
     import json
     rows = []
-    for sub in ("scaling", "large"):
+    for sub in ("scaling", "large", "large_others"):
         p = os.path.join(out, sub, "scaling.jsonl")
         if not os.path.exists(p):
             continue
@@ -130,11 +135,21 @@ def text_block(path):
     return "```\n" + open(path).read().rstrip() + "\n```"
 
 
+def markdown_block(path):
+    """A table a benchmark script printed as markdown (bench/growth.sh, bench/vcycle_levels.sh, bench/analysis_scaling.sh)."""
+    if not os.path.exists(path):
+        return None
+    return open(path).read().rstrip()
+
+
 def main():
     out, md = sys.argv[1], sys.argv[2]
     blocks = {"machine": text_block(os.path.join(out, "machine.txt")),
               "reference": text_block(os.path.join(out, "reference.txt")),
-              "scaling": scaling_block(out), "limit": limit_block(out), "explicit": explicit_block(out)}
+              "scaling": scaling_block(out), "limit": limit_block(out), "explicit": explicit_block(out),
+              "growth": markdown_block(os.path.join(out, "growth.md")),
+              "levels": markdown_block(os.path.join(out, "vcycle_levels.md")),
+              "analysis": markdown_block(os.path.join(out, "analysis_scaling.md"))}
     text = open(md).read()
     for name, body in blocks.items():
         if body is None:
