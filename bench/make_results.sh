@@ -19,11 +19,12 @@
 #   LARGE_SIZES="300000 1000000"                sizes of the "large" stage (CHOLMOD up to 300,000;
 #                                               "large-others": hypre, ICC and Eigen CG at 300,000)
 #   SCALINGS="1e19 1e18 1e17"                   explicit mass scalings on cases/small
-# Duration on the 2-core development machine, all stages: about 2.5 hours with fresh packings
+# Duration on the 2-core development machine, all stages: about 2 hours with fresh packings
 # (packing 300,000 and 1,000,000 particles about 50 min). With PACKINGS kept, measured 2026-12-17:
 # reference 0.5 min, scaling 1,000–100,000 with five backends 5.5 min, large 6 min, explicit
-# 28 min on 500 particles plus 2 min on 10,000; large-others, growth, levels and analysis
-# (bench/growth.sh, bench/vcycle_levels.sh, bench/analysis_scaling.sh) about 30 min together.
+# 28 min on 500 particles plus 2 min on 10,000; large-others 24 min (Eigen CG alone 15 min),
+# growth 10 min, levels 1.5 min, analysis 0.5 min (bench/growth.sh, bench/vcycle_levels.sh,
+# bench/analysis_scaling.sh).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$here/build}" && pwd)
