@@ -25,8 +25,10 @@ for n in $sizes; do
     echo "{\"n\": $n, \"result\": $("$build/snapshot_io_bench" "$snap" "$scratch" 1 | tail -1)}" >> "$out/analysis_scaling.jsonl"
   done
 done
-python3 - "$out/analysis_scaling.jsonl" <<'PY'
+python3 - "$out/analysis_scaling.jsonl" "$(dirname "$0")" <<'PY'
 import json, math, sys
+sys.path.insert(0, sys.argv[2])
+from render_results import fit  # least-squares slope of log y against log x
 best = {}
 for line in open(sys.argv[1]):
     d = json.loads(line)
@@ -39,10 +41,6 @@ print("|---|---|---|---|")
 for n in sorted(best):
     b = best[n]
     print(f"| {n:,} | {b['analysis_s']:.3g} | {b['analysis_s'] / b['particles'] * 1e6:.3g} | {b['write_s']:.3g} |")
-def fit(pts):
-    lx = [math.log(x) for x, _ in pts]; ly = [math.log(y) for _, y in pts]
-    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
-    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
 for lo, hi in ((10000, 300000), (10000, 1000000)):
     pts = [(n, best[n]["analysis_s"]) for n in best if lo <= n <= hi]
     if len(pts) >= 2:

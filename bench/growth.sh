@@ -39,14 +39,12 @@ for r in $(seq "$rounds"); do
     done
   done
 done
-python3 - "$jsonl" <<'PY'
+python3 - "$jsonl" "$(dirname "$0")" <<'PY'
 import json, math, statistics, sys
+sys.path.insert(0, sys.argv[2])
+from render_results import fit  # least-squares slope of log y against log x
 rows = [json.loads(l) for l in open(sys.argv[1])]
 ok = [r for r in rows if "t_step_mean_later_s" in r["result"]]
-def fit(pts):
-    lx = [math.log(x) for x, _ in pts]; ly = [math.log(y) for _, y in pts]
-    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
-    return sum((a - mx) * (b - my) for a, b in zip(lx, ly)) / sum((a - mx) ** 2 for a in lx)
 table, fits = [], []
 for p in sorted({r["processes"] for r in ok}):
     by = {}
