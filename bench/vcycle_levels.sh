@@ -66,6 +66,8 @@ if len(summary) >= 2:
     import math
     (n0, ms0, f0, r0, _, _), (n1, ms1, f1, r1, _, _) = summary[0], summary[-1]
     L = math.log(n1 / n0)
+    work, rate = math.log(f1 / f0) / L, math.log(r0 / r1) / L
+    term = lambda x: f"{'+' if x >= 0 else '−'} {abs(x):.3f}"
     print(f"\nV-cycle from {n0:,} to {n1:,}: N^{1 + math.log(ms1 / ms0 / (n1 / n0)) / L:.3f} = 1 "
-          f"+ {math.log(f1 / f0) / L:.3f} (flops per particle) + {math.log(r0 / r1) / L:.3f} (flop rate)")
+          f"{term(work)} (flops per particle) {term(rate)} (flop rate)")
 PY
