@@ -40,7 +40,7 @@ for r in $(seq "$rounds"); do
   done
 done
 python3 - "$jsonl" "$(dirname "$0")" <<'PY'
-import json, math, statistics, sys
+import json, statistics, sys
 sys.path.insert(0, sys.argv[2])
 from render_results import fit  # least-squares slope of log y against log x
 rows = [json.loads(l) for l in open(sys.argv[1])]

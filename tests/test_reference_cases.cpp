@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The last row of a CSV file as name → value.
 /// Every row of a CSV file, as column name -> number (cells that are not numbers left out).
 std::vector<std::map<std::string, double>> rows(const std::string& file) {
   std::ifstream in(file);
@@ -38,6 +37,7 @@ std::vector<std::map<std::string, double>> rows(const std::string& file) {
   return out;
 }
 
+/// The last row of a CSV file as name → value.
 std::map<std::string, double> last_row(const std::string& file) {
   const auto all = rows(file);
   return all.empty() ? std::map<std::string, double>{} : all.back();
