@@ -52,6 +52,9 @@ add_library(sinter_core
   src/solvers/cholmod_solver.cpp
   src/solvers/eigen_cg_solver.cpp
   src/solvers/petsc_solver.cpp
+  src/solvers/petsc_border.cpp
+  src/solvers/petsc_environment.cpp
+  src/solvers/backend_registry.cpp
   src/solvers/quasi_static_sintering.cpp
   src/solvers/step_control.cpp
   src/solvers/state_check.cpp
@@ -66,6 +69,7 @@ add_library(sinter_core
   src/analysis/section.cpp
   src/io/toml_reader.cpp
   src/io/case_file.cpp
+  src/io/solver_table.cpp
   src/io/snapshot.cpp
   src/io/history.cpp
   src/io/analysis_record.cpp

@@ -16,7 +16,8 @@
 #include "app/pipeline.hpp"
 #include "io/snapshot.hpp"
 #include "core/error.hpp"
-#include "solvers/petsc_solver.hpp"
+#include "solvers/backend_registry.hpp"
+#include "solvers/petsc_environment.hpp"
 
 using namespace sinter;
 namespace fs = std::filesystem;
@@ -133,57 +134,65 @@ int analyze_main(const AnalyzeFlags& f, const ProcessGroup& group) {
   return 0;
 }
 
-}  // namespace
+/// The backends for --help: one line each from the registry, and where PETSc's options go.
+std::string backends_footer() {
+  std::string s = "Solver backends (--backend, [solver] backend):\n";
+  std::string petsc_reader;
+  for (const BackendEntry& e : backend_registry()) {
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-10s %s\n", e.name, e.description);
+    s += line;
+    if (e.reads_petsc_options && petsc_reader.empty()) petsc_reader = e.name;
+  }
+  if (!petsc_reader.empty())
+    s += "PETSc options (backend = " + petsc_reader + ") go after \"--\", e.g. sinter run cases/nio-ysz --backend " +
+         petsc_reader + " -- -ksp_type cg -pc_type gamg -ksp_monitor; PETSC_OPTIONS is read too.\n";
+  return s;
+}
 
-int main(int argc, char** argv) {
-  restart_with_huge_pages(argv);  // once, before anything is allocated (app/huge_pages.hpp)
-  // Everything after "--" is passed to PETSc's options database.
-  std::vector<std::string> petsc_args;
-  int cli_argc = argc;
-  for (int k = 1; k < argc; ++k)
-    if (std::string(argv[k]) == "--") {
-      cli_argc = k;
-      for (int q = k + 1; q < argc; ++q) petsc_args.emplace_back(argv[q]);
-      break;
-    }
-
-  CLI::App app{"sinter: discrete element packing and implicit sintering of electrode powders"};
-  app.require_subcommand(1);
-  app.footer("PETSc options (backend = petsc) go after \"--\", e.g. sinter run cases/nio-ysz --backend petsc -- "
-             "-ksp_type cg -pc_type gamg -ksp_monitor; PETSC_OPTIONS is read too.\nExit codes: 0 ok, 2 bad input, "
-             "3 numerical failure, 4 file error, 5 not enough memory.");
+/// The subcommands and their options, as parsed.
+struct Commands {
+  CLI::App *run = nullptr, *pack = nullptr, *sint = nullptr, *red = nullptr, *an = nullptr;
   RunOptions opt;
-  std::string case_dir, from, out_file, backend;
-  auto common = [&](CLI::App* sc) {
-    sc->add_option("case", case_dir, "case directory (with case.toml) or case file")->required();
-    sc->add_option("--output", opt.output_override, "output folder (default: the case's output.directory)");
-    sc->add_option("--backend", backend, "override solver.backend: cholmod, petsc or eigen-cg");
-    sc->add_flag("--quiet,-q", opt.quiet, "no progress output (the log file is still written)");
-  };
+  std::string case_dir, from, out_file, backend, reduce_from;
   double memory_limit_gb = -1.0;
-  CLI::App* run = app.add_subcommand("run", "whole pipeline: pack, sinter to every stop, write snapshots");
-  common(run);
-  run->add_flag("--resume", opt.resume, "continue from the newest snapshot in the output folder");
-  CLI::App* pack = app.add_subcommand("pack", "green packing only; writes the green snapshot");
-  common(pack);
-  pack->add_option("--to", out_file, "snapshot file to write (default: OUTPUT/snapshots/000_green.h5)");
-  CLI::App* sint = app.add_subcommand("sinter", "sinter from a snapshot (green or a stop) to the case's stops");
-  common(sint);
-  sint->add_option("--from", from, "snapshot to start from")->required();
-  CLI::App* red = app.add_subcommand("reduce", "reduce NiO to Ni from a sintered snapshot ([reduction] of the case)");
-  common(red);
-  std::string reduce_from;
-  red->add_option("snapshot", reduce_from, "sintered snapshot to reduce (e.g. OUTPUT/snapshots/003_stop.h5)")->required();
   bool no_figures = false;
-  for (CLI::App* sc : {run, pack, sint, red})
-    sc->add_flag("--no-figures", no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
-  for (CLI::App* sc : {run, sint, red})
-    sc->add_option("--memory-limit", memory_limit_gb,
+  AnalyzeFlags af;
+};
+
+/// Declares the subcommands run, pack, sinter, reduce (a case and its stages) on app.
+void add_stage_commands(CLI::App& app, Commands& c) {
+  auto common = [&](CLI::App* sc) {
+    sc->add_option("case", c.case_dir, "case directory (with case.toml) or case file")->required();
+    sc->add_option("--output", c.opt.output_override, "output folder (default: the case's output.directory)");
+    sc->add_option("--backend", c.backend, "override solver.backend: " + backend_name_list());
+    sc->add_flag("--quiet,-q", c.opt.quiet, "no progress output (the log file is still written)");
+  };
+  c.run = app.add_subcommand("run", "whole pipeline: pack, sinter to every stop, write snapshots");
+  common(c.run);
+  c.run->add_flag("--resume", c.opt.resume, "continue from the newest snapshot in the output folder");
+  c.pack = app.add_subcommand("pack", "green packing only; writes the green snapshot");
+  common(c.pack);
+  c.pack->add_option("--to", c.out_file, "snapshot file to write (default: OUTPUT/snapshots/000_green.h5)");
+  c.sint = app.add_subcommand("sinter", "sinter from a snapshot (green or a stop) to the case's stops");
+  common(c.sint);
+  c.sint->add_option("--from", c.from, "snapshot to start from")->required();
+  c.red = app.add_subcommand("reduce", "reduce NiO to Ni from a sintered snapshot ([reduction] of the case)");
+  common(c.red);
+  c.red->add_option("snapshot", c.reduce_from, "sintered snapshot to reduce (e.g. OUTPUT/snapshots/003_stop.h5)")->required();
+  for (CLI::App* sc : {c.run, c.pack, c.sint, c.red})
+    sc->add_flag("--no-figures", c.no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
+  for (CLI::App* sc : {c.run, c.sint, c.red})
+    sc->add_option("--memory-limit", c.memory_limit_gb,
                    "refuse to start when the memory estimate exceeds this many GB (default: the machine's memory; 0: no check)")
         ->check(CLI::NonNegativeNumber);
-  AnalyzeFlags af;
-  CLI::App* an = app.add_subcommand("analyze", "characterize snapshots: porosity, pore surface, TPB, contacts, "
-                                               "percolation; records, tables, figures, voxel images");
+}
+
+/// Declares the subcommand analyze (snapshots, runs) on app.
+void add_analyze_command(CLI::App& app, Commands& c) {
+  AnalyzeFlags& af = c.af;
+  CLI::App* an = c.an = app.add_subcommand("analyze", "characterize snapshots: porosity, pore surface, TPB, contacts, "
+                                                      "percolation; records, tables, figures, voxel images");
   an->add_option("path", af.path, "snapshot file, run output folder, or case directory (all its snapshots)")->required();
   an->add_option("--case", af.case_dir, "case whose [analysis] settings apply (default: built-in defaults)");
   an->add_option("--green", af.green, "green snapshot for shrinkage and E11 (default: *_green.h5 beside it)");
@@ -200,7 +209,72 @@ int main(int argc, char** argv) {
   an->add_flag("--level-set", af.level_set, "also store the level-set function phi (float32) in the HDF5 image");
   an->add_flag("--no-figures", af.no_figures, "do not draw PNG figures");
   an->add_flag("--quiet,-q", af.quiet, "print nothing but errors");
+}
 
+/// Runs the parsed stage command (run, pack, sinter, reduce). Sets PETSc up (petsc) and the
+/// process group (group) as the backend and the launcher ask, so that main reports errors on it.
+int run_stage_command(Commands& c, const std::vector<std::string>& petsc_args, ProcessGroup& group,
+                      std::unique_ptr<PetscEnvironment>& petsc) {
+  RunOptions& opt = c.opt;
+  opt.figures = !c.no_figures;
+  opt.memory_limit = c.memory_limit_gb < 0 ? -1.0 : c.memory_limit_gb * 1e9;
+  // Test-only hook (tests/fault_injection.sh): trigger a numerical fault on purpose.
+  if (const char* f = std::getenv("SINTER_INJECT_FAULT")) opt.fault = parse_fault_injection(f, "SINTER_INJECT_FAULT");
+  CaseSettings cs = load_case(c.case_dir);
+  if (!c.backend.empty()) {
+    SINTER_VERIFY(lookup_backend(c.backend), InputError,
+                  "--backend: unknown backend \"" << c.backend << "\" (expected " << backend_name_list() << ")");
+    cs.solver.backend = c.backend;
+  }
+  const BackendEntry& backend = find_backend(cs.solver.backend);
+  // Under mpirun, PETSc (and with it MPI) is initialized whatever the backend, so that the
+  // processes know each other: a serial backend on several processes is then a clear error.
+  if (backend.reads_petsc_options || !petsc_args.empty() || started_by_mpi_launcher())
+    petsc = std::make_unique<PetscEnvironment>(petsc_args);
+  if (petsc) group = ProcessGroup(MPI_COMM_WORLD);  // PETSc's world (PETSC_COMM_WORLD is MPI_COMM_WORLD here)
+  if (!group.serial()) {
+    if (!c.pack->parsed()) verify_backend_runs_on(cs.solver.backend, group.size());  // packing solves no system
+    opt.group = group;
+    if (!group.writer()) {  // rank 0 prints and writes; all ranks share the analysis
+      opt.quiet = true;
+      opt.figures = false;
+    }
+  }
+  if (!petsc_args.empty() && !backend.reads_petsc_options && group.writer())
+    std::fprintf(stderr, "warning: PETSc options given but the backend is %s; they are ignored\n",
+                 cs.solver.backend.c_str());
+  int rc = 0;
+  if (c.run->parsed()) rc = run_case(cs, opt);
+  else if (c.pack->parsed()) rc = pack_case(cs, opt, c.out_file);
+  else if (c.red->parsed()) rc = reduce_case(cs, opt, c.reduce_from);
+  else rc = sinter_case(cs, opt, c.from);
+  if (petsc && backend.reads_petsc_options && group.writer())
+    for (const auto& o : unused_petsc_options())
+      std::fprintf(stderr, "warning: PETSc option %s was never used (misspelt?)\n", o.c_str());
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  restart_with_huge_pages(argv);  // once, before anything is allocated (app/huge_pages.hpp)
+  // Everything after "--" is passed to PETSc's options database.
+  std::vector<std::string> petsc_args;
+  int cli_argc = argc;
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--") {
+      cli_argc = k;
+      for (int q = k + 1; q < argc; ++q) petsc_args.emplace_back(argv[q]);
+      break;
+    }
+
+  CLI::App app{"sinter: discrete element packing and implicit sintering of electrode powders"};
+  app.require_subcommand(1);
+  app.footer(backends_footer() +
+             "Exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 file error, 5 not enough memory.");
+  Commands c;
+  add_stage_commands(app, c);
+  add_analyze_command(app, c);
   try {
     app.parse(cli_argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -209,50 +283,14 @@ int main(int argc, char** argv) {
   ProcessGroup group;  // this process alone, until a launcher says otherwise
   std::unique_ptr<PetscEnvironment> petsc;
   try {
-    if (an->parsed()) {
+    if (c.an->parsed()) {
       if (started_by_mpi_launcher()) {  // the metrics measured by all processes
         petsc = std::make_unique<PetscEnvironment>(petsc_args);
         group = ProcessGroup(MPI_COMM_WORLD);
       }
-      return analyze_main(af, group);
+      return analyze_main(c.af, group);
     }
-    opt.figures = !no_figures;
-    opt.memory_limit = memory_limit_gb < 0 ? -1.0 : memory_limit_gb * 1e9;
-    // Test-only hook (tests/fault_injection.sh): trigger a numerical fault on purpose.
-    if (const char* f = std::getenv("SINTER_INJECT_FAULT")) opt.fault = parse_fault_injection(f, "SINTER_INJECT_FAULT");
-    CaseSettings cs = load_case(case_dir);
-    if (!backend.empty()) {
-      SINTER_VERIFY(backend == "cholmod" || backend == "petsc" || backend == "eigen-cg", InputError,
-                    "--backend: unknown backend \"" << backend << "\" (expected cholmod, petsc or eigen-cg)");
-      cs.solver.backend = backend;
-    }
-    // Under mpirun, PETSc (and with it MPI) is initialized whatever the backend, so that the
-    // processes know each other: a serial backend on several processes is then a clear error.
-    if (cs.solver.backend == "petsc" || !petsc_args.empty() || started_by_mpi_launcher())
-      petsc = std::make_unique<PetscEnvironment>(petsc_args);
-    if (petsc) group = ProcessGroup(MPI_COMM_WORLD);  // PETSc's world (PETSC_COMM_WORLD is MPI_COMM_WORLD here)
-    if (!group.serial()) {
-      SINTER_VERIFY(cs.solver.backend == "petsc" || pack->parsed(), InputError,  // packing solves no system
-                    "solver.backend = \"" << cs.solver.backend << "\" runs on one process; a run on " << group.size()
-                                           << " processes (mpirun) needs --backend petsc or [solver] backend = \"petsc\"");
-      opt.group = group;
-      if (!group.writer()) {  // rank 0 prints and writes; all ranks share the analysis
-        opt.quiet = true;
-        opt.figures = false;
-      }
-    }
-    if (!petsc_args.empty() && cs.solver.backend != "petsc" && group.writer())
-      std::fprintf(stderr, "warning: PETSc options given but the backend is %s; they are ignored\n",
-                   cs.solver.backend.c_str());
-    int rc = 0;
-    if (run->parsed()) rc = run_case(cs, opt);
-    else if (pack->parsed()) rc = pack_case(cs, opt, out_file);
-    else if (red->parsed()) rc = reduce_case(cs, opt, reduce_from);
-    else rc = sinter_case(cs, opt, from);
-    if (petsc && cs.solver.backend == "petsc" && group.writer())
-      for (const auto& o : unused_petsc_options())
-        std::fprintf(stderr, "warning: PETSc option %s was never used (misspelt?)\n", o.c_str());
-    return rc;
+    return run_stage_command(c, petsc_args, group, petsc);
   } catch (const InputError& e) {
     return fail(group, 2, "error", e.what());
   } catch (const NumericalError& e) {

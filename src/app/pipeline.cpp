@@ -16,6 +16,7 @@
 #include "io/history.hpp"
 #include "io/snapshot.hpp"
 #include "parallel/partition.hpp"
+#include "solvers/backend_registry.hpp"
 #include "solvers/explicit_sintering.hpp"
 #include "solvers/quasi_static_sintering.hpp"
 #include "solvers/reduction.hpp"
@@ -460,7 +461,7 @@ void reduce_from(const CaseSettings& cs, const RunOptions& opt, const fs::path& 
   // preconditioner while it converges fast (measured on nio-ysz: 40 s against 85 s, same result).
   SolverOptions so = cs.solver;
   so.rtol = set.linear_rtol;
-  if (so.backend == "cholmod") so.lag_max_iterations = set.cholmod_lagged ? 30 : 0;
+  set_factor_reuse(so, set.cholmod_lagged);
   so.cholmod_drop_zero_blocks = true;  // broken bonds and near pairs are zero blocks of the pattern
   Reducer red(s, net, mats, set, make_linear_solver(so, opt.group), opt.group);  // split over the ranks like the sintering
   red.inject_fault(opt.fault);

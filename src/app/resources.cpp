@@ -1,6 +1,5 @@
 #include "app/resources.hpp"
 
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -8,48 +7,22 @@
 
 #include "core/error.hpp"
 #include "models/materials.hpp"
+#include "solvers/backend_registry.hpp"
 #include "solvers/green_packing.hpp"
 
 namespace sinter {
-
-namespace {
-constexpr double kMB = 1e6;
-
-/// Peak resident memory of one sintering step (packed column, assembly, solve) with N particles,
-/// bytes, fitted to bench/RESULTS.md (scaling.sh, N = 1,000 … 300,000). CHOLMOD: a fixed part plus
-/// a linear part plus the nested-dissection fill ~N^(4/3) (39 MB, 106 MB, 1.27 GB, 5.18 GB at 1k, 10k,
-/// 100k, 300k; the fit gives 37 MB, 101 MB, 1.25 GB, 5.17 GB). Iterative backends grow linearly
-/// (PETSc works on the assembled matrix in place; GAMG 84 MB, 440 MB, 1.25 GB, 4.13 GB at 10k, 100k,
-/// 300k, 1M; the fit gives 76 MB, 445 MB, 1.27 GB, 4.14 GB).
-double step_bytes(const SolverOptions& so, double n, std::string& model) {
-  const double base = 35 * kMB;
-  if (so.backend == "cholmod") {
-    model = "CHOLMOD: 35 MB + 1.6 kB N + 232 B N^(4/3)";
-    return base + 1.6e3 * n + 232.0 * std::pow(n, 4.0 / 3.0);
-  }
-  if (so.backend == "petsc") {
-    if (so.petsc_options.find("hypre") != std::string::npos) {
-      model = "PETSc CG + BoomerAMG: 35 MB + 8.5 kB N";
-      return base + 8.5e3 * n;
-    }
-    model = "PETSc CG + GAMG: 35 MB + 4.1 kB N";
-    return base + 4.1e3 * n;
-  }
-  model = "Eigen CG: 35 MB + 4.1 kB N";
-  return base + 4.1e3 * n;
-}
-}  // namespace
 
 MemoryEstimate estimate_memory(const CaseSettings& cs, long particles_packed, long particles_sintered) {
   MemoryEstimate e;
   e.particles_packed = particles_packed;
   e.particles_sintered = particles_sintered;
   std::string model;
-  // A whole run holds more than one step: packing, the analyses at the stops and, for CHOLMOD, a
-  // lagged factor beside a new one. Measured: cases/nio-ysz (10,000) 176 MB against 101 MB for one
+  // One step as the backend's memory model has it (BackendEntry::step_bytes). A whole run holds
+  // more than one step: packing, the analyses at the stops and, for CHOLMOD, a lagged factor
+  // beside a new one. Measured: cases/nio-ysz (10,000) 176 MB against 101 MB for one
   // step; nio-ysz-pf (72,467) 1.84 GB sintering and 2.07 GB reduction against 0.86 GB.
   const double factor = 2.0;
-  e.bytes = factor * step_bytes(cs.solver, double(particles_sintered), model);
+  e.bytes = factor * find_backend(cs.solver.backend).step_bytes(cs.solver, double(particles_sintered), model);
   e.model = "2 x (" + model + ")";
   return e;
 }
@@ -103,7 +76,7 @@ void check_memory(const CaseSettings& cs, const MemoryEstimate& e, double limit_
   os << "; estimate " << e.model << " for N particles, which measured runs of the reference cases fall within"
      << " -20 % to +40 % of), more than the " << (machine ? "machine's " : "--memory-limit of ") << limit / 1e9
      << " GB; "
-     << (cs.solver.backend == "cholmod" ? "use an iterative backend (solver.backend = \"petsc\"), " : "")
+     << find_backend(cs.solver.backend).memory_advice
      << "use a smaller sample, or pass --memory-limit 0 to run anyway";
   throw ResourceError(os.str());
 }

@@ -15,8 +15,8 @@ struct MemoryEstimate {
   std::string model;             ///< the formula and backend it used, for the message
 };
 
-/// Estimate for `particles_sintered` particles with the case's solver backend (and PETSc
-/// preconditioner), fitted to the measured peaks in bench/RESULTS.md (see docs/method.md
+/// Estimate for `particles_sintered` particles: twice one step of the case's backend's memory model
+/// (BackendEntry::step_bytes, fitted to the measured peaks in bench/RESULTS.md; docs/method.md
 /// "Memory estimate"). particles_packed only enters the report.
 MemoryEstimate estimate_memory(const CaseSettings& cs, long particles_packed, long particles_sintered);
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
-#include "solvers/petsc_solver.hpp"
+#include "io/solver_table.hpp"
 
 namespace fs = std::filesystem;
 
@@ -358,38 +358,9 @@ CaseSettings load_case(const std::string& path) {
 
   // Solver.
   TomlSection so = top.table("solver");
-  cs.solver.backend = so.choice("backend", "cholmod", {"cholmod", "petsc", "eigen-cg"});
-  cs.solver.rtol = positive(so, "rtol", cs.solver.rtol);
-  if (cs.solver.rtol >= 1e-2) so.fail("rtol", "must be < 1e-2");
-  cs.solver.max_iterations = int(so.integer("max_iterations", cs.solver.max_iterations));
-  if (cs.solver.max_iterations < 1) so.fail("max_iterations", "must be >= 1");
-  const std::string reuse = so.choice("cholmod_reuse", "fresh", {"fresh", "lagged"});
-  cs.solver.lag_max_iterations = reuse == "fresh" ? 0 : int(so.integer("lag_max_iterations", 30));
-  if (reuse == "lagged" && cs.solver.lag_max_iterations < 1) so.fail("lag_max_iterations", "must be >= 1");
-  cs.solver.petsc_options = so.string("petsc_options", "");
-  {
-    std::istringstream in(cs.solver.petsc_options);
-    std::string tok;
-    bool prev_value = true;  // a value may follow only an option
-    while (in >> tok) {
-      const bool is_opt = is_petsc_option_token(tok);
-      if (!is_opt && prev_value)
-        so.fail("petsc_options", "\"" + tok + "\" is not a PETSc option (options start with '-')");
-      prev_value = !is_opt;
-    }
-  }
+  parse_solver_table(so, cs.solver);  // the backends' keys, through the registry
   if (so.has("pattern_skin")) cs.control.pattern_skin = nonnegative(so, "pattern_skin", 0.0);
   cs.control.ordering_skin = nonnegative(so, "ordering_skin", cs.control.ordering_skin);
-  cs.solver.cholmod_ordering = so.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
-  cs.solver.cholmod_reorder_growth = nonnegative(so, "cholmod_reorder_growth", cs.solver.cholmod_reorder_growth);
-  cs.solver.petsc_lagged = so.choice("petsc_reuse", "lagged", {"fresh", "lagged"}) == "lagged";
-  cs.solver.pc_setup_iterations = positive(so, "pc_setup_iterations", cs.solver.pc_setup_iterations);
-  cs.solver.near_null_space = so.choice("near_null_space", cs.solver.near_null_space, {"rigid", "translations"});
-  cs.solver.matrix_free = so.boolean("matrix_free", cs.solver.matrix_free);
-  cs.solver.petsc_split_plate = so.boolean("petsc_split_plate", cs.solver.petsc_split_plate);
-  cs.solver.eigen_preconditioner = so.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
-  cs.solver.blas_threads = int(so.integer("blas_threads", cs.solver.blas_threads));
-  if (cs.solver.blas_threads < 0 || cs.solver.blas_threads > 256) so.fail("blas_threads", "must be in 0 … 256");
   so.check_unknown();
 
   // Reduction.

@@ -9,7 +9,7 @@
 #include "models/powder.hpp"
 #include "models/sintering_law.hpp"
 #include "solvers/green_packing.hpp"
-#include "solvers/linear_solver.hpp"
+#include "solvers/solver_options.hpp"
 #include "solvers/quasi_static_sintering.hpp"
 #include "solvers/reduction.hpp"
 

@@ -41,7 +41,7 @@ struct CholmodSolver::Impl {
   // each node), kept while the pattern only grows a little; the factor size when it was computed.
   std::vector<int> perm;
   double lnz_at_order = 0.0;
-  LinearSolver::NodePairs hint;               // extra node pairs for the ordering (near contacts)
+  OrderingHint::NodePairs hint;               // extra node pairs for the ordering (near contacts)
   std::vector<std::pair<int, int>> edges;     // workspace of order_nodes
   double nnz_at_order = 0.0;                  // entries of the matrix the ordering was computed for
   // opts.cholmod_drop_zero_blocks: the matrix that is factored (K without its zero off-diagonal
@@ -342,5 +342,28 @@ std::string CholmodSolver::summary() const {
                 impl_->n_analyse, t.analyse, t.orderings, impl_->n_factor, t.factorize, t.applications, t.apply);
   return buf;
 }
+
+std::unique_ptr<LinearSolver> make_cholmod_solver(const SolverOptions& opts, const ProcessGroup& /*group*/) {
+  return std::make_unique<CholmodSolver>(opts);
+}
+
+void parse_cholmod_options(SolverKeys& keys, SolverOptions& opts) {
+  // lag_max_iterations belongs to the lagged reuse: with "fresh" it is an unknown key.
+  const std::string reuse = keys.choice("cholmod_reuse", "fresh", {"fresh", "lagged"});
+  opts.lag_max_iterations = reuse == "fresh" ? 0 : int(keys.integer("lag_max_iterations", 30));
+  if (reuse == "lagged" && opts.lag_max_iterations < 1) keys.fail("lag_max_iterations", "must be >= 1");
+  opts.cholmod_ordering = keys.choice("cholmod_ordering", "node-metis", {"node-metis", "node-amd", "metis", "nesdis", "amd"});
+  opts.cholmod_reorder_growth = keys.nonnegative("cholmod_reorder_growth", opts.cholmod_reorder_growth);
+}
+
+double cholmod_step_bytes(const SolverOptions& /*opts*/, double n, std::string& model) {
+  // Fitted to bench/RESULTS.md (scaling.sh): 39 MB, 106 MB, 1.27 GB, 5.18 GB at 1k, 10k, 100k,
+  // 300k particles; the fit gives 37 MB, 101 MB, 1.25 GB, 5.17 GB. The fill of a nested-dissection
+  // ordering of a 3-D graph grows like N^(4/3).
+  model = "CHOLMOD: 35 MB + 1.6 kB N + 232 B N^(4/3)";
+  return 35 * 1e6 + 1.6e3 * n + 232.0 * std::pow(n, 4.0 / 3.0);
+}
+
+void set_cholmod_factor_reuse(SolverOptions& opts, bool lagged) { opts.lag_max_iterations = lagged ? 30 : 0; }
 
 }  // namespace sinter

@@ -3,12 +3,14 @@
 /// and, in "lagged" mode, reuses an older numeric factor as a CG preconditioner.
 #include <memory>
 
+#include "solvers/backend_registry.hpp"
 #include "solvers/linear_solver.hpp"
 
 namespace sinter {
 
-/// CHOLMOD backend (see SolverOptions::lag_max_iterations for the reuse policy).
-class CholmodSolver final : public LinearSolver {
+/// CHOLMOD backend (see SolverOptions::lag_max_iterations for the reuse policy). It takes an
+/// ordering hint (near pairs) for its node orderings.
+class CholmodSolver final : public LinearSolver, public OrderingHint {
  public:
   explicit CholmodSolver(const SolverOptions& opts);
   ~CholmodSolver() override;
@@ -35,5 +37,15 @@ class CholmodSolver final : public LinearSolver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Its registry row (backend_registry.cpp).
+/// A CholmodSolver (one process: the group is not used).
+std::unique_ptr<LinearSolver> make_cholmod_solver(const SolverOptions& opts, const ProcessGroup& group);
+/// The keys cholmod_reuse, lag_max_iterations, cholmod_ordering, cholmod_reorder_growth.
+void parse_cholmod_options(SolverKeys& keys, SolverOptions& opts);
+/// Peak bytes of a step with n particles: a fixed part, a linear part and the nested-dissection fill.
+double cholmod_step_bytes(const SolverOptions& opts, double n, std::string& model);
+/// Lagged: a factor serves CG while it converges within 30 iterations; fresh: one per matrix.
+void set_cholmod_factor_reuse(SolverOptions& opts, bool lagged);
 
 }  // namespace sinter

@@ -62,4 +62,17 @@ SolveReport EigenCgSolver::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   return rep;
 }
 
+std::unique_ptr<LinearSolver> make_eigen_cg_solver(const SolverOptions& opts, const ProcessGroup& /*group*/) {
+  return std::make_unique<EigenCgSolver>(opts);
+}
+
+void parse_eigen_cg_options(SolverKeys& keys, SolverOptions& opts) {
+  opts.eigen_preconditioner = keys.choice("eigen_preconditioner", "ic", {"ic", "jacobi"});
+}
+
+double eigen_cg_step_bytes(const SolverOptions& /*opts*/, double n, std::string& model) {
+  model = "Eigen CG: 35 MB + 4.1 kB N";
+  return 35 * 1e6 + 4.1e3 * n;
+}
+
 }  // namespace sinter

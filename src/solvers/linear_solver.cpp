@@ -2,10 +2,7 @@
 
 #include <dlfcn.h>
 
-#include "core/error.hpp"
-#include "solvers/cholmod_solver.hpp"
-#include "solvers/eigen_cg_solver.hpp"
-#include "solvers/petsc_solver.hpp"
+#include "solvers/backend_registry.hpp"
 
 namespace sinter {
 
@@ -27,16 +24,10 @@ std::unique_ptr<LinearSolver> make_linear_solver(const SolverOptions& opts, cons
   // follows (bench/RESULTS.md, "Distributed runs: one BLAS thread per process"). One thread each.
   if (!group.serial()) set_blas_threads(1);
   else if (opts.blas_threads > 0) set_blas_threads(opts.blas_threads);
-  if (!group.serial()) {
-    SINTER_VERIFY(opts.backend == "petsc", InputError,
-                  "solver.backend = \"" << opts.backend << "\" is serial: a run on " << group.size()
-                                         << " processes needs backend = \"petsc\" (or --backend petsc)");
-    return std::make_unique<PetscSolver>(opts, group);
-  }
-  if (opts.backend == "cholmod") return std::make_unique<CholmodSolver>(opts);
-  if (opts.backend == "petsc") return std::make_unique<PetscSolver>(opts);
-  if (opts.backend == "eigen-cg") return std::make_unique<EigenCgSolver>(opts);
-  throw InputError("unknown solver backend \"" + opts.backend + "\" (expected cholmod, petsc or eigen-cg)");
+  const BackendEntry& entry = find_backend(opts.backend);
+  verify_backend_runs_on(opts.backend, group.size());
+  // A group of one process solves as this process alone, whatever communicator it holds.
+  return entry.make(opts, group.serial() ? ProcessGroup() : group);
 }
 
 }  // namespace sinter

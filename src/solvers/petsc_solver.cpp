@@ -1,47 +1,15 @@
 #include "solvers/petsc_solver.hpp"
 
-#include <petscksp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
 
-#include "core/error.hpp"
+#include "solvers/petsc_solver_impl.hpp"
 
 namespace sinter {
 
-namespace {
-void check(PetscErrorCode ierr, const char* what) {
-  SINTER_VERIFY(ierr == 0, NumericalError, "PETSc call failed: " << what << " (error " << int(ierr) << ")");
-}
-/// Copies count doubles; nothing for count 0 (a rank without rows gets null arrays from PETSc).
-void copy_doubles(double* dst, const double* src, int count) {
-  if (count > 0) std::memcpy(dst, src, sizeof(double) * std::size_t(count));
-}
-/// A vector of `rows` entries on this rank out of n: sequential on one process (as fast as before).
-void create_vector(const ProcessGroup& g, int rows, int n, Vec* v) {
-  if (g.serial()) check(VecCreateSeq(PETSC_COMM_SELF, n, v), "VecCreateSeq");
-  else check(VecCreateMPI(g.comm(), rows, n, v), "VecCreateMPI");
-}
-/// What the matrix-free Mat (MATSHELL) applies: K from its contacts' blocks. On several processes
-/// the operator works on local vectors [owned | ghosts]: the owned part is copied in, the ghosts
-/// come through a scatter from the other ranks, and the owned rows of the result are copied out.
-struct ShellContext {
-  const ContactOperator* op = nullptr;
-  long products = 0;
-  // Distributed run only:
-  std::uint64_t layout = ~std::uint64_t(0);  // the operator's layout the scatter was built for
-  std::vector<double> xw, yw;                // local vectors
-  Vec ghost = nullptr;                       // the ghost part of xw, as a sequential Vec
-  VecScatter scatter = nullptr;              // global x → ghost
-  void free() {
-    if (scatter) VecScatterDestroy(&scatter);
-    if (ghost) VecDestroy(&ghost);
-    layout = ~std::uint64_t(0);
-  }
-  ~ShellContext() { free(); }
-};
+namespace petsc_detail {
 PetscErrorCode shell_multiply(Mat S, Vec x, Vec y) {
   void* ctx = nullptr;
   PetscCall(MatShellGetContext(S, &ctx));
@@ -69,159 +37,12 @@ PetscErrorCode shell_multiply(Mat S, Vec x, Vec y) {
   ++sc->products;
   return 0;
 }
-void ensure_initialized() {
-  PetscBool init = PETSC_FALSE;
-  PetscInitialized(&init);
-  if (!init) {
-    check(PetscInitializeNoArguments(), "PetscInitializeNoArguments");
-    // Library use without PetscEnvironment (tests): finalize at exit.
-    std::atexit([] { PetscFinalize(); });
-  }
-}
-}  // namespace
+}  // namespace petsc_detail
 
-PetscEnvironment::PetscEnvironment(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  static char prog[] = "sinter";
-  argv.push_back(prog);
-  std::vector<std::string> copy = args;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  int argc = int(argv.size()) - 1;
-  char** pargv = argv.data();
-  PetscBool init = PETSC_FALSE;
-  PetscInitialized(&init);
-  SINTER_VERIFY(!init, NumericalError, "PETSc is already initialized");
-  check(PetscInitialize(&argc, &pargv, nullptr, nullptr), "PetscInitialize");
-}
-
-PetscEnvironment::~PetscEnvironment() { PetscFinalize(); }
-
-void insert_default_petsc_options(const std::string& options) {
-  ensure_initialized();
-  std::istringstream in(options);
-  std::vector<std::string> tok;
-  for (std::string t; in >> t;) tok.push_back(t);
-  for (std::size_t k = 0; k < tok.size(); ++k) {
-    const std::string& name = tok[k];
-    SINTER_VERIFY(is_petsc_option_token(name), InputError,
-                  "PETSc option string: expected an option starting with '-', got \"" << name << "\"");
-    std::string value;
-    if (k + 1 < tok.size() && !is_petsc_option_token(tok[k + 1])) value = tok[++k];
-    PetscBool set = PETSC_FALSE;
-    PetscOptionsHasName(nullptr, nullptr, name.c_str(), &set);
-    if (!set)
-      check(PetscOptionsSetValue(nullptr, name.c_str(), value.empty() ? nullptr : value.c_str()),
-            "PetscOptionsSetValue");
-  }
-}
-
-std::vector<std::string> unused_petsc_options() {
-  std::vector<std::string> out;
-  PetscInt n = 0;
-  char** names = nullptr;
-  char** values = nullptr;
-  if (PetscOptionsLeftGet(nullptr, &n, &names, &values) != 0) return out;
-  for (PetscInt k = 0; k < n; ++k) out.push_back(std::string("-") + names[k]);
-  PetscOptionsLeftRestore(nullptr, &n, &names, &values);
-  return out;
-}
-
-struct PetscSolver::Impl {
-  SolverOptions opts;
-  ProcessGroup group;
-  int row0 = 0, rows = 0;  // the rows this rank holds (all of them in a serial run)
-  Mat A = nullptr;
-  Mat S = nullptr;     // matrix-free K (MATSHELL over `shell`), the Krylov operator when set
-  ShellContext shell;  // the operator S applies
-  KSP ksp = nullptr;
-  Vec b = nullptr, x = nullptr;
-  std::uint64_t pattern = 0;
-  int n = 0;
-  const double* val = nullptr;  // the CsrMatrix arrays A was made on (A uses them in place)
-  const int* col = nullptr;
-  const int* rowptr = nullptr;
-  // Lagged preconditioner: whether the current one may serve the next matrix, and the account of
-  // the solves since it was built (in CG iterations, the setup counted as pc_setup_iterations).
-  bool have_pc = false, reuse_next = false;
-  bool direct = false;  // -ksp_type preonly (a direct solve, e.g. -pc_type lu with MUMPS): never lagged
-  int fresh_iterations = 0, solves_since_setup = 0;
-  double cost_since_setup = 0.0;
-  long setups = 0, reused_solves = 0, iterations = 0;
-  Eigen::VectorXd coords;
-  // Border correction (set_border_dof). K, which M (the configured preconditioner, `inner`) is
-  // built from, lacks the couplings c of one unknown d (the plate's vertical velocity) that the
-  // operator S has. With K̂ the rest of S (without row and column d) and k = S_dd, S⁻¹ by blocks is
-  // [K̂⁻¹ 0; 0 0] + v vᵀ / σ with v = [K̂⁻¹c; −1] and the Schur complement σ = k − cᵀK̂⁻¹c. The shell
-  // applies P = [M̂ 0; 0 0] + v vᵀ / σ (M̂: M with entry d zero in and out), w ≈ K̂⁻¹c from a few CG
-  // steps: P is symmetric positive definite when M is and σ > 0, which the steps guarantee.
-  int border = -1;
-  PC inner = nullptr;
-  Vec bv = nullptr, bscratch = nullptr;  // v, and a work vector of the shell's apply
-  double sigma = 0, sigma_ratio = 0;
-  // CG steps for w (from the uniform-compression guess). On the 300,000-particle column σ/k came
-  // out 1.85e-2, 1.90e-4, 1.83e-4 and 1.76e-4 after 0, 1, 2 and 3 steps, and 4 sintering steps
-  // took 215, 164, 163 and 160 CG iterations (177 with the plate in K).
-  static constexpr int border_iterations = 2;
-  bool border_active = false;  // false: c = 0 (d is pinned, or no contact holds the plate): P = M
-  ~Impl() {
-    if (A) MatDestroy(&A);
-    if (S) MatDestroy(&S);
-    free_border();
-    if (ksp) KSPDestroy(&ksp);
-    if (b) VecDestroy(&b);
-    if (x) VecDestroy(&x);
-  }
-  void free_border() {
-    if (inner) PCDestroy(&inner);
-    if (bv) VecDestroy(&bv);
-    if (bscratch) VecDestroy(&bscratch);
-    border_active = false;
-  }
-  /// Sets entry `border` of v to value on the rank that holds it (no communication).
-  PetscErrorCode set_border_entry(Vec v, double value) const {
-    if (border < row0 || border >= row0 + rows) return 0;
-    PetscScalar* a;
-    PetscCall(VecGetArray(v, &a));
-    a[border - row0] = value;
-    PetscCall(VecRestoreArray(v, &a));
-    return 0;
-  }
-  /// Puts the configured preconditioner inside the border shell (once per KSP; border ≥ 0, and an
-  /// iterative method: corrects_border).
-  void wrap_border();
-  PetscErrorCode border_setup();
-  static PetscErrorCode border_setup_cb(PC pc);
-  static PetscErrorCode border_apply_cb(PC pc, Vec r, Vec y);
-  static PetscErrorCode border_view_cb(PC pc, PetscViewer viewer);
-  /// The KSP as the options set it up (CG + GAMG unless the options database says otherwise).
-  void create_ksp();
-  /// Whether set_coordinates gave coordinates for the current matrix: all nodes', or this rank's
-  /// rows (true as well on a rank without rows, which must join the collective calls that use them).
-  bool have_coords() const { return coords.size() == n || coords.size() == rows; }
-  /// This rank's rows of the node coordinates (have_coords()).
-  const double* local_coords() const { return coords.data() + (coords.size() == n ? row0 : 0); }
-  void attach_near_null_space() {
-    if (!have_coords() || opts.near_null_space != "rigid") return;
-    const double* xyz = local_coords();
-    Vec c;
-    create_vector(group, rows, n, &c);
-    check(VecSetBlockSize(c, 3), "VecSetBlockSize");
-    PetscScalar* pc;
-    VecGetArray(c, &pc);
-    copy_doubles(pc, xyz, rows);
-    VecRestoreArray(c, &pc);
-    MatNullSpace ns;
-    // Rigid-body modes: translations are exact for clusters, rotations are near-null since c_t << c_n.
-    check(MatNullSpaceCreateRigidBody(c, &ns), "MatNullSpaceCreateRigidBody");
-    check(MatSetNearNullSpace(A, ns), "MatSetNearNullSpace");
-    MatNullSpaceDestroy(&ns);
-    VecDestroy(&c);
-  }
-};
+using namespace petsc_detail;
 
 PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) : impl_(std::make_unique<Impl>()) {
-  ensure_initialized();
+  ensure_petsc_initialized();
   impl_->opts = opts;
   impl_->group = group;
   insert_default_petsc_options(opts.petsc_options);
@@ -293,136 +114,6 @@ void PetscSolver::Impl::create_ksp() {
     direct = true;
     check(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
   }
-}
-
-void PetscSolver::Impl::wrap_border() {
-  if (inner) return;
-  PC pc, shell;
-  check(KSPGetPC(ksp, &pc), "KSPGetPC");
-  check(PetscObjectReference(reinterpret_cast<PetscObject>(pc)), "PetscObjectReference");
-  inner = pc;
-  check(PCCreate(group.comm(), &shell), "PCCreate");
-  check(PCSetType(shell, PCSHELL), "PCSetType");
-  check(PCShellSetContext(shell, this), "PCShellSetContext");
-  check(PCShellSetSetUp(shell, border_setup_cb), "PCShellSetSetUp");
-  check(PCShellSetApply(shell, border_apply_cb), "PCShellSetApply");
-  check(PCShellSetView(shell, border_view_cb), "PCShellSetView");
-  check(PCShellSetName(shell, "top plate split off K: rank-one correction around the configured preconditioner"),
-        "PCShellSetName");
-  check(KSPSetPC(ksp, shell), "KSPSetPC");
-  PCDestroy(&shell);  // the KSP holds it
-}
-
-PetscErrorCode PetscSolver::Impl::border_setup() {
-  PetscCall(PCSetUp(inner));
-  if (!bv) {
-    PetscCall(VecDuplicate(b, &bv));
-    PetscCall(VecDuplicate(b, &bscratch));
-  }
-  // Work vectors of the setup only: e_d, c, and CG's r, z, p, q (w is bv).
-  Vec c, r, z, p, q, w = bv;
-  for (Vec* v : {&c, &r, &z, &p, &q}) PetscCall(VecDuplicate(b, v));
-  PetscCall(VecSet(z, 0.0));
-  PetscCall(set_border_entry(z, 1.0));
-  PetscCall(MatMult(S, z, c));  // S e_d: the border's column, c and its diagonal k
-  PetscScalar k = 0;
-  PetscCall(VecDot(z, c, &k));
-  PetscCall(set_border_entry(c, 0.0));
-  // w ≈ K̂⁻¹c by CG preconditioned by M̂ from a guess: the sample compressed uniformly under the
-  // plate, −z/z_top on each vertical velocity (σ/k 1.85e-2 from it alone, 1.90e-4 after one step).
-  PetscCall(VecSet(w, 0.0));
-  if (have_coords()) {
-    const double* xyz = local_coords();
-    double ztop = 0;
-    for (int kk = 2; kk < rows; kk += 3) ztop = std::max(ztop, xyz[kk]);
-    ztop = group.max(ztop);  // the plate's height (its node has the largest z)
-    PetscScalar* pw;
-    PetscCall(VecGetArray(w, &pw));
-    if (ztop > 0)
-      for (int kk = 2; kk < rows; kk += 3) pw[kk] = -xyz[kk] / ztop;
-    PetscCall(VecRestoreArray(w, &pw));
-    PetscCall(set_border_entry(w, 0.0));
-  }
-  PetscCall(MatMult(S, w, q));
-  PetscCall(set_border_entry(q, 0.0));
-  PetscCall(VecWAXPY(r, -1.0, q, c));
-  PetscScalar rz_old = 1;
-  for (int it = 0; it < border_iterations; ++it) {
-    PetscCall(PCApply(inner, r, z));
-    PetscCall(set_border_entry(z, 0.0));
-    PetscScalar rz = 0, pq = 0;
-    PetscCall(VecDot(r, z, &rz));
-    if (it == 0) PetscCall(VecCopy(z, p));
-    else PetscCall(VecAYPX(p, rz / rz_old, z));
-    rz_old = rz;
-    PetscCall(MatMult(S, p, q));
-    PetscCall(set_border_entry(q, 0.0));
-    PetscCall(VecDot(p, q, &pq));
-    if (!(pq > 0)) break;
-    PetscCall(VecAXPY(w, rz / pq, p));
-    PetscCall(VecAXPY(r, -rz / pq, q));
-  }
-  // w scaled to its energy-optimal multiple, the projection of K̂⁻¹c on it: then cᵀw ≤ cᵀK̂⁻¹c < k
-  // (from zero, CG's iterates have that property themselves; the guess takes it away).
-  PetscCall(MatMult(S, w, q));
-  PetscCall(set_border_entry(q, 0.0));
-  PetscScalar wq = 0, cw = 0;
-  PetscCall(VecDot(w, q, &wq));
-  PetscCall(VecDot(c, w, &cw));
-  if (wq > 0) {
-    PetscCall(VecScale(w, cw / wq));
-    cw = cw * cw / wq;
-  }
-  for (Vec* v : {&c, &r, &z, &p, &q}) PetscCall(VecDestroy(v));
-  sigma = k - cw;
-  sigma_ratio = k > 0 ? sigma / k : 0.0;
-  border_active = k > 0 && cw > 0 && sigma > 1e-12 * k;
-  PetscCall(PetscInfo(inner, "border correction: k %g, c'w %g, sigma/k %g, %s\n", double(k), double(cw), sigma_ratio,
-                      border_active ? "applied" : "not applied"));
-  PetscCall(set_border_entry(w, -1.0));  // v = [w; −1]
-  return 0;
-}
-
-PetscErrorCode PetscSolver::Impl::border_setup_cb(PC pc) {
-  void* ctx = nullptr;
-  PetscCall(PCShellGetContext(pc, &ctx));
-  return static_cast<PetscSolver::Impl*>(ctx)->border_setup();
-}
-PetscErrorCode PetscSolver::Impl::border_view_cb(PC pc, PetscViewer viewer) {
-  void* ctx = nullptr;
-  PetscCall(PCShellGetContext(pc, &ctx));
-  auto* m = static_cast<PetscSolver::Impl*>(ctx);
-  PetscCall(PetscViewerASCIIPrintf(viewer, "  unknown %d split off, sigma/k %g (%s); inside:\n", m->border,
-                                   m->sigma_ratio, m->border_active ? "applied" : "not applied"));
-  PetscCall(PetscViewerASCIIPushTab(viewer));
-  PetscCall(PCView(m->inner, viewer));
-  PetscCall(PetscViewerASCIIPopTab(viewer));
-  return 0;
-}
-PetscErrorCode PetscSolver::Impl::border_apply_cb(PC pc, Vec r, Vec y) {
-  void* ctx = nullptr;
-  PetscCall(PCShellGetContext(pc, &ctx));
-  auto* m = static_cast<PetscSolver::Impl*>(ctx);
-  if (!m->border_active) return PCApply(m->inner, r, y);
-  // P r = M̂ r + v (vᵀ r) / σ.
-  PetscCall(VecCopy(r, m->bscratch));
-  PetscCall(m->set_border_entry(m->bscratch, 0.0));
-  PetscCall(PCApply(m->inner, m->bscratch, y));
-  PetscCall(m->set_border_entry(y, 0.0));
-  PetscScalar t = 0;
-  PetscCall(VecDot(m->bv, r, &t));
-  PetscCall(VecAXPY(y, t / m->sigma, m->bv));
-  return 0;
-}
-
-bool PetscSolver::corrects_border() const { return uses_operator() && impl_->opts.petsc_split_plate && !impl_->direct; }
-
-void PetscSolver::set_border_dof(int dof) {
-  Impl& m = *impl_;
-  if (!corrects_border()) dof = -1;
-  if (dof == m.border) return;
-  m.border = dof;
-  m.have_pc = false;
 }
 
 PetscSolver::~PetscSolver() = default;
@@ -664,6 +355,11 @@ void PetscSolver::release() {
   m.rowptr = nullptr;
 }
 double PetscSolver::preferred_pattern_skin() const { return impl_->opts.petsc_lagged ? 0.1 : 0.0; }
+bool PetscSolver::offers(const std::type_info& capability) const {
+  if (capability == typeid(OperatorInput)) return uses_operator();
+  if (capability == typeid(BorderCorrection)) return corrects_border();
+  return true;
+}
 long PetscSolver::setups() const { return impl_->setups; }
 long PetscSolver::reused_solves() const { return impl_->reused_solves; }
 
@@ -674,6 +370,39 @@ std::string PetscSolver::summary() const {
      << m.iterations << " iterations";
   if (m.shell.products > 0) os << ", " << m.shell.products << " matrix-free products K·x";
   return os.str();
+}
+
+std::unique_ptr<LinearSolver> make_petsc_solver(const SolverOptions& opts, const ProcessGroup& group) {
+  return std::make_unique<PetscSolver>(opts, group);
+}
+
+void parse_petsc_options(SolverKeys& keys, SolverOptions& opts) {
+  opts.petsc_options = keys.string("petsc_options", "");
+  std::istringstream in(opts.petsc_options);
+  std::string tok;
+  bool prev_value = true;  // a value may follow only an option
+  while (in >> tok) {
+    const bool is_opt = is_petsc_option_token(tok);
+    if (!is_opt && prev_value) keys.fail("petsc_options", "\"" + tok + "\" is not a PETSc option (options start with '-')");
+    prev_value = !is_opt;
+  }
+  opts.petsc_lagged = keys.choice("petsc_reuse", "lagged", {"fresh", "lagged"}) == "lagged";
+  opts.pc_setup_iterations = keys.positive("pc_setup_iterations", opts.pc_setup_iterations);
+  opts.near_null_space = keys.choice("near_null_space", opts.near_null_space, {"rigid", "translations"});
+  opts.matrix_free = keys.boolean("matrix_free", opts.matrix_free);
+  opts.petsc_split_plate = keys.boolean("petsc_split_plate", opts.petsc_split_plate);
+}
+
+double petsc_step_bytes(const SolverOptions& opts, double n, std::string& model) {
+  // Fitted to bench/RESULTS.md (scaling.sh): PETSc works on the assembled matrix in place; GAMG
+  // 84 MB, 440 MB, 1.25 GB, 4.13 GB at 10k, 100k, 300k, 1M particles (the fit gives 76 MB,
+  // 445 MB, 1.27 GB, 4.14 GB).
+  if (opts.petsc_options.find("hypre") != std::string::npos) {
+    model = "PETSc CG + BoomerAMG: 35 MB + 8.5 kB N";
+    return 35 * 1e6 + 8.5e3 * n;
+  }
+  model = "PETSc CG + GAMG: 35 MB + 4.1 kB N";
+  return 35 * 1e6 + 4.1e3 * n;
 }
 
 }  // namespace sinter

@@ -34,10 +34,13 @@ NumericalFault located(const Sample& s, const CsrMatrix& K, const BlockPattern& 
 QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepControl& ctl,
                                          std::unique_ptr<LinearSolver> solver, const ProcessGroup& group)
     : law_(law), ctl_(ctl), group_(group), solver_(std::move(solver)) {
-  if (ctl_.pattern_skin < 0) ctl_.pattern_skin = solver_->preferred_pattern_skin();
+  if (ctl_.pattern_skin < 0) {  // the backend's choice
+    const auto* p = solver_->capability<PatternPreference>();
+    ctl_.pattern_skin = p ? p->preferred_pattern_skin() : 0.0;
+  }
   asm_.set_group(group_);
   // The contacts' blocks also give a share its residual check (K V on its rows from local vectors).
-  asm_.set_record_operator(solver_->uses_operator() || !group_.serial());
+  asm_.set_record_operator(solver_->capability<OperatorInput>() || !group_.serial());
   SINTER_VERIFY(ctl.max_dh > 0 && ctl.max_displacement > 0 && ctl.growth >= 1.0 && ctl.h_floor > 0,
                 InputError, "time-step control: max_dh, max_displacement, h_floor must be > 0 and growth >= 1");
 }
@@ -93,9 +96,10 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   // the plate's row (one row coupled to every particle under it) over the aggregates below it,
   // adding a dense block to the first coarse operator, all on the plate's rank (bench/RESULTS.md).
   // The residual check below then uses the contacts' blocks too.
-  const bool decouple = solver_->corrects_border() && s.box.top == TopMode::Plate;
+  BorderCorrection* border = solver_->capability<BorderCorrection>();
+  const bool decouple = border && s.box.top == TopMode::Plate;
   if (decouple != asm_.decouple_plate()) asm_.set_decouple_plate(decouple);
-  solver_->set_border_dof(decouple ? 3 * N + 2 : -1);  // the plate's vertical velocity
+  if (border) border->set_border_dof(decouple ? 3 * N + 2 : -1);  // the plate's vertical velocity
   asm_.prepare(s, net, [this] { solver_->release(); });
   double fmax = 0.0;
   asm_.assemble(
@@ -116,7 +120,8 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   label_rounds_max_ = std::max(label_rounds_max_, ns_.label_rounds);
   const double pinned_diag = apply_pinning(ns_, K, asm_.pattern(), F_, &pinned_entries_, group_);
   ContactOperator& op = asm_.contact_operator();
-  if (solver_->uses_operator()) op.set_pinning(ns_.pinned_dofs, pinned_diag);
+  OperatorInput* matrix_free = solver_->capability<OperatorInput>();
+  if (matrix_free) op.set_pinning(ns_.pinned_dofs, pinned_diag);
   if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, N / 2, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
@@ -139,11 +144,12 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   xyz_.resize(share ? K.rows() : 3 * (N + 1));
   for (int a = 0; a < own; ++a) xyz_.segment<3>(3 * a) = s.p.x[std::size_t(a)];
   if (plate_here) xyz_.tail(3) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
-  solver_->set_coordinates(xyz_);
-  if (solver_->uses_operator()) solver_->set_operator(&op);
+  if (auto* c = solver_->capability<CoordinateHint>()) c->set_coordinates(xyz_);
+  if (matrix_free) matrix_free->set_operator(&op);
   solver_->set_matrix(K);
-  if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
-    solver_->set_ordering_hint(
+  OrderingHint* hint = solver_->capability<OrderingHint>();
+  if (hint && ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
+    hint->set_ordering_hint(
         [&s, skin = ctl_.ordering_skin * s.mean_radius()](std::vector<std::pair<int, int>>& e) { near_pairs(s, skin, e); });
   // The solver's vector: V itself for a whole sample; for a share, Vown_, the rows of K held here
   // (its own particles, and the plate on the last rank), taken from V as the initial guess.
@@ -162,10 +168,10 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   try {
     sr = solver_->solve(F_, Vs);
   } catch (const NumericalFault& f) {
-    solver_->set_ordering_hint(nullptr);
+    if (hint) hint->set_ordering_hint(nullptr);
     throw located(s, K, asm_.pattern(), f, group_);
   }
-  solver_->set_ordering_hint(nullptr);  // it refers to s
+  if (hint) hint->set_ordering_hint(nullptr);  // it refers to s
   if (share) {  // the rank's own velocities, then its ghosts' (and the plate's) from their owners
     V.head(3 * own) = Vown_.head(3 * own);
     if (plate_here) V.tail(3) = Vown_.tail(3);

@@ -390,10 +390,12 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     xyz_.resize(share_ ? K.rows() : 3 * Eigen::Index(n + 1));
     for (std::size_t k = 0; k < own; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
     if (plate_here) xyz_.tail(3).setZero();
-    solver_->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
+    if (auto* c = solver_->capability<CoordinateHint>())
+      c->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
     solver_->set_matrix(asm_.matrix());
-    if (!share_)
-      solver_->set_ordering_hint(
+    OrderingHint* hint = solver_->capability<OrderingHint>();
+    if (hint && !share_)
+      hint->set_ordering_hint(
           [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
     dx_.setZero(share_ ? 3 * Eigen::Index(n + 1) : R_.size());
     dxo_.setZero(share_ ? R_.size() : 0);
@@ -401,14 +403,14 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     try {
       sr = solver_->solve(R_, share_ ? dxo_ : dx_);
     } catch (const NumericalError& e) {
-      solver_->set_ordering_hint(nullptr);
+      if (hint) hint->set_ordering_hint(nullptr);
       rec.t_solve += seconds_since(t0);
       last_failure_ = e.what();
       if (auto* f = dynamic_cast<const NumericalFault*>(&e); f && f->dof >= 0)
         last_failure_ += " (unknown " + std::to_string(f->dof) + ": " + describe_dof(s_, f->dof) + ")";
       return false;  // e.g. a tangent that is not positive definite: cut the increment back
     }
-    solver_->set_ordering_hint(nullptr);
+    if (hint) hint->set_ordering_hint(nullptr);
     if (share_) {  // the rank's own displacements, then its ghosts' from their owners
       zero_pinned_rows(dxo_);
       dx_.head(3 * Eigen::Index(own)) = dxo_.head(3 * Eigen::Index(own));

@@ -64,7 +64,7 @@ struct StepControl {
   BondIntegration bond_integration = BondIntegration::LocalExact;
   double pattern_skin = -1.0;   ///< pairs closer than this gap (× mean radius) enter the sparsity
                                 ///< pattern ahead of bonding, so the pattern survives new contacts;
-                                ///< < 0: the backend's choice (LinearSolver::preferred_pattern_skin)
+                                ///< < 0: the backend's choice (PatternPreference, linear_solver.hpp)
   double ordering_skin = 0.05;  ///< pairs closer than this gap (× mean radius) join the graph that
                                 ///< the CHOLMOD node ordering is computed on (not the matrix), so the
                                 ///< ordering stays good as they bond
