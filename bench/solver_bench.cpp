@@ -24,6 +24,7 @@
 #include "io/case_file.hpp"
 #include "io/snapshot.hpp"
 #include "parallel/partition.hpp"
+#include "solvers/backend_registry.hpp"
 #include "solvers/cholmod_solver.hpp"
 #include "solvers/petsc_solver.hpp"
 #include "solvers/quasi_static_sintering.hpp"
@@ -76,7 +77,7 @@ double peak_rss_mb() {
 int main(int argc, char** argv) {
   restart_with_huge_pages(argv);  // as sinter does (app/huge_pages.hpp)
   CLI::App app{"Cost of one implicit sintering step, stage by stage (bench/README.md)"};
-  std::string case_dir, state, backend = "cholmod", ordering, near_null, numbering = "morton";
+  std::string case_dir, state, backend = SolverOptions{}.backend, ordering, near_null, numbering = "morton";
   int repeat = 3, steps = 0;
   bool assembled = false;
   bool replicated = false;
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> petsc_args;
   app.add_option("--case", case_dir, "case directory (sintering law and solver options)")->required();
   app.add_option("--state", state, "snapshot to take the step from")->required();
-  app.add_option("--backend", backend, "cholmod (fresh factorization) | petsc | eigen-cg");
+  app.add_option("--backend", backend, "a registered backend: " + backend_name_list() + " (factorizations fresh)");
   app.add_option("--ordering", ordering, "CHOLMOD ordering (overrides solver.cholmod_ordering)");
   app.add_option("--near-null-space", near_null, "PETSc: rigid | translations (overrides solver.near_null_space)");
   app.add_option("--numbering", numbering, "particle numbering of a green state: morton (as sinter) | slabs (experiment)");
@@ -113,7 +114,8 @@ int main(int argc, char** argv) {
     cs.solver.lag_max_iterations = 0;  // every repetition measures a fresh setup
     cs.solver.petsc_lagged = false;
     std::unique_ptr<PetscEnvironment> petsc;
-    if (backend == "petsc") petsc = std::make_unique<PetscEnvironment>(petsc_args);
+    const bool reads_petsc = find_backend(backend).reads_petsc_options;
+    if (reads_petsc) petsc = std::make_unique<PetscEnvironment>(petsc_args);
     // Under mpirun (PETSc backend): the systems are split over the processes, as in a distributed run.
     const ProcessGroup group = petsc ? ProcessGroup(MPI_COMM_WORLD) : ProcessGroup();
     Sample s;
@@ -135,8 +137,8 @@ int main(int argc, char** argv) {
     out["state"] = state;
     out["backend"] = backend;
     out["numbering"] = numbering;
-    if (backend == "cholmod") out["ordering"] = cs.solver.cholmod_ordering;
-    if (backend == "petsc") out["near_null_space"] = cs.solver.near_null_space;
+    if (dynamic_cast<CholmodSolver*>(&stepper.solver())) out["ordering"] = cs.solver.cholmod_ordering;
+    if (reads_petsc) out["near_null_space"] = cs.solver.near_null_space;
     out["particles"] = s.p.size();
     out["processes"] = group.size();  // the K·x and copy figures below are rank 0's rows alone
     out["contacts"] = net.size();
