@@ -1,3 +1,5 @@
+// The PETSc backend's border correction: the top plate's couplings split off K and restored to the
+// preconditioner by a rank-one term (PetscSolver::set_border_dof).
 #include "solvers/petsc_solver.hpp"
 
 #include <algorithm>
