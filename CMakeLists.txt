@@ -31,64 +31,54 @@ pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
-# Debian's CHOLMOD runs OpenMP loops; the CHOLMOD backend sets their thread count (cholmod_solver.cpp).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-add_library(sinter_core
-  src/core/sample.cpp
-  src/core/storage.cpp
-  src/models/materials.cpp
-  src/models/sintering_law.cpp
-  src/models/elastic_bond.cpp
-  src/solvers/reduction.cpp
-  src/assembly/contact_network.cpp
-  src/assembly/cell_list.cpp
-  src/assembly/block_system.cpp
-  src/assembly/contact_assembly.cpp
-  src/assembly/contact_operator.cpp
-  src/assembly/contact_detection.cpp
-  src/assembly/null_space.cpp
-  src/solvers/linear_solver.cpp
-  src/solvers/cholmod_solver.cpp
-  src/solvers/eigen_cg_solver.cpp
-  src/solvers/petsc_solver.cpp
-  src/solvers/quasi_static_sintering.cpp
-  src/solvers/step_control.cpp
-  src/solvers/state_check.cpp
-  src/solvers/explicit_sintering.cpp
-  src/solvers/green_packing.cpp
-  src/models/powder.cpp
-  src/analysis/porosity.cpp
-  src/analysis/bonds.cpp
-  src/analysis/percolation.cpp
-  src/analysis/microstructure.cpp
-  src/analysis/voxel_image.cpp
-  src/analysis/section.cpp
-  src/io/toml_reader.cpp
-  src/io/case_file.cpp
-  src/io/snapshot.cpp
-  src/io/history.cpp
-  src/io/analysis_record.cpp
-  src/io/voxel_io.cpp
-  src/app/pipeline.cpp
-  src/app/progress.cpp
-  src/app/analyze.cpp
-  src/app/resources.cpp
-  src/app/huge_pages.cpp
-  src/parallel/process_group.cpp
-  src/parallel/partition.cpp
-  src/parallel/null_space_share.cpp
-  src/parallel/share_clusters.cpp
-)
-target_include_directories(sinter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src ${CHOLMOD_INCLUDE_DIR})
+pkg_check_modules(MPI REQUIRED IMPORTED_TARGET mpi-c)
+
+# Each folder of src/ is a static library that links only the layers below it:
+#   core < models, assembly < parallel < solvers, analysis < io < app
+# and sees only their headers. Every library has its own include root, build/layers/<folder>,
+# holding one link <folder> -> src/<folder>; "folder/file.hpp" resolves only through the roots
+# of the library itself and of the libraries it links, so an include of a layer above (or of a
+# layer not linked) fails to build with "No such file or directory" (tests/layering/).
+set(SINTER_LAYER_ROOTS ${CMAKE_CURRENT_BINARY_DIR}/layers)
+function(sinter_layer folder)
+  cmake_parse_arguments(L "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(MAKE_DIRECTORY ${SINTER_LAYER_ROOTS}/${folder})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/src/${folder} ${SINTER_LAYER_ROOTS}/${folder}/${folder} SYMBOLIC)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${folder}/*.cpp)
+  list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/src/app/main.cpp)
+  add_library(sinter_${folder}_lib STATIC ${sources})
+  target_include_directories(sinter_${folder}_lib PUBLIC ${SINTER_LAYER_ROOTS}/${folder})
+  target_link_libraries(sinter_${folder}_lib PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  target_compile_options(sinter_${folder}_lib PRIVATE -Wall -Wextra)
+endfunction()
+
+sinter_layer(core PUBLIC Eigen3::Eigen PkgConfig::MPI)
 # The C interface of MPI only (Open MPI would otherwise pull in its C++ bindings and libmpi_cxx).
-target_compile_definitions(sinter_core PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
-target_compile_definitions(sinter_core PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
-target_link_libraries(sinter_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PkgConfig::PETSC
-  PkgConfig::HDF5 ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
-target_compile_options(sinter_core PRIVATE -Wall -Wextra)
+target_compile_definitions(sinter_core_lib PUBLIC OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+sinter_layer(models PUBLIC sinter_core_lib)
+sinter_layer(assembly PUBLIC sinter_core_lib)
+# The decomposition of a sample over processes (partition, ghosts, clusters across ranks) works
+# on assembly's contact network and operator, and the solvers and analyses run on its shares.
+sinter_layer(parallel PUBLIC sinter_assembly_lib)
+# The linear-solver backends keep PETSc and CHOLMOD to themselves: their headers name neither.
+sinter_layer(solvers PUBLIC sinter_assembly_lib sinter_models_lib sinter_parallel_lib
+  PRIVATE PkgConfig::PETSC ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY} ${OpenMP_CXX_LIBRARIES})
+target_include_directories(sinter_solvers_lib PRIVATE ${CHOLMOD_INCLUDE_DIR})
+# Debian's CHOLMOD runs OpenMP loops; the CHOLMOD backend sets their thread count (cholmod_solver.cpp).
 set_source_files_properties(src/solvers/cholmod_solver.cpp PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
-target_link_libraries(sinter_core PRIVATE ${OpenMP_CXX_LIBRARIES})
+sinter_layer(analysis PUBLIC sinter_assembly_lib sinter_models_lib sinter_parallel_lib)
+sinter_layer(io PUBLIC sinter_analysis_lib sinter_solvers_lib tomlplusplus::tomlplusplus
+  PRIVATE PkgConfig::HDF5 nlohmann_json::nlohmann_json)
+sinter_layer(app PUBLIC sinter_io_lib)
+target_compile_definitions(sinter_app_lib PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
+
+# Every layer at once, for the program, the tests, the benchmarks and the fuzz targets (which
+# also call PETSc, HDF5 and JSON themselves).
+add_library(sinter_core INTERFACE)
+target_link_libraries(sinter_core INTERFACE sinter_app_lib PkgConfig::PETSC PkgConfig::HDF5
+  nlohmann_json::nlohmann_json)
 
 add_executable(sinter src/app/main.cpp)
 target_link_libraries(sinter PRIVATE sinter_core CLI11::CLI11)

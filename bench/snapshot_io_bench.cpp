@@ -13,7 +13,7 @@
 
 #include "analysis/microstructure.hpp"
 #include "io/snapshot.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 using namespace sinter;
 

@@ -59,3 +59,25 @@ endforeach()
 add_test(NAME distributed_run COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/distributed_run.sh $<TARGET_FILE:sinter>
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/distributed_run)
 set_tests_properties(distributed_run PROPERTIES ENVIRONMENT "${SINTER_MPI_ENV}" TIMEOUT 600 PROCESSORS 2)
+# The layering is the build's: a layer that includes a header of a layer it does not link fails to
+# compile. Each probe is one source in a layer (linking that layer's library, as the layer's own
+# sources do) that includes one forbidden header; its test builds it and passes only on the
+# preprocessor's "No such file" for exactly that header.
+set(SINTER_LAYER_PROBES
+  "core:assembly/block_system.hpp" "models:assembly/contact_network.hpp"
+  "assembly:models/sintering_law.hpp" "assembly:parallel/partition.hpp"
+  "parallel:solvers/linear_solver.hpp" "analysis:solvers/linear_solver.hpp"
+  "solvers:analysis/porosity.hpp" "solvers:io/snapshot.hpp" "io:app/pipeline.hpp")
+foreach(probe ${SINTER_LAYER_PROBES})
+  string(REPLACE ":" ";" probe "${probe}")
+  list(GET probe 0 layer)
+  list(GET probe 1 header)
+  string(REGEX REPLACE "/.*" "" above "${header}")
+  set(target layering_${layer}_sees_no_${above})
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/layering/${target}.cpp "#include \"${header}\"\n")
+  add_library(${target} OBJECT EXCLUDE_FROM_ALL ${CMAKE_CURRENT_BINARY_DIR}/layering/${target}.cpp)
+  target_link_libraries(${target} PRIVATE sinter_${layer}_lib)
+  add_test(NAME ${target} COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target ${target})
+  string(REPLACE "." "\\." pattern "${header}: No such file")
+  set_tests_properties(${target} PROPERTIES PASS_REGULAR_EXPRESSION "${pattern}" RESOURCE_LOCK build_tree)
+endforeach()

@@ -17,7 +17,7 @@
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
 #include "app/pipeline.hpp"
-#include "assembly/null_space.hpp"
+#include "parallel/null_space_share.hpp"
 #include "parallel/partition.hpp"
 #include "io/snapshot.hpp"
 #include "solvers/petsc_solver.hpp"

@@ -110,69 +110,6 @@ struct Stats {
 
 }  // namespace
 
-namespace {
-/// A column's extreme surface height as it travels to the rank that merges the column.
-struct ColumnRecord {
-  long kx, ky;
-  double z;
-};
-
-/// Mean over lateral columns of the highest (top) or lowest particle surface in each column. For a
-/// share (over not serial) each column's extremes go to one rank (by the column's key), which merges
-/// them; the means of the ranks' columns are then summed.
-double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top,
-                      const ProcessGroup& over = ProcessGroup()) {
-  std::map<std::pair<long, long>, double> ext;
-  auto merge = [&](const std::pair<long, long>& key, double z) {
-    auto it = ext.find(key);
-    if (it == ext.end()) ext.emplace(key, z);
-    else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
-  };
-  if (!over.serial()) {
-    const int P = over.size();
-    std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
-    for (std::size_t k = 0; k < std::size_t(s.share.n_owned); ++k) {
-      if (!skip.empty() && skip[k]) continue;
-      merge({long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column))},
-            top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k]);
-    }
-    for (const auto& [key, z] : ext) {
-      const unsigned long h = (unsigned long)(key.first) * 73856093UL ^ (unsigned long)(key.second) * 19349663UL;
-      put_bytes(send[std::size_t(h % unsigned(P))], ColumnRecord{key.first, key.second, z});
-    }
-    const std::vector<char> got = over.exchange(send);
-    ext.clear();
-    for (std::size_t at = 0; at < got.size();) {
-      const auto c = get_bytes<ColumnRecord>(got, at);
-      merge({c.kx, c.ky}, c.z);
-    }
-    double sum = 0.0;
-    for (const auto& [key, z] : ext) sum += z;
-    const double columns = over.sum(double(ext.size()));
-    return columns > 0 ? over.sum(sum) / columns : 0.0;
-  }
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    if (!skip.empty() && skip[k]) continue;
-    const auto key = std::make_pair(long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column)));
-    const double z = top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k];
-    auto it = ext.find(key);
-    if (it == ext.end()) ext.emplace(key, z);
-    else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
-  }
-  double sum = 0.0;
-  for (const auto& [key, z] : ext) sum += z;
-  return ext.empty() ? 0.0 : sum / double(ext.size());
-}
-}  // namespace
-
-double column_top_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, true, share_group(s, group));
-}
-
-double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, false, share_group(s, group));
-}
-
 double e8_porosity(double eps_i, double delta_v, double phi_nio) { return eps_i + delta_v * (1.0 - eps_i) * phi_nio; }
 
 double e11_coordination_form(double eps, double eps0, double z, double phi, double r) {
@@ -182,173 +119,6 @@ double e11_coordination_form(double eps, double eps0, double z, double phi, doub
 
 double e11_thickness_form(double eps, double thickness_ratio, double phi, double d) {
   return 72.0 * (1.0 - eps) / (d * d) * phi * (1.0 - phi) * std::sqrt(std::max(0.0, 1.0 - thickness_ratio));
-}
-
-namespace {
-/// The interfaces of centres (z, layer) (layer_interfaces).
-std::vector<double> interfaces_of(const std::vector<std::pair<double, int>>& zl) {
-  int nl = 0;
-  for (const auto& [z, layer] : zl) nl = std::max(nl, layer + 1);
-  std::vector<double> out;
-  for (int l = 0; l + 1 < nl; ++l) {
-    // Candidates sorted by z; +1 for a layer-l centre, −1 for a layer-(l+1) centre.
-    std::vector<std::pair<double, int>> c;
-    for (const auto& [z, layer] : zl)
-      if (layer == l || layer == l + 1) c.emplace_back(z, layer == l ? 1 : -1);
-    std::sort(c.begin(), c.end());
-    // Misclassified count for a cut after position p: (upper particles below) + (lower particles above).
-    long lower_total = 0;
-    for (const auto& e : c) lower_total += e.second > 0;
-    long best = lower_total, upper_below = 0, lower_below = 0;
-    std::size_t best_p = 0;  // cut before element best_p
-    for (std::size_t p = 0; p < c.size(); ++p) {
-      if (c[p].second > 0) ++lower_below;
-      else ++upper_below;
-      const long miss = upper_below + (lower_total - lower_below);
-      if (miss < best) {
-        best = miss;
-        best_p = p + 1;
-      }
-    }
-    if (c.empty()) out.push_back(0.0);
-    else if (best_p == 0) out.push_back(c.front().first);
-    else if (best_p >= c.size()) out.push_back(c.back().first);
-    else out.push_back(0.5 * (c[best_p - 1].first + c[best_p].first));
-  }
-  return out;
-}
-}  // namespace
-
-namespace {
-/// The interface between layers l and l + 1 of a share's whole sample, exactly as interfaces_of
-/// finds it, without gathering every centre (collective). Of the centres sorted by z, those below
-/// the lowest layer-(l+1) centre a are all of layer l, and those above the highest layer-l centre
-/// b all of layer l + 1: in the scan the misclassified count falls strictly through the first run
-/// and rises through the last, so only the band [a, b] (gathered: the zone where the layers
-/// interpenetrate, a few particle diameters) and the centres next to it decide the cut.
-double share_interface(const std::vector<std::pair<double, int>>& zl, int l, const ProcessGroup& group) {
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  double a = inf, b = -inf, lo = inf, hi = -inf;
-  long lower = 0, upper = 0;
-  for (const auto& [z, layer] : zl) {
-    if (layer != l && layer != l + 1) continue;
-    lo = std::min(lo, z);
-    hi = std::max(hi, z);
-    if (layer == l) {
-      ++lower;
-      b = std::max(b, z);
-    } else {
-      ++upper;
-      a = std::min(a, z);
-    }
-  }
-  a = group.min(a);
-  b = group.max(b);
-  lo = group.min(lo);
-  hi = group.max(hi);
-  lower = group.sum(lower);
-  upper = group.sum(upper);
-  if (lower + upper == 0) return 0.0;
-  // The first run: layer-l centres below a (k0 of them, the highest at `prev`); the band; the first
-  // layer-(l+1) centre above b (`next`).
-  long k0 = 0;
-  double prev = -inf, next = inf;
-  std::vector<double> band;
-  for (const auto& [z, layer] : zl) {
-    if (layer != l && layer != l + 1) continue;
-    if (layer == l && z < a) {
-      ++k0;
-      prev = std::max(prev, z);
-    } else if (z >= a && z <= b) {
-      band.insert(band.end(), {z, layer == l ? 1.0 : -1.0});
-    } else if (layer == l + 1 && z > b) {
-      next = std::min(next, z);
-    }
-  }
-  k0 = group.sum(k0);
-  prev = group.max(prev);
-  next = group.min(next);
-  const std::vector<double> all = group.all_of(band);
-  std::vector<std::pair<double, int>> c;
-  for (std::size_t q = 0; q + 1 < all.size(); q += 2) c.emplace_back(all[q], int(all[q + 1]));
-  std::sort(c.begin(), c.end());
-  // The serial scan: through the first run the count falls at every centre, so the best cut is
-  // after it; then the band decides.
-  long best = lower, lower_below = k0, upper_below = 0;
-  long best_p = 0;
-  if (k0 > 0) {
-    best = lower - k0;
-    best_p = k0;
-  }
-  for (std::size_t q = 0; q < c.size(); ++q) {
-    if (c[q].second > 0) ++lower_below;
-    else ++upper_below;
-    const long miss = upper_below + (lower - lower_below);
-    if (miss < best) {
-      best = miss;
-      best_p = k0 + long(q) + 1;
-    }
-  }
-  const long total = lower + upper;
-  auto z_at = [&](long p) {  // the p-th centre in z order (p in [k0 − 1, k0 + band])
-    if (p < k0) return prev;
-    if (p < k0 + long(c.size())) return c[std::size_t(p - k0)].first;
-    return next;
-  };
-  if (best_p == 0) return lo;
-  if (best_p >= total) return hi;
-  return 0.5 * (z_at(best_p - 1) + z_at(best_p));
-}
-}  // namespace
-
-std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const bool share = s.share.active && !group.serial();
-  const std::size_t n = share ? std::size_t(s.share.n_owned) : s.p.size();
-  std::vector<std::pair<double, int>> zl;
-  for (std::size_t k = 0; k < n; ++k)
-    if (!skip[k]) zl.emplace_back(s.p.x[k].z(), s.p.layer[k]);
-  if (!share) return interfaces_of(zl);
-  int nl = 0;
-  for (const auto& [z, layer] : zl) nl = std::max(nl, layer + 1);
-  nl = int(group.max(double(nl)));
-  std::vector<double> out;
-  for (int l = 0; l + 1 < nl; ++l) out.push_back(share_interface(zl, l, group));
-  return out;
-}
-
-LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxel, int n_layers, double margin,
-                                 PorosityMeter& meter, const std::vector<bool>& skip_in) {
-  const std::vector<bool> skip = skip_in.empty() ? std::vector<bool>(s.p.size(), false) : skip_in;
-  LayeredPorosity out;
-  auto porosity_of = [&](const Region& r) { return r.has_volume() ? meter.porosity(s, r, voxel, skip) : kNaN; };
-  auto volumes_of = [&](const Region& r) {
-    return r.has_volume() ? particle_volume_porosity(s, r, skip, meter.group()) : kNaN;
-  };
-  out.total = porosity_of(reg);
-  out.total_volumes = volumes_of(reg);
-  out.interfaces = layer_interfaces(s, skip, meter.group());
-  out.interfaces.resize(std::size_t(std::max(0, n_layers - 1)), reg.hi.z());
-  out.z_bounds = {reg.lo.z()};
-  for (double z : out.interfaces) out.z_bounds.push_back(std::clamp(z, reg.lo.z(), reg.hi.z()));
-  out.z_bounds.push_back(reg.hi.z());
-  for (int l = 0; l < n_layers; ++l) {
-    Region r = reg;
-    r.lo.z() = out.z_bounds[std::size_t(l)];
-    r.hi.z() = out.z_bounds[std::size_t(l) + 1];
-    if (!s.box.periodic_xy) {
-      const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
-      const Region b = whole_bounds(
-          surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k] && s.p.layer[k] == l; }),
-          share_group(s, meter.group()));
-      r.lo.x() = b.lo.x() + margin;
-      r.lo.y() = b.lo.y() + margin;
-      r.hi.x() = b.hi.x() - margin;
-      r.hi.y() = b.hi.y() - margin;
-    }
-    out.layer.push_back(porosity_of(r));
-    out.layer_volumes.push_back(volumes_of(r));
-  }
-  return out;
 }
 
 GreenReference green_reference(const Sample& green, const MaterialTable& mats, const AnalysisSettings& set,
@@ -369,65 +139,69 @@ GreenReference green_reference(const Sample& green, const MaterialTable& mats, c
   return g;
 }
 
-MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
-                                            const AnalysisSettings& set, const GreenReference* green,
-                                            const ProcessGroup& group) {
-  MicrostructureReport rep;
-  const std::size_t n = s.p.size();
-  // Split over the ranks: the voxel layers by slabs (exact counts), the particle and bond sums by the
-  // owner of the particle (of a bond's first particle). Of a whole sample (every rank holds it) the
-  // clusters are found on every rank; of a share (Sample::share) each rank sums over its own
-  // particles and the contacts it counts (counts_here), and the clusters are joined across ranks.
-  const bool share = s.share.active && !group.serial();
-  const ProcessGroup over = share_group(s, group);  // what whole-sample counts are summed over
-  const NodeRange own = share ? NodeRange{0, s.share.n_owned} : group.owned_particles(int(n));
-  const std::size_t n_own = std::size_t(owned_count(s));
-  const std::vector<bool> skip = fugitive_mask(s, mats);
-  const Diameters dia = diameters(s, skip, group);
-  rep.mean_diameter = dia.mean;
-  rep.sauter_diameter = dia.sauter;
-  rep.small_diameter = dia.small;
-  for (std::size_t k = 0; k < n_own; ++k) rep.particles += !skip[k];
-  rep.particles = over.sum(rep.particles);
+namespace {
 
-  // Sample size and shrinkage.
-  const Size sz = sample_size(s, skip, group);
+/// What every part of one analysis shares: the state, how the work is split over the ranks, the
+/// analysed particles and their diameters. Of a whole sample (every rank holds it) the particle and
+/// bond sums are split by the owner of the particle (of a bond's first particle) and the clusters
+/// are found on every rank; of a share (Sample::share) each rank sums over its own particles and
+/// the contacts it counts (counts_here), and the clusters are joined across ranks.
+struct Analysed {
+  const Sample& s;
+  const MaterialTable& mats;
+  const ProcessGroup& group;
+  bool share;             ///< a share of a distributed sample, on several ranks
+  ProcessGroup over;      ///< what whole-sample counts are summed over
+  NodeRange own;          ///< the particles whose sums count on this rank
+  std::size_t n_own;      ///< the particles this rank holds as its own (owned_count)
+  std::vector<bool> skip; ///< pore formers (not analysed)
+  Diameters dia;          ///< m
+};
+
+/// The sample's size, and its shrinkage against the green reference (NaN without one).
+Size measure_size(const Analysed& c, const GreenReference* green, MicrostructureReport& rep) {
+  const Size sz = sample_size(c.s, c.skip, c.group);
   rep.height = sz.height;
   rep.extent_x = sz.ex;
   rep.extent_y = sz.ey;
   if (green) {
     rep.green = *green;
-    const double h0 = s.box.top == TopMode::Plate ? green->height : green->column_height;
+    const double h0 = c.s.box.top == TopMode::Plate ? green->height : green->column_height;
     rep.shrink_z = 1.0 - sz.height / h0;
     rep.shrink_x = 1.0 - sz.ex / green->extent_x;
     rep.shrink_y = 1.0 - sz.ey / green->extent_y;
   } else {
     rep.shrink_z = rep.shrink_x = rep.shrink_y = kNaN;
   }
+  return sz;
+}
 
-  // Porosity on one grid that also tiles the z-profile slabs exactly.
+/// Porosity of the measuring region on one grid that also tiles the z-profile slabs exactly, its
+/// grid error, the profile, and each layer's porosity of a stacked sample.
+void measure_porosity(const Analysed& c, const AnalysisSettings& set, MicrostructureReport& rep) {
+  const Sample& s = c.s;
   const double margin = set.lateral_margin * 2.0 * s.max_radius();
-  rep.region = measuring_region(s, margin, margin, group);
+  rep.region = measuring_region(s, margin, margin, c.group);
   const Region& reg = rep.region;
   const Vec3 ext = reg.hi - reg.lo;
-  rep.voxel = dia.mean / set.voxels_per_diameter;
-  const double slab = set.slab_thickness > 0 ? set.slab_thickness : dia.small;
+  rep.voxel = c.dia.mean / set.voxels_per_diameter;
+  const double slab = set.slab_thickness > 0 ? set.slab_thickness : c.dia.small;
   const int nslabs = std::max(1, int(std::lround(ext.z() / slab)));
   const int per_slab = std::max(1, int(std::ceil(ext.z() / nslabs / rep.voxel)));
   const int nx = std::max(1, int(std::ceil(ext.x() / rep.voxel))), ny = std::max(1, int(std::ceil(ext.y() / rep.voxel)));
   const int nz = nslabs * per_slab;
   const double dz = ext.z() / nz;
   PorosityMeter meter;
-  meter.set_group(group);
-  const std::vector<std::size_t> layer_solid = meter.solid_per_layer(s, reg, nx, ny, nz, skip);
+  meter.set_group(c.group);
+  const std::vector<std::size_t> layer_solid = meter.solid_per_layer(s, reg, nx, ny, nz, c.skip);
   const double per_layer_voxels = double(nx) * ny;
   std::size_t filled = 0;
-  for (std::size_t c : layer_solid) filled += c;
+  for (std::size_t v : layer_solid) filled += v;
   rep.porosity = 1.0 - double(filled) / (per_layer_voxels * nz);
   {
     const int cx = std::max(1, (nx + 1) / 2), cy = std::max(1, (ny + 1) / 2), cz = std::max(1, (nz + 1) / 2);
     std::size_t cf = 0;
-    for (std::size_t c : meter.solid_per_layer(s, reg, cx, cy, cz, skip)) cf += c;
+    for (std::size_t v : meter.solid_per_layer(s, reg, cx, cy, cz, c.skip)) cf += v;
     const double coarse = 1.0 - double(cf) / (double(cx) * cy * cz);
     rep.porosity_error = std::abs(rep.porosity - coarse) / 3.0;
   }
@@ -438,109 +212,138 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
                            1.0 - double(f) / (per_layer_voxels * per_slab)});
   }
   int n_layers = 0;
-  for (std::size_t k = 0; k < n_own; ++k)
-    if (!skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
-  n_layers = int(over.max(double(n_layers)));
-  if (n_layers > 1) {
-    const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, skip);
-    const std::vector<double>& bounds = lp.z_bounds;
-    for (int l = 0; l < n_layers; ++l) {
-      LayerPorosity lay;
-      lay.layer = l;
-      lay.z_lo = bounds[std::size_t(l)];
-      lay.z_hi = bounds[std::size_t(l) + 1];
-      lay.porosity = lp.layer[std::size_t(l)];
-      for (std::size_t k = 0; k < n_own; ++k) lay.particles += !skip[k] && s.p.layer[k] == l;
-      lay.particles = over.sum(lay.particles);
-      rep.layers.push_back(lay);
-    }
-    for (auto& slab : rep.profile) {
-      const double mid = 0.5 * (slab.z_lo + slab.z_hi);
-      for (std::size_t l = 0; l + 1 < bounds.size(); ++l)
-        if (mid >= bounds[l]) slab.layer = int(l);
-    }
+  for (std::size_t k = 0; k < c.n_own; ++k)
+    if (!c.skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
+  n_layers = int(c.over.max(double(n_layers)));
+  if (n_layers <= 1) return;
+  const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, c.skip);
+  const std::vector<double>& bounds = lp.z_bounds;
+  for (int l = 0; l < n_layers; ++l) {
+    LayerPorosity lay;
+    lay.layer = l;
+    lay.z_lo = bounds[std::size_t(l)];
+    lay.z_hi = bounds[std::size_t(l) + 1];
+    lay.porosity = lp.layer[std::size_t(l)];
+    for (std::size_t k = 0; k < c.n_own; ++k) lay.particles += !c.skip[k] && s.p.layer[k] == l;
+    lay.particles = c.over.sum(lay.particles);
+    rep.layers.push_back(lay);
   }
+  for (auto& sl : rep.profile) {
+    const double mid = 0.5 * (sl.z_lo + sl.z_hi);
+    for (std::size_t l = 0; l + 1 < bounds.size(); ++l)
+      if (mid >= bounds[l]) sl.layer = int(l);
+  }
+}
 
-  // Bonds, per-particle region membership, phases.
-  const std::vector<Bond> bonds = analysis_bonds(s, net, skip);
-  std::vector<char> in_region(n, 0);
-  std::vector<Phase> phase_of(n);
+/// The bonds, which particles lie in the measuring region, and each particle's phase.
+struct BondsAndPhases {
+  std::vector<Bond> bonds;
+  std::vector<char> in_region;
+  std::vector<Phase> phase_of;
+};
+
+BondsAndPhases bonds_and_phases(const Analysed& c, const ContactNetwork& net, MicrostructureReport& rep) {
+  const Sample& s = c.s;
+  const Region& reg = rep.region;
+  const std::size_t n = s.p.size();
+  BondsAndPhases b{analysis_bonds(s, net, c.skip), std::vector<char>(n, 0), std::vector<Phase>(n)};
   for (std::size_t k = 0; k < n; ++k) {
-    in_region[k] = !skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
-                                                   : reg.contains(s.p.x[k]));
-    if (k < n_own) rep.particles_in_region += in_region[k];
-    phase_of[k] = mats.items[std::size_t(s.p.material[k])].phase;
+    b.in_region[k] = !c.skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
+                                                       : reg.contains(s.p.x[k]));
+    if (k < c.n_own) rep.particles_in_region += b.in_region[k];
+    b.phase_of[k] = c.mats.items[std::size_t(s.p.material[k])].phase;
   }
-  rep.particles_in_region = over.sum(rep.particles_in_region);
+  rep.particles_in_region = c.over.sum(rep.particles_in_region);
+  return b;
+}
+
+/// Percolation: clusters per phase, boundary contact by distance (and by plane bonds). height: the
+/// sample's (measure_size).
+PhaseClusters percolation(const Analysed& c, const AnalysisSettings& set, double height, const BondsAndPhases& bp,
+                          MicrostructureReport& rep) {
+  const Sample& s = c.s;
+  const std::size_t n = s.p.size();
+  BoundaryContact touch;
+  touch.bottom.assign(n, 0);
+  touch.top.assign(n, 0);
+  const double near = set.plane_distance * c.dia.mean;
+  const double top_depth = s.box.top == TopMode::Plate ? near : set.free_top_depth * c.dia.mean;
+  // A free bottom (reduction: no substrate) is treated like a free top: its mean column surface.
+  const double bottom_z = s.box.bottom_free ? column_bottom_height(s, c.skip, 2.0 * s.mean_radius(), c.group) : 0.0;
+  const double bottom_depth = s.box.bottom_free ? set.free_top_depth * c.dia.mean : near;
+  const double top_z = bottom_z + height;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (c.skip[k]) continue;
+    touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= bottom_z + bottom_depth;
+    touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= top_z - top_depth;
+  }
+  const PhaseClusters pc = c.share ? find_clusters(s, bp.phase_of, bp.bonds, touch, c.skip, c.group)
+                                   : find_clusters(n, bp.phase_of, bp.bonds, touch, c.skip);
+  for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
+    const PhasePercolation pp = c.share ? phase_percolation(ph, s, pc, c.group)
+                                        : phase_percolation(ph, bp.phase_of, s.p.radius, pc, c.skip);
+    if (pp.particles > 0) rep.percolation.push_back(pp);
+  }
+  return pc;
+}
+
+/// The sums over particles and bonds behind the surface (E9), the TPB and the contact statistics.
+struct ContactSums {
+  double area = 0.0, volume = 0.0, elec_v = 0.0, ion_v = 0.0;  ///< m², m³
+  double tpb = 0.0, tpb_active = 0.0;                           ///< m
+  Stats bond_a, bond_ar;                                        ///< a (m), a/R
+  std::map<std::pair<int, int>, std::pair<Stats, Stats>> per_pair;  ///< per material pair: (a, a/R)
+  std::map<std::pair<int, int>, double> per_pair_tpb;               ///< m
+  std::vector<long> coord;  ///< pair contacts per particle (every rank counts every particle's)
+};
+
+/// This rank's part of the sums; the contacts counted into rep.pair_contacts and plane_contacts.
+ContactSums sum_contacts(const Analysed& c, const BondsAndPhases& bp, const PhaseClusters& pc,
+                         MicrostructureReport& rep) {
+  const Sample& s = c.s;
+  const Region& reg = rep.region;
+  const std::vector<char>& in_region = bp.in_region;
+  const std::vector<Phase>& phase_of = bp.phase_of;
   auto is_ei = [&](int i, int j) {
     const Phase a = phase_of[std::size_t(i)], b = phase_of[std::size_t(j)];
     return (a == Phase::Electronic && b == Phase::Ionic) || (a == Phase::Ionic && b == Phase::Electronic);
   };
-
-  // Percolation: clusters per phase, boundary contact by distance (and by plane bonds).
-  BoundaryContact touch;
-  touch.bottom.assign(n, 0);
-  touch.top.assign(n, 0);
-  const double near = set.plane_distance * dia.mean;
-  const double top_depth = s.box.top == TopMode::Plate ? near : set.free_top_depth * dia.mean;
-  // A free bottom (reduction: no substrate) is treated like a free top: its mean column surface.
-  const double bottom_z = s.box.bottom_free ? column_bottom_height(s, skip, 2.0 * s.mean_radius(), group) : 0.0;
-  const double bottom_depth = s.box.bottom_free ? set.free_top_depth * dia.mean : near;
-  const double top_z = bottom_z + sz.height;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (skip[k]) continue;
-    touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= bottom_z + bottom_depth;
-    touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= top_z - top_depth;
-  }
-  const PhaseClusters pc =
-      share ? find_clusters(s, phase_of, bonds, touch, skip, group) : find_clusters(n, phase_of, bonds, touch, skip);
-  for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
-    const PhasePercolation pp =
-        share ? phase_percolation(ph, s, pc, group) : phase_percolation(ph, phase_of, s.p.radius, pc, skip);
-    if (pp.particles > 0) rep.percolation.push_back(pp);
-  }
   // The rank where a bond's sums count: the owner of its first particle (whole sample), or of its
   // particle with the lowest global node (share; a plane bond's particle).
   auto counted = [&](const Bond& b) {
-    if (!share) return own.contains(b.i);
+    if (!c.share) return c.own.contains(b.i);
     return b.kind == ContactKind::Pair ? counts_here(s, b.i, b.j) : b.i < s.share.n_owned;
   };
-
-  // Surface (E9), TPB, contact statistics.
-  double area = 0.0, volume = 0.0, elec_v = 0.0, ion_v = 0.0;
-  for (std::size_t k = std::size_t(own.begin); k < std::size_t(own.end); ++k) {
+  ContactSums t;
+  for (std::size_t k = std::size_t(c.own.begin); k < std::size_t(c.own.end); ++k) {
     if (!in_region[k]) continue;
     const double r = s.p.radius[k];
-    area += 4.0 * M_PI * r * r;
-    volume += sphere_volume(r);
-    if (phase_of[k] == Phase::Electronic) elec_v += sphere_volume(r);
-    if (phase_of[k] == Phase::Ionic) ion_v += sphere_volume(r);
+    t.area += 4.0 * M_PI * r * r;
+    t.volume += sphere_volume(r);
+    if (phase_of[k] == Phase::Electronic) t.elec_v += sphere_volume(r);
+    if (phase_of[k] == Phase::Ionic) t.ion_v += sphere_volume(r);
   }
-  std::vector<long> coord(n, 0);
-  double tpb = 0.0, tpb_active = 0.0;
-  Stats bond_a, bond_ar;
-  std::map<std::pair<int, int>, std::pair<Stats, Stats>> per_pair;  // (a, a/R)
-  std::map<std::pair<int, int>, double> per_pair_tpb;
-  for (const Bond& b : bonds) {
+  t.coord.assign(s.p.size(), 0);
+  for (const Bond& b : bp.bonds) {
     const std::size_t i = std::size_t(b.i);
     const double ri = s.p.radius[i];
     if (b.kind == ContactKind::Pair) {  // every rank counts every particle's contacts
-      ++coord[i];
-      ++coord[std::size_t(b.j)];
+      ++t.coord[i];
+      ++t.coord[std::size_t(b.j)];
     }
     if (!counted(b)) continue;
     if (b.kind != ContactKind::Pair) {
       const double dist = b.kind == ContactKind::Bottom ? s.p.x[i].z() : s.box.top_z - s.p.x[i].z();
       if (!in_region[i]) continue;
       ++rep.plane_contacts;
-      area -= cap_area(ri, b.a);
-      area += 2.0 * M_PI * b.a * std::max(0.0, dist - std::sqrt(std::max(0.0, ri * ri - b.a * b.a)));
+      t.area -= cap_area(ri, b.a);
+      t.area += 2.0 * M_PI * b.a * std::max(0.0, dist - std::sqrt(std::max(0.0, ri * ri - b.a * b.a)));
       continue;
     }
     const std::size_t j = std::size_t(b.j);
     const double rj = s.p.radius[j];
-    if (in_region[i]) area -= cap_area(ri, b.a);
-    if (in_region[j]) area -= cap_area(rj, b.a);
+    if (in_region[i]) t.area -= cap_area(ri, b.a);
+    if (in_region[j]) t.area -= cap_area(rj, b.a);
     const Vec3 d = separation(s, b.i, b.j);
     const double dn = d.norm();
     const double xi = dn > 0 ? (dn * dn + ri * ri - rj * rj) / (2.0 * dn) : 0.0;
@@ -548,92 +351,93 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     const Vec3 point = s.p.x[i] + (dn > 0 ? Vec3(d * (xi / dn)) : Vec3(Vec3::Zero()));
     if (s.box.periodic_xy ? (point.z() < reg.lo.z() || point.z() >= reg.hi.z()) : !reg.contains(point)) continue;
     ++rep.pair_contacts;
-    area += 2.0 * M_PI * b.a * neck_length(ri, rj, dn, b.a);
+    t.area += 2.0 * M_PI * b.a * neck_length(ri, rj, dn, b.a);
     const double ar = b.a / std::min(ri, rj);
-    bond_a.add(b.a);
-    bond_ar.add(ar);
+    t.bond_a.add(b.a);
+    t.bond_ar.add(ar);
     const int ma = std::min(s.p.material[i], s.p.material[j]), mb = std::max(s.p.material[i], s.p.material[j]);
-    auto& st = per_pair[{ma, mb}];
+    auto& st = t.per_pair[{ma, mb}];
     st.first.add(b.a);
     st.second.add(ar);
     if (is_ei(b.i, b.j)) {
       const double len = 2.0 * M_PI * b.a;
-      tpb += len;
-      per_pair_tpb[{ma, mb}] += len;
+      t.tpb += len;
+      t.per_pair_tpb[{ma, mb}] += len;
       const std::size_t e = phase_of[i] == Phase::Electronic ? i : j, io = e == i ? j : i;
       if (pc.reaches_top[std::size_t(pc.cluster[e])] && pc.reaches_bottom[std::size_t(pc.cluster[io])])
-        tpb_active += 2.0 * M_PI * b.a;
+        t.tpb_active += 2.0 * M_PI * b.a;
     }
   }
-  {
-    std::vector<double> sums{area, volume, elec_v, ion_v, tpb, tpb_active, bond_a.n, bond_a.sum, bond_a.sum2,
-                             bond_ar.n, bond_ar.sum, bond_ar.sum2};
-    std::vector<long> counts{rep.pair_contacts, rep.plane_contacts};
-    // Per material pair, on the dense grid of pairs so that every rank sums the same entries.
-    const int nm = int(mats.size());
-    for (int ma = 0; ma < nm; ++ma)
-      for (int mb = ma; mb < nm; ++mb) {
-        const auto it = per_pair.find({ma, mb});
-        const Stats none;
-        const Stats& x = it == per_pair.end() ? none : it->second.first;
-        const Stats& y = it == per_pair.end() ? none : it->second.second;
-        const auto tt = per_pair_tpb.find({ma, mb});
-        for (double v : {x.n, x.sum, x.sum2, y.n, y.sum, y.sum2, tt == per_pair_tpb.end() ? 0.0 : tt->second})
-          sums.push_back(v);
-      }
-    group.sum_in_place(sums);
-    group.sum_in_place(counts);
-    std::size_t q = 0;
-    for (double* v : {&area, &volume, &elec_v, &ion_v, &tpb, &tpb_active, &bond_a.n, &bond_a.sum, &bond_a.sum2,
-                      &bond_ar.n, &bond_ar.sum, &bond_ar.sum2})
-      *v = sums[q++];
-    rep.pair_contacts = counts[0];
-    rep.plane_contacts = counts[1];
-    per_pair.clear();  // rebuilt from the summed entries
-    per_pair_tpb.clear();
-    for (int ma = 0; ma < nm; ++ma)
-      for (int mb = ma; mb < nm; ++mb, q += 7) {
-        if (sums[q] == 0) continue;
-        auto& st = per_pair[{ma, mb}];
-        st.first.n = sums[q];
-        st.first.sum = sums[q + 1];
-        st.first.sum2 = sums[q + 2];
-        st.second.n = sums[q + 3];
-        st.second.sum = sums[q + 4];
-        st.second.sum2 = sums[q + 5];
-        if (sums[q + 6] != 0) per_pair_tpb[{ma, mb}] = sums[q + 6];
-      }
-  }
-  SINTER_VERIFY(volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
-  const double norm = (1.0 - rep.porosity) / volume;  // E9 normalization
-  rep.pore_surface = norm * area;
-  rep.pore_surface_bound = 6.0 * (1.0 - rep.porosity) / dia.sauter;
-  rep.tpb_total = norm * tpb;
-  rep.tpb_active = norm * tpb_active;
-  rep.electronic_fraction = elec_v + ion_v > 0 ? elec_v / (elec_v + ion_v) : 0.0;
+  return t;
+}
 
+/// Sums every rank's part of t and of rep's contact counts (collective; nm: materials). Per
+/// material pair on the dense grid of pairs, so that every rank sums the same entries.
+void sum_over_ranks(ContactSums& t, int nm, const ProcessGroup& group, MicrostructureReport& rep) {
+  std::vector<double> sums{t.area, t.volume, t.elec_v, t.ion_v, t.tpb, t.tpb_active, t.bond_a.n, t.bond_a.sum,
+                           t.bond_a.sum2, t.bond_ar.n, t.bond_ar.sum, t.bond_ar.sum2};
+  std::vector<long> counts{rep.pair_contacts, rep.plane_contacts};
+  for (int ma = 0; ma < nm; ++ma)
+    for (int mb = ma; mb < nm; ++mb) {
+      const auto it = t.per_pair.find({ma, mb});
+      const Stats none;
+      const Stats& x = it == t.per_pair.end() ? none : it->second.first;
+      const Stats& y = it == t.per_pair.end() ? none : it->second.second;
+      const auto tt = t.per_pair_tpb.find({ma, mb});
+      for (double v : {x.n, x.sum, x.sum2, y.n, y.sum, y.sum2, tt == t.per_pair_tpb.end() ? 0.0 : tt->second})
+        sums.push_back(v);
+    }
+  group.sum_in_place(sums);
+  group.sum_in_place(counts);
+  std::size_t q = 0;
+  for (double* v : {&t.area, &t.volume, &t.elec_v, &t.ion_v, &t.tpb, &t.tpb_active, &t.bond_a.n, &t.bond_a.sum,
+                    &t.bond_a.sum2, &t.bond_ar.n, &t.bond_ar.sum, &t.bond_ar.sum2})
+    *v = sums[q++];
+  rep.pair_contacts = counts[0];
+  rep.plane_contacts = counts[1];
+  t.per_pair.clear();  // rebuilt from the summed entries
+  t.per_pair_tpb.clear();
+  for (int ma = 0; ma < nm; ++ma)
+    for (int mb = ma; mb < nm; ++mb, q += 7) {
+      if (sums[q] == 0) continue;
+      auto& st = t.per_pair[{ma, mb}];
+      st.first.n = sums[q];
+      st.first.sum = sums[q + 1];
+      st.first.sum2 = sums[q + 2];
+      st.second.n = sums[q + 3];
+      st.second.sum = sums[q + 4];
+      st.second.sum2 = sums[q + 5];
+      if (sums[q + 6] != 0) t.per_pair_tpb[{ma, mb}] = sums[q + 6];
+    }
+}
+
+/// Coordination (histogram, means over the region and over all particles), bond radii and the
+/// statistics per material pair. norm: the E9 normalization, 1/m³.
+void contact_statistics(const Analysed& c, const BondsAndPhases& bp, ContactSums& t, double norm,
+                        MicrostructureReport& rep) {
+  const std::vector<long>& coord = t.coord;
   long coord_sum = 0, coord_all = 0, coord_max = -1;
-  for (std::size_t k = 0; k < n_own; ++k)
-    if (in_region[k]) coord_max = std::max(coord_max, coord[k]);  // the same histogram length on every rank
-  coord_max = long(over.max(double(coord_max)));
+  for (std::size_t k = 0; k < c.n_own; ++k)
+    if (bp.in_region[k]) coord_max = std::max(coord_max, coord[k]);  // the same histogram length on every rank
+  coord_max = long(c.over.max(double(coord_max)));
   rep.coordination_histogram.assign(std::size_t(coord_max + 1), 0);
-  for (std::size_t k = std::size_t(own.begin); k < std::size_t(own.end); ++k) {
-    if (skip[k]) continue;
+  for (std::size_t k = std::size_t(c.own.begin); k < std::size_t(c.own.end); ++k) {
+    if (c.skip[k]) continue;
     coord_all += coord[k];
-    if (!in_region[k]) continue;
+    if (!bp.in_region[k]) continue;
     coord_sum += coord[k];
     ++rep.coordination_histogram[std::size_t(coord[k])];
   }
-  coord_all = group.sum(coord_all);
-  coord_sum = group.sum(coord_sum);
-  group.sum_in_place(rep.coordination_histogram);
+  coord_all = c.group.sum(coord_all);
+  coord_sum = c.group.sum(coord_sum);
+  c.group.sum_in_place(rep.coordination_histogram);
   rep.mean_coordination = rep.particles_in_region ? double(coord_sum) / double(rep.particles_in_region) : 0.0;
   rep.mean_coordination_all = rep.particles ? double(coord_all) / double(rep.particles) : 0.0;
-  rep.mean_bond_radius = bond_a.mean();
-  rep.std_bond_radius = bond_a.std();
-  rep.mean_a_over_r = bond_ar.mean();
-  rep.std_a_over_r = bond_ar.std();
-  for (const auto& [key, st] : per_pair) {
+  rep.mean_bond_radius = t.bond_a.mean();
+  rep.std_bond_radius = t.bond_a.std();
+  rep.mean_a_over_r = t.bond_ar.mean();
+  rep.std_a_over_r = t.bond_ar.std();
+  for (const auto& [key, st] : t.per_pair) {
     MaterialPairStats m;
     m.a = key.first;
     m.b = key.second;
@@ -641,17 +445,58 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
     m.mean_bond_radius = st.first.mean();
     m.std_bond_radius = st.first.std();
     m.mean_a_over_r = st.second.mean();
-    const Phase pa = mats.items[std::size_t(m.a)].phase, pb = mats.items[std::size_t(m.b)].phase;
+    const Phase pa = c.mats.items[std::size_t(m.a)].phase, pb = c.mats.items[std::size_t(m.b)].phase;
     m.electronic_ionic = (pa == Phase::Electronic && pb == Phase::Ionic) || (pa == Phase::Ionic && pb == Phase::Electronic);
-    m.tpb_density = m.electronic_ionic ? norm * per_pair_tpb[key] : kNaN;
+    m.tpb_density = m.electronic_ionic ? norm * t.per_pair_tpb[key] : kNaN;
     rep.pairs.push_back(m);
   }
+}
+
+}  // namespace
+
+MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                                            const AnalysisSettings& set, const GreenReference* green,
+                                            const ProcessGroup& group) {
+  MicrostructureReport rep;
+  const bool share = s.share.active && !group.serial();
+  const std::vector<bool> skip = fugitive_mask(s, mats);
+  const Analysed c{s,
+                   mats,
+                   group,
+                   share,
+                   share_group(s, group),
+                   share ? NodeRange{0, s.share.n_owned} : group.owned_particles(int(s.p.size())),
+                   std::size_t(owned_count(s)),
+                   skip,
+                   diameters(s, skip, group)};
+  rep.mean_diameter = c.dia.mean;
+  rep.sauter_diameter = c.dia.sauter;
+  rep.small_diameter = c.dia.small;
+  for (std::size_t k = 0; k < c.n_own; ++k) rep.particles += !skip[k];
+  rep.particles = c.over.sum(rep.particles);
+
+  const Size sz = measure_size(c, green, rep);
+  measure_porosity(c, set, rep);
+  const BondsAndPhases bp = bonds_and_phases(c, net, rep);
+  const PhaseClusters pc = percolation(c, set, sz.height, bp, rep);
+
+  // Surface (E9), TPB, contact statistics.
+  ContactSums t = sum_contacts(c, bp, pc, rep);
+  sum_over_ranks(t, int(mats.size()), group, rep);
+  SINTER_VERIFY(t.volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
+  const double norm = (1.0 - rep.porosity) / t.volume;  // E9 normalization
+  rep.pore_surface = norm * t.area;
+  rep.pore_surface_bound = 6.0 * (1.0 - rep.porosity) / c.dia.sauter;
+  rep.tpb_total = norm * t.tpb;
+  rep.tpb_active = norm * t.tpb_active;
+  rep.electronic_fraction = t.elec_v + t.ion_v > 0 ? t.elec_v / (t.elec_v + t.ion_v) : 0.0;
+  contact_statistics(c, bp, t, norm, rep);
 
   // E11 beside the measured TPB.
   if (green) {
     rep.e11_coordination = e11_coordination_form(rep.porosity, green->porosity, rep.mean_coordination,
-                                                 rep.electronic_fraction, 0.5 * dia.mean);
-    rep.e11_thickness = e11_thickness_form(rep.porosity, 1.0 - rep.shrink_z, rep.electronic_fraction, dia.mean);
+                                                 rep.electronic_fraction, 0.5 * c.dia.mean);
+    rep.e11_thickness = e11_thickness_form(rep.porosity, 1.0 - rep.shrink_z, rep.electronic_fraction, c.dia.mean);
   } else {
     rep.e11_coordination = rep.e11_thickness = kNaN;
   }

@@ -5,7 +5,7 @@
 
 #include "analysis/bonds.hpp"
 #include "models/materials.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

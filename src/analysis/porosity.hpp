@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/sample.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

@@ -6,7 +6,7 @@
 
 #include "assembly/contact_network.hpp"
 #include "io/case_file.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 #include "solvers/green_packing.hpp"
 #include "solvers/sintering_stepper.hpp"
 #include "solvers/state_check.hpp"

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

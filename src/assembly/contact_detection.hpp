@@ -4,7 +4,7 @@
 
 #include "assembly/cell_list.hpp"
 #include "assembly/contact_network.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

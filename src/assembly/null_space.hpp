@@ -11,7 +11,8 @@
 ///    the bottom plane nor, through the plate, a grounded cluster: its anchor's z is pinned and its
 ///    mean z velocity is removed (it carries no net force, so its centroid does not move).
 /// Pinning replaces a dof's row and column by the mean diagonal of K and its right-hand side by 0,
-/// which leaves the sparsity pattern unchanged.
+/// which leaves the sparsity pattern unchanged. The analysis of a distributed sample (one rank's
+/// share) is in parallel/null_space_share.hpp.
 #include <Eigen/Core>
 #include <utility>
 #include <vector>
@@ -43,15 +44,6 @@ struct NullSpaceInfo {
 NullSpaceInfo analyze_null_space(int n_particles, const ContactNetwork& net, bool plate_present,
                                  bool tangential_planes = false);
 
-/// The same for a sample that may be one rank's share of a distributed one (Sample::share;
-/// collective then): the clusters are those of the whole network, found by a union-find of each
-/// rank's contacts whose labels (each cluster's smallest global node, the serial anchor) are agreed
-/// on with the ranks that hold the same particles. Per-particle fields index the local particles
-/// (the plate is local node N_local), sizes and flags are the whole clusters', and the pinned dofs
-/// are global: those of the local nodes and of the local clusters' anchors.
-NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, bool plate_present,
-                                 bool tangential_planes, const ProcessGroup& group);
-
 /// An entry of CsrMatrix::val that was replaced, and the value it held: (offset, value).
 using SavedEntries = std::vector<std::pair<int, double>>;
 
@@ -71,9 +63,5 @@ void swap_entries(CsrMatrix& K, SavedEntries& saved);
 /// Removes the null-space components from a solution V (mean x/y velocity of each laterally free
 /// cluster, mean z velocity of each floating cluster), so V does not depend on which dof was pinned.
 void remove_null_modes(const NullSpaceInfo& info, int n_particles, Eigen::VectorXd& V);
-/// The same for the local velocities (3 per local particle, then the plate) of a sample that may be
-/// a share (collective then): the clusters' means are summed over the ranks by their owners, and the
-/// ghosts get the same correction as on the rank that owns them.
-void remove_null_modes(const NullSpaceInfo& info, const Sample& s, Eigen::VectorXd& V, const ProcessGroup& group);
 
 }  // namespace sinter

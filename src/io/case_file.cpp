@@ -88,39 +88,21 @@ void parse_species(TomlSection& t0, const std::string& key, const MaterialTable&
     species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
 }
 
-}  // namespace
 
-std::string case_hash(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  std::ostringstream os;
-  os << std::hex << std::setw(16) << std::setfill('0') << h;
-  return os.str();
-}
-
-CaseSettings load_case(const std::string& path) {
-  CaseSettings cs;
-  fs::path p(path);
-  if (fs::is_directory(p)) p /= "case.toml";
-  SINTER_VERIFY(fs::exists(p), InputError, "case file not found: " << p.string());
-  cs.file = p.string();
-  cs.directory = p.parent_path().empty() ? "." : p.parent_path().string();
-  toml::table root;
+/// The case file's TOML tree; a syntax error names the file, line and column.
+toml::table parse_toml(const std::string& file) {
   try {
-    root = toml::parse_file(cs.file);
+    return toml::parse_file(file);
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
-    os << cs.file << ":" << e.source().begin.line << ":" << e.source().begin.column << ": syntax error: "
+    os << file << ":" << e.source().begin.line << ":" << e.source().begin.column << ": syntax error: "
        << e.description();
     throw InputError(os.str());
   }
-  TomlSection top(&root, "", cs.file, 1);
+}
 
+/// [case]: name (default: the case folder's name), description, seed.
+void parse_case(TomlSection& top, const fs::path& p, CaseSettings& cs) {
   TomlSection c = top.table("case");
   cs.name = c.string("name", p.parent_path().filename().string());
   cs.description = c.string("description", "");
@@ -128,8 +110,10 @@ CaseSettings load_case(const std::string& path) {
   if (seed < 0) c.fail("seed", "must be >= 0");
   cs.seed = std::uint64_t(seed);
   c.check_unknown();
+}
 
-  // Materials.
+/// [[materials]]: name, phase, density and elastic constants of each.
+void parse_materials(TomlSection& top, CaseSettings& cs) {
   auto mats = top.tables("materials");
   if (mats.empty()) top.fail("materials", "at least one [[materials]] entry is required");
   for (auto& m : mats) {
@@ -146,31 +130,38 @@ CaseSettings load_case(const std::string& path) {
     cs.materials.items.push_back(mat);
     m.check_unknown();
   }
+}
 
-  // Layers: [[layers]] each with its [[layers.species]] and size, or one layer from [[species]] + [box].
+/// A layer given by its sintered thickness (m) and porosity: its green thickness needs the green
+/// porosity ([packing]).
+struct SinteredTarget {
+  std::size_t layer;
+  double thickness, porosity;
+  TomlSection where;
+};
+
+/// The size of a layer: a particle count or a green thickness (key `height_key`).
+void layer_size(TomlSection& t, Layer& layer, const std::string& height_key) {
+  const bool has_n = t.has("particles"), has_h = t.has(height_key);
+  if (has_n == has_h)
+    t.fail(has_n ? height_key : "particles", "give exactly one of 'particles' and '" + height_key + "'");
+  if (has_n) {
+    layer.particles = t.integer("particles");
+    if (layer.particles < 1) t.fail("particles", "must be >= 1");
+    if (layer.particles > 50000000) t.fail("particles", "more than 5e7 particles is not supported serially");
+  } else {
+    layer.green_thickness = positive(t, height_key);
+  }
+}
+
+/// Layers: [[layers]] each with its [[layers.species]] and size, or one layer from [[species]] +
+/// [box]; and [box]'s lateral size. Returns the layers given by a sintered target.
+std::vector<SinteredTarget> parse_layers(TomlSection& top, CaseSettings& cs) {
   auto layer_tables = top.tables("layers");
-  struct SinteredTarget {
-    std::size_t layer;
-    double thickness, porosity;
-    TomlSection where;
-  };
   std::vector<SinteredTarget> sintered_targets;  // resolved once the green porosity is known
   TomlSection b = top.table("box");
   cs.packing.lx = positive(b, "lateral_size");
   cs.packing.ly = positive(b, "lateral_size_y", cs.packing.lx);
-  // The size of a layer: a particle count or a green thickness (key `height_key`).
-  auto layer_size = [](TomlSection& t, Layer& layer, const std::string& height_key) {
-    const bool has_n = t.has("particles"), has_h = t.has(height_key);
-    if (has_n == has_h)
-      t.fail(has_n ? height_key : "particles", "give exactly one of 'particles' and '" + height_key + "'");
-    if (has_n) {
-      layer.particles = t.integer("particles");
-      if (layer.particles < 1) t.fail("particles", "must be >= 1");
-      if (layer.particles > 50000000) t.fail("particles", "more than 5e7 particles is not supported serially");
-    } else {
-      layer.green_thickness = positive(t, height_key);
-    }
-  };
   if (layer_tables.empty()) {
     Layer layer;
     layer.name = "layer";
@@ -206,8 +197,11 @@ CaseSettings load_case(const std::string& path) {
     }
   }
   b.check_unknown();
+  return sintered_targets;
+}
 
-  // Packing.
+/// [packing]; resolves the sintered targets' green thicknesses.
+void parse_packing(TomlSection& top, const std::vector<SinteredTarget>& sintered_targets, CaseSettings& cs) {
   TomlSection pk = top.table("packing");
   cs.packing.seed = cs.seed;
   cs.packing.porosity = pk.number("porosity", 0.5);
@@ -237,18 +231,12 @@ CaseSettings load_case(const std::string& path) {
   cs.packing.law.adhesion_overlap = positive(pk, "adhesion_overlap", 0.005);
   cs.packing.law.break_gap = positive(pk, "bond_break_gap", 0.05);
   pk.check_unknown();
+}
 
-  // Sintering.
-  TomlSection s = top.table("sintering");
-  SinteringParams& sp = cs.sintering;
-  sp.temperature = positive(s, "temperature", sp.temperature);
-  sp.dbD0b = positive(s, "dbD0b", sp.dbD0b);
-  sp.omega = positive(s, "omega", sp.omega);
-  sp.Qb = nonnegative(s, "Qb", sp.Qb);
-  sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
-  sp.eta_particle = positive(s, "eta", sp.eta_particle);
-  sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
-  // Per material-pair parameters: [[sintering.pairs]] materials = ["A", "B"], then any of the keys above.
+/// Per material-pair parameters: [[sintering.pairs]] materials = ["A", "B"], then any of the
+/// keys of the reference set (cs.sintering, read before).
+void parse_sintering_pairs(TomlSection& s, CaseSettings& cs) {
+  const SinteringParams& sp = cs.sintering;
   for (auto& t : s.tables("pairs")) {
     const std::vector<std::string> names = t.strings("materials");
     if (names.size() != 2) t.fail("materials", "give the two materials of the pair, e.g. [\"LSM\", \"YSZ\"]");
@@ -270,6 +258,21 @@ CaseSettings load_case(const std::string& path) {
     t.check_unknown();
     cs.pair_params.push_back(mp);
   }
+}
+
+/// [sintering]: the law's reference parameters, the integrator and step control, the stops and
+/// [sintering.explicit].
+void parse_sintering(TomlSection& top, CaseSettings& cs) {
+  TomlSection s = top.table("sintering");
+  SinteringParams& sp = cs.sintering;
+  sp.temperature = positive(s, "temperature", sp.temperature);
+  sp.dbD0b = positive(s, "dbD0b", sp.dbD0b);
+  sp.omega = positive(s, "omega", sp.omega);
+  sp.Qb = nonnegative(s, "Qb", sp.Qb);
+  sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
+  sp.eta_particle = positive(s, "eta", sp.eta_particle);
+  sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
+  parse_sintering_pairs(s, cs);
   cs.top = s.choice("top", "plate", {"plate", "free"}) == "plate" ? TopMode::Plate : TopMode::Free;
   cs.method = s.choice("method", "implicit", {"implicit", "explicit"}) == "implicit" ? SinteringMethod::Implicit
                                                                                   : SinteringMethod::Explicit;
@@ -331,8 +334,10 @@ CaseSettings load_case(const std::string& path) {
   cs.explicit_integrator.damping = nonnegative(ex, "damping", 0.0);
   ex.check_unknown();
   s.check_unknown();
+}
 
-  // Analysis.
+/// [analysis]: how states are measured and what each stop's analysis exports.
+void parse_analysis(TomlSection& top, CaseSettings& cs) {
   TomlSection an = top.table("analysis");
   AnalysisSettings& as = cs.analysis;
   as.lateral_margin = nonnegative(an, "lateral_margin", as.lateral_margin);
@@ -355,8 +360,10 @@ CaseSettings load_case(const std::string& path) {
   if (xp.section_position > 1) an.fail("section_position", "is a fraction of the sample extent, must be in [0, 1]");
   xp.figures = an.boolean("figures", true);
   an.check_unknown();
+}
 
-  // Solver.
+/// [solver]: the linear-solver backend and its options.
+void parse_solver(TomlSection& top, CaseSettings& cs) {
   TomlSection so = top.table("solver");
   cs.solver.backend = so.choice("backend", "cholmod", {"cholmod", "petsc", "eigen-cg"});
   cs.solver.rtol = positive(so, "rtol", cs.solver.rtol);
@@ -391,8 +398,10 @@ CaseSettings load_case(const std::string& path) {
   cs.solver.blas_threads = int(so.integer("blas_threads", cs.solver.blas_threads));
   if (cs.solver.blas_threads < 0 || cs.solver.blas_threads > 256) so.fail("blas_threads", "must be in 0 … 256");
   so.check_unknown();
+}
 
-  // Reduction.
+/// [reduction] (optional): NiO → Ni after sintering.
+void parse_reduction(TomlSection& top, CaseSettings& cs) {
   if (top.has("reduction")) {
     TomlSection rd = top.table("reduction");
     ReductionSettings& r = cs.reduction;
@@ -439,8 +448,10 @@ CaseSettings load_case(const std::string& path) {
     if (r.newton.max_iterations < 1) rd.fail("newton_max_iterations", "must be >= 1");
     rd.check_unknown();
   }
+}
 
-  // Output.
+/// [output]: the output folder, progress lines and checkpoints.
+void parse_output(TomlSection& top, CaseSettings& cs) {
   TomlSection out = top.table("output");
   cs.output_directory = out.string("directory", "output");
   cs.progress_every = int(out.integer("progress_every", 10));
@@ -450,7 +461,40 @@ CaseSettings load_case(const std::string& path) {
   cs.checkpoint_minutes = out.number("checkpoint_minutes", cs.checkpoint_minutes);
   if (!(cs.checkpoint_minutes >= 0)) out.fail("checkpoint_minutes", "must be >= 0 (0: no wall-time checkpoints)");
   out.check_unknown();
+}
+}  // namespace
 
+std::string case_hash(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+
+CaseSettings load_case(const std::string& path) {
+  CaseSettings cs;
+  fs::path p(path);
+  if (fs::is_directory(p)) p /= "case.toml";
+  SINTER_VERIFY(fs::exists(p), InputError, "case file not found: " << p.string());
+  cs.file = p.string();
+  cs.directory = p.parent_path().empty() ? "." : p.parent_path().string();
+  const toml::table root = parse_toml(cs.file);
+  TomlSection top(&root, "", cs.file, 1);
+  parse_case(top, p, cs);
+  parse_materials(top, cs);
+  const std::vector<SinteredTarget> sintered_targets = parse_layers(top, cs);
+  parse_packing(top, sintered_targets, cs);
+  parse_sintering(top, cs);
+  parse_analysis(top, cs);
+  parse_solver(top, cs);
+  parse_reduction(top, cs);
+  parse_output(top, cs);
   top.check_unknown();
   if (!fs::path(cs.output_directory).is_absolute())
     cs.output_directory = (fs::path(cs.directory) / cs.output_directory).string();

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "analysis/microstructure.hpp"
+#include "analysis/analysis_settings.hpp"
 #include "io/analysis_record.hpp"
 #include "models/materials.hpp"
 #include "models/powder.hpp"

@@ -1,13 +1,16 @@
 #pragma once
 /// HDF5 snapshots (complete restart points) and their XDMF companions for ParaView.
-/// Layout: docs/snapshot-format.md.
+/// Layout: docs/snapshot-format.md. Written by io/snapshot_write.cpp, read by io/snapshot_read.cpp.
 #include <string>
 #include <vector>
 
 #include "assembly/contact_network.hpp"
 #include "core/sample.hpp"
 #include "models/materials.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
+// The snapshots' companions, for the callers that write a run's folder.
+#include "io/durable_file.hpp"
+#include "io/xdmf.hpp"
 
 namespace sinter {
 
@@ -52,22 +55,8 @@ void read_snapshot_part(const std::string& path, const ProcessGroup& group, Samp
 void read_snapshot_header(const std::string& path, std::size_t& n_particles, double& time,
                           std::string* stage = nullptr, bool* periodic = nullptr);
 
-/// Writes the XDMF file for one snapshot (points with radius, material, id) next to it.
-void write_snapshot_xdmf(const std::string& h5_path, std::size_t n_particles, double time);
-
-/// Writes a temporal collection XDMF listing the given snapshots (paths relative to the file).
-void write_collection_xdmf(const std::string& path, const std::vector<std::string>& h5_names,
-                           const std::vector<std::size_t>& n_particles, const std::vector<double>& times);
-
 /// True for the file names a run gives its snapshots ("NNN_label.h5", one dot), not for the
 /// voxel images ("NNN_label.labels.h5") or temporary files written beside them.
 bool is_snapshot_name(const std::string& filename);
-
-/// Throws IoError naming `what` when the file system holding `dir` has less than `bytes` free
-/// (statvfs, space available to this user); a failed statvfs is not an error.
-void require_free_space(const std::string& dir, double bytes, const std::string& what);
-
-/// Writes text to path atomically (path.tmp, then rename).
-void write_text_atomic(const std::string& path, const std::string& text);
 
 }  // namespace sinter

@@ -7,12 +7,49 @@
 #include <map>
 #include <numeric>
 
-#include "assembly/null_space.hpp"
+#include "parallel/null_space_share.hpp"
 #include "core/union_find.hpp"
 #include "parallel/share_clusters.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
+
+namespace {
+/// The pinned dofs (global numbering) of the local nodes and of the local clusters' anchors, and
+/// the whole sample's counts of isolated particles and floating clusters (collective). pxy, pz: every
+/// local particle's cluster labels (−1: no bond at all).
+void pin_dofs(const Sample& s, const std::vector<long>& pxy, const std::vector<long>& pz, const ProcessGroup& g,
+              NullSpaceInfo& info) {
+  const Share& sh = s.share;
+  const int n = int(s.p.size()), n_own = sh.n_owned, N = sh.n_global;
+  std::vector<int>& pin = info.pinned_dofs;
+  long isolated = 0, floating = 0;
+  for (int a = 0; a < n; ++a)
+    if (pxy[std::size_t(a)] < 0 && pz[std::size_t(a)] < 0) {
+      if (a < n_own) ++isolated;
+      const int gnode = sh.global_node(a, n);
+      for (int d = 0; d < 3; ++d) pin.push_back(3 * gnode + d);
+    }
+  for (std::size_t k = 0; k < info.xy_label.size(); ++k)
+    if (!info.xy_fixed[k]) {
+      pin.push_back(int(3 * info.xy_label[k]));
+      pin.push_back(int(3 * info.xy_label[k] + 1));
+    }
+  for (std::size_t k = 0; k < info.z_label.size(); ++k)
+    if (!info.z_grounded[k]) {
+      pin.push_back(int(3 * info.z_label[k] + 2));
+      const bool mine = info.z_label[k] >= sh.owned_begin && info.z_label[k] < sh.owned_begin + n_own;
+      if (mine && info.z_size[k] >= 2) ++floating;
+    }
+  pin.push_back(3 * N);
+  pin.push_back(3 * N + 1);
+  if (info.plate_free) pin.push_back(3 * N + 2);
+  std::sort(pin.begin(), pin.end());
+  pin.erase(std::unique(pin.begin(), pin.end()), pin.end());
+  info.isolated_particles = int(g.sum(isolated));
+  info.floating_clusters = int(g.sum(floating));
+}
+}  // namespace
 
 NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, bool plate_present,
                                  bool tangential_planes, const ProcessGroup& g) {
@@ -116,33 +153,7 @@ NullSpaceInfo analyze_null_space(const Sample& s, const ContactNetwork& net, boo
     info.z_cluster[std::size_t(n)] =
         int(std::lower_bound(info.z_label.begin(), info.z_label.end(), plate_label) - info.z_label.begin());
 
-  // Pinned dofs (global numbering) of the local nodes and of the local clusters' anchors.
-  std::vector<int>& pin = info.pinned_dofs;
-  long isolated = 0, floating = 0;
-  for (int a = 0; a < n; ++a)
-    if (pxy[std::size_t(a)] < 0 && pz[std::size_t(a)] < 0) {
-      if (a < n_own) ++isolated;
-      const int gnode = sh.global_node(a, n);
-      for (int d = 0; d < 3; ++d) pin.push_back(3 * gnode + d);
-    }
-  for (std::size_t k = 0; k < info.xy_label.size(); ++k)
-    if (!info.xy_fixed[k]) {
-      pin.push_back(int(3 * info.xy_label[k]));
-      pin.push_back(int(3 * info.xy_label[k] + 1));
-    }
-  for (std::size_t k = 0; k < info.z_label.size(); ++k)
-    if (!info.z_grounded[k]) {
-      pin.push_back(int(3 * info.z_label[k] + 2));
-      const bool mine = info.z_label[k] >= sh.owned_begin && info.z_label[k] < sh.owned_begin + n_own;
-      if (mine && info.z_size[k] >= 2) ++floating;
-    }
-  pin.push_back(3 * N);
-  pin.push_back(3 * N + 1);
-  if (info.plate_free) pin.push_back(3 * N + 2);
-  std::sort(pin.begin(), pin.end());
-  pin.erase(std::unique(pin.begin(), pin.end()), pin.end());
-  info.isolated_particles = int(g.sum(isolated));
-  info.floating_clusters = int(g.sum(floating));
+  pin_dofs(s, pxy, pz, g, info);
   return info;
 }
 

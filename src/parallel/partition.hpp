@@ -11,7 +11,7 @@
 #include "assembly/contact_network.hpp"
 #include "assembly/contact_operator.hpp"
 #include "core/sample.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

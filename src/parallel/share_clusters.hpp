@@ -10,7 +10,7 @@
 
 #include "core/sample.hpp"
 #include "core/union_find.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

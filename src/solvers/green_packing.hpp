@@ -9,7 +9,7 @@
 #include "models/materials.hpp"
 #include "models/powder.hpp"
 #include "models/repulsion_law.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter {
 

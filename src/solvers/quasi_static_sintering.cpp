@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "parallel/null_space_share.hpp"
 #include "parallel/partition.hpp"
 
 namespace sinter {

@@ -1,4 +1,4 @@
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 #include <vector>
 
