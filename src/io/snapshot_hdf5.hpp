@@ -19,6 +19,7 @@ namespace sinter::snapshot_hdf5 {
 // of HDF5 1.10), which HDF5 verifies when it reads them.
 constexpr int kFormatVersion = 2;
 
+/// The HDF5 memory type of T (double, int, std::int64_t).
 template <class T> hid_t h5type();
 template <> inline hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
 template <> inline hid_t h5type<int>() { return H5T_NATIVE_INT; }
