@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/solver_options.hpp"
 
