@@ -39,8 +39,10 @@ add_library(sinter_core
   src/core/storage.cpp
   src/models/materials.cpp
   src/models/sintering_law.cpp
+  src/models/law_registry.cpp
   src/models/elastic_bond.cpp
   src/solvers/reduction.cpp
+  src/solvers/reduction_network.cpp
   src/assembly/contact_network.cpp
   src/assembly/cell_list.cpp
   src/assembly/block_system.cpp

@@ -1,6 +1,7 @@
 #pragma once
 /// Assembly of per-contact 3×3 blocks into the global system K V = F (E7); knows no physics.
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <functional>
 #include <vector>
@@ -120,6 +121,25 @@ class ContactAssembler {
   double skin_ = 0.0;
   long rebuilds_ = 0;
 };
+
+/// The generic loop over a contact law (the shape of HOOMD-blue's PotentialPair over an evaluator):
+/// assembles K and F from law_of(c).respond(input_of(c)) for every contact c (the law's block C and
+/// force f, models/contact_law.hpp) and returns the largest force scale of the responses. The loop
+/// knows no physics and names no law: it is compiled for the law that law_of returns, inline.
+template <class LawOf, class InputOf>
+double assemble_law(ContactAssembler& a, const ContactNetwork& net, LawOf&& law_of, InputOf&& input_of,
+                    Eigen::VectorXd& F) {
+  double scale = 0.0;
+  a.assemble(
+      net,
+      [&](std::size_t c) {
+        const auto r = law_of(c).respond(input_of(c));
+        scale = std::max(scale, r.scale);
+        return ContactBlock{r.C, r.f};
+      },
+      F);
+  return scale;
+}
 
 template <class Eval>
 void ContactAssembler::assemble(const ContactNetwork& net, Eval&& eval, Eigen::VectorXd& F) {

@@ -23,16 +23,13 @@
 /// (4/3) E* √R* h^{3/2} for an overlap h > 0, none otherwise, energy (8/15) E* √R* h^{5/2}, with
 /// 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j.
 #include <Eigen/Core>
-#include <limits>
+#include <algorithm>
+#include <cmath>
+
+#include "models/contact_law.hpp"
+#include "models/law_params.hpp"
 
 namespace sinter {
-
-/// Elastic constants and strength of a bond or contact material pair.
-struct ElasticParams {
-  double youngs_modulus = 220e9;  ///< E, Pa
-  double poisson = 0.3;           ///< ν
-  double strength = std::numeric_limits<double>::infinity();  ///< tensile and shear strength, Pa
-};
 
 /// Force on j, energy and the 3×3 tangent stiffness of one elastic bond (see the file comment).
 struct BondResponse {
@@ -43,9 +40,21 @@ struct BondResponse {
   double shear_stress = 0.0;    ///< Pa
 };
 
-/// The elastic bond law: stiffnesses from the bond radius, force from the relative displacement.
+/// What the elastic bond law is given for one bond: its radius and reference state besides the
+/// contact's geometry (the bond keeps its radius; grow() leaves it).
+struct ElasticBondInput : ContactInput {
+  double a = 0.0;                                 ///< bond radius, m
+  double length = 0.0;                            ///< rest length L, m
+  Eigen::Vector3d n0 = Eigen::Vector3d::UnitZ();  ///< axis when the bond was made (unit, i → j)
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();    ///< current centre vector x_j − x_i, m
+};
+
+/// The elastic bond law: stiffnesses from the bond radius, force from the relative displacement;
+/// a contact law (contact_law.hpp) whose block is the tangent stiffness H.
 class ElasticBondLaw {
  public:
+  using Params = ElasticParams;
+  using Input = ElasticBondInput;
   explicit ElasticBondLaw(const ElasticParams& p) : p_(p) {}
   /// k_n = E π a² / L (N/m) for bond radius a (m) and bond length L (m).
   double normal_stiffness(double a, double length) const;
@@ -54,6 +63,23 @@ class ElasticBondLaw {
   /// Response of a bond of radius a (m), rest length L (m) and original axis n0 (unit vector, from
   /// i to j) to the current centre vector d = x_j − x_i (m).
   BondResponse respond(double a, double length, const Eigen::Vector3d& n0, const Eigen::Vector3d& d) const;
+  /// Contact law: H as the block, the force on i (−force_on_j) and the energy.
+  ContactResponse respond(const ElasticBondInput& in) const {
+    const BondResponse b = respond(in.a, in.length, in.n0, in.d);
+    ContactResponse r;
+    r.C = b.stiffness;
+    r.f = -b.force_on_j;
+    r.energy = b.energy;
+    return r;
+  }
+  /// Contact law: the bond keeps its radius (the reducer scales it as particles shrink).
+  double grow(const ElasticBondInput& in, double) const { return in.a2; }
+  /// Contact law: a static law has no step error.
+  double step_error(const ElasticBondInput&, double, double) const { return 0.0; }
+  /// Contact law: the rest length, the scale of the bond's stretch.
+  double indentation_scale(const ElasticBondInput& in, double floor) const {
+    return std::max(in.length, floor * in.r_star);
+  }
   /// True when the bond's tensile or shear stress exceeds the strength.
   bool breaks(const BondResponse& r) const {
     return r.normal_stress > p_.strength || r.shear_stress > p_.strength;
@@ -74,5 +100,40 @@ struct HertzResponse {
   double energy = 0.0;     ///< (8/15) E* √R* h^{5/2}, J
 };
 HertzResponse hertz_contact(double e_star, double r_star, double overlap);
+
+/// The Hertz contact as a contact law: stiffness dF/dh along n, repulsion on i. The compressive
+/// geometric term −F/ℓ (I − n nᵀ) is left out of the block (it would make it indefinite).
+class HertzLaw {
+ public:
+  using Params = double;  ///< the effective modulus E* (Pa) of the pair
+  using Input = ContactInput;
+  HertzLaw() = default;
+  explicit HertzLaw(double e_star) : e_star_(e_star) {}
+  ContactResponse respond(const ContactInput& in) const {
+    ContactResponse r;
+    if (in.h <= 0.0) return r;
+    const HertzResponse hz = hertz_contact(e_star_, in.r_star, in.h);
+    r.C = hz.stiffness * (in.n * in.n.transpose());
+    r.f = -hz.force * in.n;  // pushes i away from j
+    r.energy = hz.energy;
+    r.scale = hz.force;
+    r.bound = hz.stiffness;
+    return r;
+  }
+  /// Contact law: a unilateral contact has no bond to grow.
+  double grow(const ContactInput& in, double) const { return in.a2; }
+  double step_error(const ContactInput&, double, double) const { return 0.0; }
+  /// Contact law: the overlap itself.
+  double indentation_scale(const ContactInput& in, double floor) const {
+    return std::max(in.h, floor * in.r_star);
+  }
+  double e_star() const { return e_star_; }
+
+ private:
+  double e_star_ = 0.0;
+};
+
+static_assert(is_contact_law<ElasticBondLaw>::value, "ElasticBondLaw is a contact law");
+static_assert(is_contact_law<HertzLaw>::value, "HertzLaw is a contact law");
 
 }  // namespace sinter

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "models/elastic_bond.hpp"
+#include "models/law_params.hpp"
 
 namespace sinter {
 

@@ -33,30 +33,3 @@ SinteringLaw::SinteringLaw(const SinteringParams& p) : p_(p), delta_b_(p.delta_b
 }
 
 }  // namespace sinter
-
-namespace sinter {
-
-void SinteringLaws::set_pair(int a, int b, const SinteringParams& p) {
-  SINTER_VERIFY(a >= 0 && b >= 0, InputError, "sintering law: material index must be >= 0");
-  const int need = std::max(a, b) + 1;
-  if (need > n_) {
-    std::vector<int> grown(std::size_t(need) * std::size_t(need), -1);
-    for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) grown[std::size_t(i) * need + j] = table_[std::size_t(i) * n_ + j];
-    table_ = std::move(grown);
-    n_ = need;
-  }
-  overrides_.emplace_back(p);
-  const int k = int(overrides_.size()) - 1;
-  table_[std::size_t(a) * n_ + b] = k;
-  table_[std::size_t(b) * n_ + a] = k;
-}
-
-bool SinteringLaws::any_plane_shear() const {
-  if (reference_.params().eta_plane > 0) return true;
-  for (const auto& l : overrides_)
-    if (l.params().eta_plane > 0) return true;
-  return false;
-}
-
-}  // namespace sinter

@@ -1,25 +1,14 @@
 #pragma once
-/// Bouvard–McMeeking viscous sintering contact law with Coble bond growth (SPEC E1–E4).
+/// Bouvard–McMeeking viscous sintering contact law with Coble bond growth (SPEC E1–E4), registry
+/// keyword "bouvard-mcmeeking" (the default); a contact law in the sense of contact_law.hpp.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 
+#include "models/contact_law.hpp"
+#include "models/law_params.hpp"
+
 namespace sinter {
-
-/// Material parameters of the sintering law (SI units) and the temperature.
-struct SinteringParams {
-  double dbD0b = 1.3e-8;          ///< δb·D0b, boundary diffusion pre-factor × thickness, m^3/s
-  double omega = 8.47e-30;        ///< atomic volume Ω, m^3
-  double Qb = 475e3;              ///< activation energy, J/mol
-  double gamma_s = 1.1;           ///< surface energy γs, J/m^2
-  double temperature = 1623.0;    ///< K
-  double eta_particle = 1e-3;     ///< tangential viscosity factor η between particles (E3)
-  double eta_plane = 0.0;         ///< η between a particle and a plane (E3)
-
-  /// E1: Δb = Ω δb Db / (k T), m^5/(J s).
-  double delta_b() const;
-  /// E5: normalized time unit τ = R^4/(Δb γs) for mean radius R (m), s.
-  double tau(double mean_radius) const;
-};
 
 /// The 3×3 viscosity block and sintering force of one bonded contact (E2, E3, E7).
 struct SinteringContactTerms {
@@ -31,11 +20,22 @@ struct SinteringContactTerms {
     Eigen::Matrix3d nn = n * n.transpose();
     return c_n * nn + c_t * (Eigen::Matrix3d::Identity() - nn);
   }
+  /// The contact law's answer: block C, force f_s n on the first end (towards the second).
+  ContactResponse response(const Eigen::Vector3d& n) const {
+    ContactResponse r;
+    r.C = block(n);
+    r.f = f_s * n;
+    r.scale = f_s;
+    r.bound = std::max(c_n, c_t);
+    return r;
+  }
 };
 
 /// Evaluates the law for one contact; parameters checked once at construction.
 class SinteringLaw {
  public:
+  using Params = SinteringParams;
+  using Input = ContactInput;
   explicit SinteringLaw(const SinteringParams& p);
   /// Terms for bond radius squared a2 (m^2), effective radius R* (m); plane = true for particle–plane.
   SinteringContactTerms evaluate(double a2, double r_star, bool plane) const {
@@ -72,6 +72,26 @@ class SinteringLaw {
   double normal_force(double a2, double r_star, double dhdt) const {
     return M_PI * a2 * a2 / (8.0 * delta_b_) * dhdt - 2.25 * M_PI * r_star * p_.gamma_s;
   }
+
+  /// Contact law: E2/E3 block and pull, averaged over in.dt (local-exact; in.dt = 0: instantaneous).
+  ContactResponse respond(const ContactInput& in) const {
+    return evaluate_over_step(in.a2, in.r_star, in.plane, in.dt).response(in.n);
+  }
+  /// Contact law: Coble growth (E4).
+  double grow(const ContactInput& in, double dh) const { return coble_bond_radius2(in.a2, in.r_star, dh); }
+  /// Contact law: the normal-force error |c_eff − c_n(a²_mid)|·|dh/dt| of the step-averaged viscosity
+  /// against the mid-step viscosity on the actual path (a² advanced by E4 at `rate` for dt/2),
+  /// relative to tolerance · f_s.
+  double step_error(const ContactInput& in, double rate, double tolerance) const {
+    const double du_act = rate > 0 ? 4.0 * in.r_star * rate * in.dt : 0.0;
+    const SinteringContactTerms used = evaluate_over_step(in.a2, in.r_star, in.plane, in.dt);
+    const SinteringContactTerms mid = evaluate(in.a2 + 0.5 * du_act, in.r_star, in.plane);
+    return std::abs(used.c_n - mid.c_n) * std::abs(rate) / (tolerance * used.f_s);
+  }
+  /// Contact law: a²/(4R*), the indentation of a Coble bond of this radius (= h for a² = 4R*h).
+  double indentation_scale(const ContactInput& in, double floor) const {
+    return std::max(in.a2 / (4.0 * in.r_star), floor * in.r_star);
+  }
   const SinteringParams& params() const { return p_; }
   double delta_b() const { return delta_b_; }
 
@@ -79,61 +99,12 @@ class SinteringLaw {
   SinteringParams p_;
   double delta_b_;
 };
-
-/// E4 integrated: bond radius squared after the indentation changes by dh (m), never decreasing.
-inline double coble_bond_radius2(double a2, double r_star, double dh) {
-  return dh > 0.0 ? a2 + 4.0 * r_star * dh : a2;
-}
-
-}  // namespace sinter
-
-namespace sinter {
-
-/// How a newly formed contact gets its bond radius from its geometry.
-enum class InitialBond {
-  Coble,     ///< a² = 4 R* h: the radius E4 gives when integrated from first touch (h = 0); default
-  Geometric  ///< a² = 2 R* h: the intersection (lens) radius to first order in h
-};
+static_assert(is_contact_law<SinteringLaw>::value, "SinteringLaw is a contact law");
 
 /// Initial bond radius squared (m²) of a contact with indentation h (m) and effective radius R* (m).
 inline double initial_bond_radius2(InitialBond rule, double r_star, double h) {
   const double hp = h > 0 ? h : 0.0;
   return (rule == InitialBond::Coble ? 4.0 : 2.0) * r_star * hp;
 }
-
-}  // namespace sinter
-
-#include <vector>
-
-namespace sinter {
-
-/// The sintering law of every material pair: a reference set for all pairs, optionally replaced for
-/// given pairs. A particle–plane bond uses the particle's material with itself. Normalized time (E5)
-/// always uses the reference set.
-class SinteringLaws {
- public:
-  /// One law for every pair (also the implicit conversion used by single-material callers).
-  SinteringLaws(const SinteringLaw& reference) : reference_(reference) {}  // NOLINT(google-explicit-constructor)
-  /// Replaces the law of the material pair (a, b) (either order) by one with parameters p.
-  void set_pair(int a, int b, const SinteringParams& p);
-  /// The law of a pair of materials.
-  const SinteringLaw& pair(int a, int b) const {
-    if (table_.empty()) return reference_;
-    const std::size_t n = std::size_t(n_);
-    if (a < 0 || b < 0 || a >= n_ || b >= n_) return reference_;
-    const int k = table_[std::size_t(a) * n + std::size_t(b)];
-    return k < 0 ? reference_ : overrides_[std::size_t(k)];
-  }
-  const SinteringLaw& reference() const { return reference_; }
-  bool uniform() const { return overrides_.empty(); }
-  /// True if any law (reference or override) has a non-zero particle–plane η.
-  bool any_plane_shear() const;
-
- private:
-  SinteringLaw reference_;
-  std::vector<SinteringLaw> overrides_;
-  std::vector<int> table_;  // n_ × n_ indices into overrides_, −1 = reference
-  int n_ = 0;
-};
 
 }  // namespace sinter

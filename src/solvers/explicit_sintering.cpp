@@ -23,24 +23,24 @@ double ExplicitSinterer::forces(const Sample& s, const ContactNetwork& net) {
   const int n = int(s.p.size());
   f_.setZero(3 * (n + 1));
   stiff_.setZero(n + 1);
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    const bool plane = net.kind[c] != ContactKind::Pair;
-    const SinteringContactTerms t = law_of(law_, s, net, c).evaluate(net.a2[c], g.r_star, plane);
-    const int i = net.i[c];
-    const int j = net.kind[c] == ContactKind::Pair ? net.j[c] : net.kind[c] == ContactKind::Top ? n : -1;
-    Vec3 vj = Vec3::Zero();
-    if (net.kind[c] == ContactKind::Pair) vj = v_.segment<3>(3 * j);
-    else if (j == n) vj = Vec3(0, 0, v_[3 * n + 2]);
-    const Vec3 fi = t.block(g.n) * (vj - v_.segment<3>(3 * i)) + t.f_s * g.n;
-    const double cmax = std::max(t.c_n, t.c_t);
-    f_.segment<3>(3 * i) += fi;
-    stiff_[i] += cmax;
-    if (j >= 0) {
-      f_.segment<3>(3 * j) -= fi;
-      stiff_[j] += cmax;
+  law_.visit([&](const auto& table) {
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const ContactGeometry g = contact_geometry(s, net, c);
+      const ContactResponse r = law_of(table, s, net, c).respond(law_input(net, c, g, net.a2[c], 0.0));
+      const int i = net.i[c];
+      const int j = net.kind[c] == ContactKind::Pair ? net.j[c] : net.kind[c] == ContactKind::Top ? n : -1;
+      Vec3 vj = Vec3::Zero();
+      if (net.kind[c] == ContactKind::Pair) vj = v_.segment<3>(3 * j);
+      else if (j == n) vj = Vec3(0, 0, v_[3 * n + 2]);
+      const Vec3 fi = r.C * (vj - v_.segment<3>(3 * i)) + r.f;
+      f_.segment<3>(3 * i) += fi;
+      stiff_[i] += r.bound;
+      if (j >= 0) {
+        f_.segment<3>(3 * j) -= fi;
+        stiff_[j] += r.bound;
+      }
     }
-  }
+  });
   f_[3 * n] = f_[3 * n + 1] = 0.0;  // the plate moves along z only
   double dt = 1e300;
   for (int a = 0; a <= n; ++a)
@@ -68,7 +68,7 @@ StepRecord ExplicitSinterer::step(Sample& s, ContactNetwork& net, double dt_cap)
   double macro = ctl_.fixed_dt > 0 ? ctl_.fixed_dt : 0.0;
   if (macro == 0.0) {
     const bool moving = v_.lpNorm<Eigen::Infinity>() > 0;
-    macro = moving ? accuracy_dt(s, net, v_, ctl_, dt_next_) : (dt_next_ > 0 ? dt_next_ : 0.0);
+    macro = moving ? accuracy_dt(s, net, law_, v_, ctl_, dt_next_) : (dt_next_ > 0 ? dt_next_ : 0.0);
   }
   if (dt_cap > 0) macro = macro > 0 ? std::min(macro, dt_cap) : dt_cap;
   double done = 0.0;
@@ -86,7 +86,7 @@ StepRecord ExplicitSinterer::step(Sample& s, ContactNetwork& net, double dt_cap)
     }
     if (s.box.top != TopMode::Plate) v_.segment<3>(3 * n).setZero();
     v_[3 * n] = v_[3 * n + 1] = 0.0;
-    move_geometry(s, net, v_, dt, a2_, h_);
+    move_geometry(s, net, law_, v_, dt, a2_, h_);
     net.a2.swap(a2_);
     net.h.swap(h_);
     done += dt;

@@ -80,13 +80,12 @@ void QuasiStaticSinterer::refresh_ghosts_if_moved(Sample& s, ContactNetwork& net
   x_fetched_.assign(s.p.x.begin(), s.p.x.begin() + long(own));
 }
 
-StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,
-                                         const std::vector<double>& a2, Eigen::VectorXd& V, double dt_bond) {
-  StepRecord rec;
+double QuasiStaticSinterer::assemble_system(const Sample& s, const ContactNetwork& net, const std::vector<double>& a2,
+                                            double dt_bond, StepRecord& rec) {
   const int n = int(s.p.size());
   const bool share = s.share.active;
   const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
   // With K·x from the contacts' blocks, the assembled K only builds the preconditioner, and it
   // leaves out the plate's couplings to its particles: GAMG's smoothed prolongator would spread
@@ -97,17 +96,12 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   if (decouple != asm_.decouple_plate()) asm_.set_decouple_plate(decouple);
   solver_->set_border_dof(decouple ? 3 * N + 2 : -1);  // the plate's vertical velocity
   asm_.prepare(s, net, [this] { solver_->release(); });
-  double fmax = 0.0;
-  asm_.assemble(
-      net,
-      [&](std::size_t c) {
-        const ContactGeometry g = contact_geometry(s, net, c);
-        const bool plane = net.kind[c] != ContactKind::Pair;
-        const SinteringContactTerms t = law_of(law_, s, net, c).evaluate_over_step(a2[c], g.r_star, plane, dt_bond);
-        fmax = std::max(fmax, t.f_s);
-        return ContactBlock{t.block(g.n), t.f_s * g.n};
-      },
-      F_);
+  // The generic loop over the run's law, compiled for it (one dispatch per assembly).
+  double fmax = law_.visit([&](const auto& table) {
+    return assemble_law(
+        asm_, net, [&](std::size_t c) -> const auto& { return law_of(table, s, net, c); },
+        [&](std::size_t c) { return law_input(net, c, contact_geometry(s, net, c), a2[c], dt_bond); }, F_);
+  });
   fmax = group_.max(fmax);
   CsrMatrix& K = asm_.matrix();
   F_unpinned_ = F_;
@@ -130,8 +124,18 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   rec.isolated = ns_.isolated_particles;
   rec.floating = ns_.floating_clusters;
   rec.t_assembly = seconds_since(t0);
+  return fmax;
+}
 
-  t0 = std::chrono::steady_clock::now();
+StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& net,
+                                         const std::vector<double>& a2, Eigen::VectorXd& V, double dt_bond) {
+  StepRecord rec;
+  const int n = int(s.p.size());
+  const bool share = s.share.active;
+  const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
+  const double fmax = assemble_system(s, net, a2, dt_bond, rec);
+  CsrMatrix& K = asm_.matrix();
+  auto t0 = std::chrono::steady_clock::now();
   // Node coordinates, for backends that build rigid-body modes (before the matrix): all nodes, or
   // a share's rows (its own particles, and the plate on the last rank).
   const int own = share ? s.share.n_owned : n;
@@ -140,7 +144,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   for (int a = 0; a < own; ++a) xyz_.segment<3>(3 * a) = s.p.x[std::size_t(a)];
   if (plate_here) xyz_.tail(3) = Vec3(0.5 * s.box.lx, 0.5 * s.box.ly, s.box.top_z);
   solver_->set_coordinates(xyz_);
-  if (solver_->uses_operator()) solver_->set_operator(&op);
+  if (solver_->uses_operator()) solver_->set_operator(&asm_.contact_operator());
   solver_->set_matrix(K);
   if (ctl_.ordering_skin > 0)  // the pairs that may bond soon, for orderings that should outlive new contacts
     solver_->set_ordering_hint(
@@ -181,6 +185,14 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
   else remove_null_modes(ns_, n, V);
   rec.t_solve = seconds_since(t0);
 
+  check_equilibrium(s, V, fmax, sr, rec);
+  return rec;
+}
+
+void QuasiStaticSinterer::check_equilibrium(const Sample& s, const Eigen::VectorXd& V, double fmax,
+                                            const SolveReport& sr, StepRecord& rec) {
+  const bool share = s.share.active;
+  const CsrMatrix& K = asm_.matrix();
   // Force equilibrium of the unpinned system: r = F − K V (of the rows held here).
   if (share) {  // from the contacts' blocks, on the operator's local vector of V
     share_product(asm_.contact_operator(), s, V, xo_, yo_);
@@ -197,9 +209,10 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     op.multiply(x, yo_.data(), false);
     r_ = F_unpinned_.segment(K.row0, K.rows()) - yo_.head(K.rows());
   } else {
-    swap_entries(K, pinned_entries_);  // the unpinned K, then pinned again
-    K.multiply(V, r_);
-    swap_entries(K, pinned_entries_);
+    CsrMatrix& Km = asm_.matrix();
+    swap_entries(Km, pinned_entries_);  // the unpinned K, then pinned again
+    Km.multiply(V, r_);
+    swap_entries(Km, pinned_entries_);
     r_ = F_unpinned_.segment(K.row0, K.rows()) - r_;
   }
   long worst = 0;
@@ -215,7 +228,6 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     if (const std::int64_t id = particle_id(s, worst / 3); id >= 0) ids.push_back(id);
     throw NumericalFault(FaultKind::Equilibrium, s.step + 1, ids, -1, os.str(), long(worst));
   }
-  return rec;
 }
 
 namespace {
@@ -281,7 +293,7 @@ StepRecord QuasiStaticSinterer::advance(Sample& s, ContactNetwork& net, double d
     const int formed_at_start = rec.new_contacts;
     dt = solve_with_retries(s, net, dt, V_half_, rec, ratio, [&](double d) {
       half_ = s;
-      move_geometry(half_, net, V_, 0.5 * d, a2_half_, h_half_);
+      move_geometry(half_, net, law_, V_, 0.5 * d, a2_half_, h_half_);
       if (ctl_.midstep_contacts) {  // contacts that touch at mid-step act over the whole step
         net.truncate(n_start);      // (those of a rejected, longer attempt are dropped)
         rec.new_contacts = formed_at_start + update_contacts(half_, net);
@@ -295,20 +307,20 @@ StepRecord QuasiStaticSinterer::advance(Sample& s, ContactNetwork& net, double d
     dt = fixed ? ctl_.fixed_dt : dt_next_;
     if (dt <= 0) {
       accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
-      dt = accuracy_dt(s, net, V_, ctl_, 0.0, group_);
+      dt = accuracy_dt(s, net, law_, V_, ctl_, 0.0, group_);
     }
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
     dt = solve_with_retries(s, net, dt, V_, rec, ratio,
                             [&](double d) { accumulate(rec, solve_at(s, net, net.a2, V_, d)); });
   } else {
     accumulate(rec, solve_at(s, net, net.a2, V_, 0.0));
-    dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, V_, ctl_, dt_next_, group_);
+    dt = fixed ? ctl_.fixed_dt : accuracy_dt(s, net, law_, V_, ctl_, dt_next_, group_);
     if (dt_cap > 0) dt = std::min(dt, dt_cap);
   }
   const Eigen::VectorXd* Vuse = &V_;
   if (ctl_.integrator != Integrator::Euler) {  // midpoint, or the first step of lagged midpoint
     half_ = s;
-    move_geometry(half_, net, V_, 0.5 * dt, a2_half_, h_half_);
+    move_geometry(half_, net, law_, V_, 0.5 * dt, a2_half_, h_half_);
     V_half_ = V_;
     if (ctl_.midstep_contacts) rec.new_contacts += update_contacts(half_, net);
     // Corrector at the mid-step geometry; local-exact keeps the step-averaged bond of the start.
@@ -325,7 +337,7 @@ StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, cons
   x_before_ = s.p.x;
   const double top_before = s.box.top_z;
   try {
-    move_geometry(s, net, V, dt, a2_new_, h_new_);
+    move_geometry(s, net, law_, V, dt, a2_new_, h_new_);
     if (fault_.at(step) && fault_.what == FaultInjection::What::LeaveDomain && !s.p.x.empty())
       s.p.x[s.p.size() / 2].z() += 10.0 * std::max(s.box.top_z, s.box.lx);
     if (fault_.at(step) && fault_.what == FaultInjection::What::NegativeBond)

@@ -77,6 +77,14 @@ class QuasiStaticSinterer final : public SinteringStepper {
   void refresh_ghosts_if_moved(Sample& s, ContactNetwork& net);
   /// The group a check or a step-control limit of s runs over: group_ for a share, else none.
   ProcessGroup state_group(const Sample& s) const { return share_group(s, group_); }
+  /// Assembles K and F for bond radii squared a2 (m²) over a step dt_bond (s) with the run's law,
+  /// handles the null space and checks that every particle is held; returns the largest sintering
+  /// force (N, over the group).
+  double assemble_system(const Sample& s, const ContactNetwork& net, const std::vector<double>& a2, double dt_bond,
+                         StepRecord& rec);
+  /// Checks the force equilibrium of the unpinned system for velocities V (throws NumericalFault).
+  void check_equilibrium(const Sample& s, const Eigen::VectorXd& V, double fmax, const SolveReport& sr,
+                         StepRecord& rec);
   /// The step proper (step() adds the clean-up after a fault).
   StepRecord advance(Sample& s, ContactNetwork& net, double dt_cap);
   /// Moves s by dt·V, updates bonds, clock and the next step proposal; checks the new state and

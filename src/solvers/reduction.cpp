@@ -10,8 +10,6 @@
 
 #include "assembly/cell_list.hpp"
 #include "assembly/null_space.hpp"
-#include "core/union_find.hpp"
-#include "parallel/share_clusters.hpp"
 #include "core/error.hpp"
 
 namespace sinter {
@@ -19,20 +17,6 @@ namespace sinter {
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// The bonded clusters (core/union_find.hpp).
-using Clusters = UnionFind;
-
-/// Unites the particles of every intact bond and counts each particle's intact bonds.
-template <class Bonds>
-void unite_intact(const Bonds& bonds, Clusters& cl, std::vector<int>& degree) {
-  for (const auto& b : bonds)
-    if (!b.broken) {
-      cl.unite(b.i, b.j);
-      ++degree[std::size_t(b.i)];
-      ++degree[std::size_t(b.j)];
-    }
 }
 }  // namespace
 
@@ -93,7 +77,7 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
       e_min = std::min(e_min, p.youngs_modulus);
     }
     b.law = law;
-    b.e_star = hertz_modulus(mats.items[mi].elastic, mats.items[mj].elastic);
+    b.hertz = HertzLaw(hertz_modulus(mats.items[mi].elastic, mats.items[mj].elastic));
     bonds_.push_back(b);
   }
   e_min = group_.min(e_min);  // a share: the softest bond of the whole sample
@@ -126,100 +110,47 @@ void Reducer::zero_pinned_rows(Eigen::VectorXd& rows) const {
     if (d >= K.row0 && d < K.row0 + K.rows()) rows[d - K.row0] = 0.0;
 }
 
-void Reducer::refresh_ghosts_if_moved() {
-  if (!share_) return;
-  const int own = s_.share.n_owned;
-  double moved = 0.0;
-  for (int a = 0; a < own; ++a) moved = std::max(moved, (s_.p.x[std::size_t(a)] - x_fetched_[std::size_t(a)]).norm());
-  if (group_.max(moved) <= 0.5 * s_.max_radius()) return;
-  // The bonds' and contacts' ends as global nodes (their orientation matters), kept through the fetch.
-  const Share& sh = s_.share;
-  int n = int(s_.p.size());
-  std::vector<std::array<int, 2>> ends;
-  ContactNetwork net;  // every bond and contact, whose other ends the fetch keeps as ghosts
-  for (const Bond& b : bonds_) ends.push_back({sh.global_node(b.i, n), sh.global_node(b.j, n)});
-  for (const Contact& k : contacts_) ends.push_back({sh.global_node(k.i, n), sh.global_node(k.j, n)});
-  for (const Bond& b : bonds_) net.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
-  for (const Contact& k : contacts_) net.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
-  // Per-particle state that travels with the ghosts: the radius before reduction, the predictor.
-  Eigen::VectorXd r0(3 * (n + 1)), dx;
-  r0.setZero();
-  for (int a = 0; a < n; ++a) r0[3 * a] = r0_[std::size_t(a)];
-  if (!last_dx_.empty()) {
-    dx.resize(3 * (n + 1));
-    dx.tail(3).setZero();
-    for (int a = 0; a < n; ++a) dx.segment<3>(3 * a) = last_dx_[std::size_t(a)];
+double Reducer::contact_entry(const std::vector<Vec3>& x, std::size_t c, ContactBlock* blk) const {
+  const std::size_t nb = bonds_.size();
+  const std::vector<double>& r = s_.p.radius;
+  if (blk) {
+    blk->C.setZero();
+    blk->f.setZero();
   }
-  refresh_ghosts(s_, net, group_, ghost_halo(s_), {&r0, &dx});
-  n = int(s_.p.size());
-  r0_.resize(std::size_t(n));
-  reducing_.resize(std::size_t(n));
-  for (int a = 0; a < n; ++a) {
-    r0_[std::size_t(a)] = r0[3 * a];
-    reducing_[std::size_t(a)] = s_.p.material[std::size_t(a)] == set_.material;
+  // A Hertz contact of pair (i, j) at contact distance D (m).
+  auto hertz = [&](int i, int j, double D, const HertzLaw& law) {
+    if (loose_[std::size_t(i)] || loose_[std::size_t(j)]) return 0.0;  // loose particles do not push (docs)
+    const Vec3 d = x[std::size_t(j)] - x[std::size_t(i)];
+    const double l = d.norm();
+    ContactInput in;
+    in.h = D - l;
+    if (in.h <= 0.0) return 0.0;
+    const double ri = r[std::size_t(i)], rj = r[std::size_t(j)];
+    in.r_star = ri * rj / (ri + rj);
+    in.n = d / l;
+    const ContactResponse cr = law.respond(in);
+    if (blk) *blk = ContactBlock{cr.C, cr.f};
+    return cr.energy;
+  };
+  if (c < nb) {
+    const Bond& b = bonds_[c];
+    if (b.broken) return hertz(b.i, b.j, rest_length(b), b.hertz);
+    ElasticBondInput in;
+    in.a = bond_radius(b);
+    in.length = rest_length(b);
+    in.n0 = b.n0;
+    in.d = x[std::size_t(b.j)] - x[std::size_t(b.i)];
+    const ContactResponse cr = laws_[std::size_t(b.law)].respond(in);
+    if (blk) *blk = ContactBlock{cr.C, cr.f};
+    return cr.energy;
   }
-  if (!last_dx_.empty()) {
-    last_dx_.resize(std::size_t(n));
-    for (int a = 0; a < n; ++a) last_dx_[std::size_t(a)] = dx.segment<3>(3 * a);
-  }
-  id_ = s_.p.id;
-  std::size_t e = 0;
-  for (Bond& b : bonds_) {
-    b.i = sh.local_of(ends[e][0], n);
-    b.j = sh.local_of(ends[e++][1], n);
-  }
-  for (Contact& k : contacts_) {
-    k.i = sh.local_of(ends[e][0], n);
-    k.j = sh.local_of(ends[e++][1], n);
-  }
-  active_.clear();
-  for (const Bond& b : bonds_) active_.add(ContactKind::Pair, b.i, b.j, 0.0, 0.0);
-  for (const Contact& k : contacts_) active_.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
-  asm_.invalidate();
-  update_pins();
-  x_fetched_.assign(s_.p.x.begin(), s_.p.x.begin() + own);
-  ++ghost_refreshes_;
+  const Contact& k = contacts_[c - nb];
+  return hertz(k.i, k.j, r[std::size_t(k.i)] + r[std::size_t(k.j)], k.hertz);
 }
 
 double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R) {
-  const std::size_t nb = bonds_.size();
-  const std::vector<double>& r = s_.p.radius;
   double W = 0.0;
-  // Hertz contact of pair (i, j) at contact distance D (m): energy, and optionally its block.
-  auto hertz = [&](int i, int j, double D, double e_star, ContactBlock* blk) {
-    if (loose_[std::size_t(i)] || loose_[std::size_t(j)]) return 0.0;  // loose particles do not push (docs)
-    const Vec3 d = x[std::size_t(j)] - x[std::size_t(i)];
-    const double l = d.norm(), h = D - l;
-    if (h <= 0.0) return 0.0;
-    const double ri = r[std::size_t(i)], rj = r[std::size_t(j)];
-    const HertzResponse hz = hertz_contact(e_star, ri * rj / (ri + rj), h);
-    if (blk) {
-      const Vec3 n = d / l;
-      blk->C = hz.stiffness * (n * n.transpose());  // the compressive geometric term −F/ℓ (I − nnᵀ) is left out
-      blk->f = -hz.force * n;                        // pushes i away from j
-    }
-    return hz.energy;
-  };
-  auto entry = [&](std::size_t c, ContactBlock* blk) -> double {
-    if (blk) {
-      blk->C.setZero();
-      blk->f.setZero();
-    }
-    if (c < nb) {
-      const Bond& b = bonds_[c];
-      if (b.broken)
-        return hertz(b.i, b.j, rest_length(b), b.e_star, blk);
-      const BondResponse br = laws_[std::size_t(b.law)].respond(bond_radius(b), rest_length(b), b.n0,
-                                                                 x[std::size_t(b.j)] - x[std::size_t(b.i)]);
-      if (blk) {
-        blk->C = br.stiffness;
-        blk->f = -br.force_on_j;
-      }
-      return br.energy;
-    }
-    const Contact& k = contacts_[c - nb];
-    return hertz(k.i, k.j, r[std::size_t(k.i)] + r[std::size_t(k.j)], k.e_star, blk);
-  };
+  const auto entry = [&](std::size_t c, ContactBlock* blk) { return contact_entry(x, c, blk); };
   // On several processes each contact's energy is counted by one rank (counts_here: the owner of its
   // particle i, or for a share of the one with the lower global node; the assembly evaluates a
   // contact between two ranks on both), and the parts are summed.
@@ -245,98 +176,67 @@ double Reducer::evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::Vecto
   return group_.sum(W);
 }
 
-void Reducer::update_pins() {
-  if (share_) return update_pins_share();
-  const int n = int(s_.p.size());
-  Clusters cl(n);
-  std::vector<int> degree(std::size_t(n), 0);
-  unite_intact(bonds_, cl, degree);
-  loose_.assign(std::size_t(n), 0);
-  std::vector<int> size(std::size_t(n), 0), anchor(std::size_t(n), -1);
-  for (int k = 0; k < n; ++k) {
-    if (degree[std::size_t(k)] == 0) {
-      loose_[std::size_t(k)] = 1;
-      continue;
-    }
-    const int root = cl.find(k);
-    ++size[std::size_t(root)];
-    int& a = anchor[std::size_t(root)];
-    if (a < 0 || id_[std::size_t(k)] < id_[std::size_t(a)]) a = k;  // lowest global id: stable across renumbering
+bool Reducer::newton_direction(IncrementRecord& rec, double eta) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n = s_.p.size();
+  const CsrMatrix& K = asm_.matrix();
+  solver_->set_rtol(eta);
+  // Node coordinates (rigid-body modes for AMG), the plate node last: all nodes, or a share's rows
+  // (its own particles, and the plate on the last rank).
+  const std::size_t own = share_ ? std::size_t(s_.share.n_owned) : n;
+  const bool plate_here = !share_ || K.rows() > 3 * Eigen::Index(own);
+  xyz_.resize(share_ ? K.rows() : 3 * Eigen::Index(n + 1));
+  for (std::size_t k = 0; k < own; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
+  if (plate_here) xyz_.tail(3).setZero();
+  solver_->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
+  solver_->set_matrix(asm_.matrix());
+  if (!share_)
+    solver_->set_ordering_hint(
+        [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
+  dx_.setZero(share_ ? 3 * Eigen::Index(n + 1) : R_.size());
+  dxo_.setZero(share_ ? R_.size() : 0);
+  SolveReport sr;
+  try {
+    sr = solver_->solve(R_, share_ ? dxo_ : dx_);
+  } catch (const NumericalError& e) {
+    solver_->set_ordering_hint(nullptr);
+    rec.t_solve += seconds_since(t0);
+    last_failure_ = e.what();
+    if (auto* f = dynamic_cast<const NumericalFault*>(&e); f && f->dof >= 0)
+      last_failure_ += " (unknown " + std::to_string(f->dof) + ": " + describe_dof(s_, f->dof) + ")";
+    return false;  // e.g. a tangent that is not positive definite: cut the increment back
   }
-  pinned_.clear();
-  long clusters = 0;
-  largest_ = 0;
-  for (int k = 0; k < n; ++k) {
-    if (loose_[std::size_t(k)] || anchor[std::size_t(cl.find(k))] == k)
-      for (int c = 0; c < 3; ++c) pinned_.push_back(3 * k + c);
-    if (size[std::size_t(k)] > 0) {
-      ++clusters;
-      largest_ = std::max<long>(largest_, size[std::size_t(k)]);
-    }
+  solver_->set_ordering_hint(nullptr);
+  if (share_) {  // the rank's own displacements, then its ghosts' from their owners
+    zero_pinned_rows(dxo_);
+    dx_.head(3 * Eigen::Index(own)) = dxo_.head(3 * Eigen::Index(own));
+    if (plate_here) dx_.tail(3) = dxo_.tail(3);
+    ghosts_.prepare(s_, group_);
+    ghosts_.fill(dx_, group_);
   }
-  for (int c = 0; c < 3; ++c) pinned_.push_back(3 * n + c);  // the (absent) plate node of the assembler
-  detached_ = clusters > 0 ? clusters - 1 : 0;
-  pinned_local_ = pinned_;
+  if (sr.factorized) ++rec.factorizations;
+  rec.t_solve += seconds_since(t0);
+  return true;
 }
 
-void Reducer::update_pins_share() {
-  const Share& sh = s_.share;
-  const int n = int(s_.p.size()), n_own = sh.n_owned, N = sh.n_global;
-  Clusters cl(n);
-  std::vector<int> degree(std::size_t(n), 0);
-  unite_intact(bonds_, cl, degree);
-  // Loose: no intact bond; an own particle's bonds are all here, a ghost's flag comes from its owner.
-  const Owners by_node{group_, N + 1};
-  loose_.assign(std::size_t(n), 0);
-  std::vector<long> own_loose(static_cast<std::size_t>(n_own), 0L);
-  for (int a = 0; a < n_own; ++a) own_loose[std::size_t(a)] = loose_[std::size_t(a)] = degree[std::size_t(a)] == 0;
-  const std::vector<long> ghost_loose = ghost_values(s_, own_loose, by_node, group_);
-  for (int a = n_own; a < n; ++a) loose_[std::size_t(a)] = ghost_loose[std::size_t(a - n_own)] != 0;
-  // The bonded clusters, joined across the ranks, labelled by their lowest global id (the anchor, as
-  // on one process).
-  std::vector<long> key(id_.begin(), id_.end());
-  const std::vector<long> label = agree_labels(cl, s_, {}, by_node, group_, &key);
-  pinned_.clear();
-  pinned_local_.clear();
-  std::vector<long> anchors;  // the labels of the clusters anchored at an own particle
-  for (int a = 0; a < n; ++a) {
-    const bool anchor = !loose_[std::size_t(a)] && label[std::size_t(a)] == id_[std::size_t(a)];
-    if (!loose_[std::size_t(a)] && !anchor) continue;
-    const int g = sh.global_node(a, n);
-    for (int c = 0; c < 3; ++c) {
-      pinned_.push_back(3 * g + c);
-      pinned_local_.push_back(3 * a + c);
+bool Reducer::line_search(double W, double slope, double& alpha) {
+  const std::size_t n = s_.p.size();
+  const double noise = 1e-12 * std::abs(W) + 1e-300;
+  bool accepted = false;
+  for (int ls = 0; ls <= set_.newton.max_line_search; ++ls, alpha *= 0.5) {
+    for (std::size_t k = 0; k < n; ++k) trial_[k] = s_.p.x[k] + alpha * dx_.segment<3>(3 * Eigen::Index(k));
+    if (evaluate(trial_, false, nullptr) <= W + 1e-4 * alpha * slope + noise) {
+      accepted = true;
+      break;
     }
-    if (anchor && a < n_own) anchors.push_back(label[std::size_t(a)]);
   }
-  std::sort(anchors.begin(), anchors.end());
-  // Cluster sizes: each rank's own particles per label, summed by the label's keeper (id mod P).
-  std::map<long, double> mine;
-  for (int a = 0; a < n_own; ++a)
-    if (!loose_[std::size_t(a)]) mine[label[std::size_t(a)]] += 1.0;
-  std::vector<long> labels;
-  std::vector<std::array<double, 1>> counts;
-  for (const auto& [l, c] : mine) {
-    labels.push_back(l);
-    counts.push_back({c});
+  if (!accepted) {
+    last_failure_ = "the line search found no decrease of the energy in " +
+                    std::to_string(set_.newton.max_line_search + 1) + " halvings";
+    return false;
   }
-  const Owners by_id{group_, N + 1, true};
-  const auto totals = total_by_owner<1>(labels, counts, by_id, group_);
-  long clusters = 0, largest = 0;
-  for (std::size_t k = 0; k < labels.size(); ++k)
-    if (std::binary_search(anchors.begin(), anchors.end(), labels[k])) {
-      ++clusters;
-      largest = std::max(largest, long(totals[k][0]));
-    }
-  clusters = group_.sum(clusters);
-  largest_ = long(group_.max(double(largest)));
-  detached_ = clusters > 0 ? clusters - 1 : 0;
-  for (int c = 0; c < 3; ++c) {
-    pinned_.push_back(3 * N + c);  // the (absent) plate node of the assembler
-    pinned_local_.push_back(3 * n + c);
-  }
-  std::sort(pinned_.begin(), pinned_.end());
-  std::sort(pinned_local_.begin(), pinned_local_.end());
+  s_.p.x.swap(trial_);
+  return true;
 }
 
 bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
@@ -381,42 +281,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       if (floor > 0.1) e = std::max(e, floor);
       eta = std::clamp(e, set_.linear_rtol, set_.linear_rtol_max);
     }
-    t0 = std::chrono::steady_clock::now();
-    solver_->set_rtol(eta);
-    // Node coordinates (rigid-body modes for AMG), the plate node last: all nodes, or a share's rows
-    // (its own particles, and the plate on the last rank).
-    const std::size_t own = share_ ? std::size_t(s_.share.n_owned) : n;
-    const bool plate_here = !share_ || K.rows() > 3 * Eigen::Index(own);
-    xyz_.resize(share_ ? K.rows() : 3 * Eigen::Index(n + 1));
-    for (std::size_t k = 0; k < own; ++k) xyz_.segment<3>(3 * Eigen::Index(k)) = s_.p.x[k];
-    if (plate_here) xyz_.tail(3).setZero();
-    solver_->set_coordinates(xyz_);  // before the matrix: the backend builds its near-null space there
-    solver_->set_matrix(asm_.matrix());
-    if (!share_)
-      solver_->set_ordering_hint(
-          [this](std::vector<std::pair<int, int>>& e) { near_pairs(s_, 0.05 * mean_radius_, e); });
-    dx_.setZero(share_ ? 3 * Eigen::Index(n + 1) : R_.size());
-    dxo_.setZero(share_ ? R_.size() : 0);
-    SolveReport sr;
-    try {
-      sr = solver_->solve(R_, share_ ? dxo_ : dx_);
-    } catch (const NumericalError& e) {
-      solver_->set_ordering_hint(nullptr);
-      rec.t_solve += seconds_since(t0);
-      last_failure_ = e.what();
-      if (auto* f = dynamic_cast<const NumericalFault*>(&e); f && f->dof >= 0)
-        last_failure_ += " (unknown " + std::to_string(f->dof) + ": " + describe_dof(s_, f->dof) + ")";
-      return false;  // e.g. a tangent that is not positive definite: cut the increment back
-    }
-    solver_->set_ordering_hint(nullptr);
-    if (share_) {  // the rank's own displacements, then its ghosts' from their owners
-      zero_pinned_rows(dxo_);
-      dx_.head(3 * Eigen::Index(own)) = dxo_.head(3 * Eigen::Index(own));
-      if (plate_here) dx_.tail(3) = dxo_.tail(3);
-      ghosts_.prepare(s_, group_);
-      ghosts_.fill(dx_, group_);
-    }
-    rec.t_solve += seconds_since(t0);
+    if (!newton_direction(rec, eta)) return false;
     if (fault_.at(increment_) && fault_.what == FaultInjection::What::NanVelocity)
       dx_[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
     check_on_every_rank(share_ ? group_ : ProcessGroup(), increment_,
@@ -424,7 +289,6 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     // An inexact solve with a preconditioner that couples the pinned dofs (AMG) leaves small values
     // there; held particles must not move.
     for (int d : pinned_local_) dx_[d] = 0.0;
-    if (sr.factorized) ++rec.factorizations;
     ++rec.newton_iterations;
     // Backtracking line search on the energy (Armijo); W can only be compared to its rounding level.
     const double slope = -group_.sum(R_.dot(share_ ? dxo_ : dx_));  // dW/dα at α = 0
@@ -432,22 +296,8 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       last_failure_ = "the Newton direction is not a descent direction (dW/dalpha = " + std::to_string(slope) + ")";
       return false;
     }
-    const double noise = 1e-12 * std::abs(W) + 1e-300;
     double alpha = 1.0;
-    bool accepted = false;
-    for (int ls = 0; ls <= set_.newton.max_line_search; ++ls, alpha *= 0.5) {
-      for (std::size_t k = 0; k < n; ++k) trial_[k] = s_.p.x[k] + alpha * dx_.segment<3>(3 * Eigen::Index(k));
-      if (evaluate(trial_, false, nullptr) <= W + 1e-4 * alpha * slope + noise) {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
-      last_failure_ = "the line search found no decrease of the energy in " +
-                      std::to_string(set_.newton.max_line_search + 1) + " halvings";
-      return false;
-    }
-    s_.p.x.swap(trial_);
+    if (!line_search(W, slope, alpha)) return false;
     if (set_.adaptive_rtol) {  // the linear model's residual after the step alpha dx: (1 − alpha) R + alpha (R − K dx)
       if (share_) {  // K dx on the rows from the contacts' blocks (unpinned; the pinned rows set to 0)
         share_product(asm_.contact_operator(), s_, dx_, xo_, yo_);
@@ -505,8 +355,8 @@ int Reducer::detect_contacts(double& seconds) {
     long mine = 0;
     for (const auto& [i, j] : found) {
       contacts_.push_back(Contact{i, j, -1,
-                                  hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
-                                                mat_params_[std::size_t(s_.p.material[std::size_t(j)])])});
+                                  HertzLaw(hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
+                                                         mat_params_[std::size_t(s_.p.material[std::size_t(j)])]))});
       active_.add(ContactKind::Pair, i, j, 0.0, 0.0);
       mine += counts_here(i, j) ? 1 : 0;
     }
@@ -526,8 +376,8 @@ int Reducer::detect_contacts(double& seconds) {
   for (std::size_t q = 0; 2 * q < found.size(); ++q) {
     const int i = int(found[2 * q]), j = int(found[2 * q + 1]);
     Contact k{i, j, -1,
-              hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
-                            mat_params_[std::size_t(s_.p.material[std::size_t(j)])])};
+              HertzLaw(hertz_modulus(mat_params_[std::size_t(s_.p.material[std::size_t(i)])],
+                                     mat_params_[std::size_t(s_.p.material[std::size_t(j)])]))};
     contacts_.push_back(k);
     active_.add(ContactKind::Pair, k.i, k.j, 0.0, 0.0);
   }
@@ -648,65 +498,6 @@ double Reducer::residual_force() {
   evaluate(s_.p.x, true, &R_);
   zero_pinned_rows(R_);
   return group_.max(R_.lpNorm<Eigen::Infinity>());
-}
-
-ContactNetwork Reducer::network() const {
-  ContactNetwork out;
-  const auto& x = s_.p.x;
-  const auto& r = s_.p.radius;
-  auto overlap = [&](int i, int j) { return r[std::size_t(i)] + r[std::size_t(j)] - (x[std::size_t(j)] - x[std::size_t(i)]).norm(); };
-  auto r_star = [&](int i, int j) { return r[std::size_t(i)] * r[std::size_t(j)] / (r[std::size_t(i)] + r[std::size_t(j)]); };
-  for (const Bond& b : bonds_) {
-    if (!b.broken) {
-      const double a = bond_radius(b);
-      out.add(ContactKind::Pair, b.i, b.j, a * a, overlap(b.i, b.j));
-      continue;
-    }
-    const double h = rest_length(b) - (x[std::size_t(b.j)] - x[std::size_t(b.i)]).norm();
-    if (h > 0 && !loose_[std::size_t(b.i)] && !loose_[std::size_t(b.j)])
-      out.add(ContactKind::Pair, b.i, b.j, r_star(b.i, b.j) * h, overlap(b.i, b.j));
-  }
-  for (const Contact& k : contacts_) {
-    const double h = overlap(k.i, k.j);
-    if (h > 0) out.add(ContactKind::Pair, k.i, k.j, r_star(k.i, k.j) * h, h);
-  }
-  return out;
-}
-
-ReductionCounts Reducer::counts() const {
-  ReductionCounts c;
-  if (share_) {  // the whole sample's: each bond and contact counted by one rank, each particle by its owner
-    const ContactNetwork net = network();
-    std::vector<long> v(5, 0);
-    for (const Bond& b : bonds_)
-      if (counts_here(b.i, b.j)) ++v[b.broken ? 1 : 0];
-    for (const Contact& k : contacts_) v[2] += counts_here(k.i, k.j);
-    for (std::size_t q = 0; q < net.size(); ++q) v[3] += counts_here(net.i[q], net.j[q]);
-    if (!loose_.empty()) v[4] = std::count(loose_.begin(), loose_.begin() + s_.share.n_owned, char(1));
-    group_.sum_in_place(v);
-    c.bonds = v[0];
-    c.bonds_broken = v[1];
-    c.contacts = v[2];
-    c.touching = v[3] - c.bonds;
-    c.loose = v[4];
-    c.detached_clusters = detached_;
-    c.largest_cluster = largest_;
-    return c;
-  }
-  for (const Bond& b : bonds_) {
-    if (!b.broken) {
-      ++c.bonds;
-      continue;
-    }
-    ++c.bonds_broken;
-  }
-  c.contacts = long(contacts_.size());
-  const ContactNetwork net = network();
-  c.touching = long(net.size()) - c.bonds;
-  c.loose = std::count(loose_.begin(), loose_.end(), char(1));
-  c.detached_clusters = detached_;
-  c.largest_cluster = largest_;
-  return c;
 }
 
 }  // namespace sinter

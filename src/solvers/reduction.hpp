@@ -15,40 +15,10 @@
 #include "models/materials.hpp"
 #include "parallel/partition.hpp"
 #include "solvers/linear_solver.hpp"
+#include "solvers/reduction_settings.hpp"
 #include "solvers/state_check.hpp"
 
 namespace sinter {
-
-/// Settings of the Newton solve of one increment.
-struct NewtonSettings {
-  /// Converged when max |residual force| ≤ tolerance · E_min r̄² (E_min: the softest bond modulus,
-  /// r̄: mean radius); the displacement error is then about tolerance · r̄.
-  double tolerance = 1e-8;
-  int max_iterations = 25;       ///< Newton iterations per equilibrium solve before a cut-back
-  int max_line_search = 30;      ///< step halvings of the energy line search
-};
-
-/// Settings of the reduction stage (the [reduction] table of the case file).
-struct ReductionSettings {
-  int material = -1;             ///< index of the reducing material (NiO) in the run's MaterialTable
-  int product = -1;              ///< material the reduced particles become (Ni), −1 = keep the material
-  double volume_loss = 0.41;     ///< target ΔV: relative volume loss of each reducing particle
-  int increments = 20;           ///< equal steps of ΔV to the target
-  std::vector<double> records;   ///< ΔV at which snapshots are written (always includes the target)
-  int max_cutbacks = 10;         ///< successive halvings of a sub-increment before the stage gives up
-  int max_rounds = 200;          ///< break/contact rounds per increment
-  NewtonSettings newton;
-  std::vector<int> from_stops;   ///< `sinter run`: sintering stops (1-based) to reduce from; empty = none
-  /// Relative residual of each Newton linear solve (inexact Newton): iterative backends and the
-  /// lagged CHOLMOD factor stop there; the Newton tolerance still bounds the force residual.
-  double linear_rtol = 1e-2;
-  /// Adaptive forcing (Eisenstat & Walker 1996, choice 1): each solve's relative residual follows how
-  /// well the last linear model predicted the new residual, between linear_rtol and linear_rtol_max;
-  /// false: every solve to linear_rtol.
-  bool adaptive_rtol = true;
-  double linear_rtol_max = 0.5;
-  bool cholmod_lagged = true;    ///< CHOLMOD: reuse a factor as CG preconditioner across Newton iterations
-};
 
 /// What one increment did.
 struct IncrementRecord {
@@ -140,13 +110,13 @@ class Reducer {
     double ci, cj;    // distances from the centres to the neck plane at the start, m
     Vec3 n0;          // axis at the start (unit, i → j)
     int law;          // index into laws_
-    double e_star;    // Hertz modulus of the pair once the bond is broken, Pa
+    HertzLaw hertz;   // the pair's contact once the bond is broken
     bool broken = false;
   };
   struct Contact {
     int i, j;
     int bond;         // the broken bond this contact replaces (its rest length is the contact distance), −1: none
-    double e_star;    // Pa
+    HertzLaw hertz;
   };
   struct Saved {      // state at the start of an increment (for cut-backs)
     std::vector<Vec3> x;
@@ -160,6 +130,14 @@ class Reducer {
   double bond_radius(const Bond& b) const { return b.a0 * std::min(factor(b.i), factor(b.j)); }
   // Newton on the current bond and contact set; false if it did not converge (or a solve failed).
   bool equilibrate(IncrementRecord& rec, double tolerance);
+  // Solves K dx = R_ for the Newton direction dx_ (dxo_ on a share) to relative residual eta;
+  // false (last_failure_ set) when the solve fails.
+  bool newton_direction(IncrementRecord& rec, double eta);
+  // Backtracking (Armijo) line search from energy W along dx_ with slope dW/dα; on success the
+  // positions are the accepted trial and alpha its step.
+  bool line_search(double W, double slope, double& alpha);
+  // Energy (J) of contact c of active_ at positions x, and with blk its block and force.
+  double contact_entry(const std::vector<Vec3>& x, std::size_t c, ContactBlock* blk) const;
   static constexpr double kRoundTolerance = 1e-4;  // of the rounds that find bonds to break (see advance_to)
   // Energy (J) at positions x, and with grad=true the residual R = −∇W and tangent into the assembler.
   double evaluate(const std::vector<Vec3>& x, bool assemble, Eigen::VectorXd* R);

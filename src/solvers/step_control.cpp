@@ -52,18 +52,13 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
                         double* bond_ratio, const ProcessGroup& group) {
   const int n = int(s.p.size());
   double worst = 0.0;
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    const bool plane = net.kind[c] != ContactKind::Pair;
-    const SinteringLaw& law = law_of(laws, s, net, c);
-    // Force error of the step-averaged viscosity against the viscosity at mid-step on the actual
-    // path, relative to the sintering force: |c_eff − c_n(a²_mid)| |dh/dt| / f_s.
-    const double rate = indentation_rate(net, c, g, V, n);
-    const double du_act = rate > 0 ? 4.0 * g.r_star * rate * dt : 0.0;
-    const SinteringContactTerms used = law.evaluate_over_step(net.a2[c], g.r_star, plane, dt);
-    const SinteringContactTerms mid = law.evaluate(net.a2[c] + 0.5 * du_act, g.r_star, plane);
-    worst = std::max(worst, std::abs(used.c_n - mid.c_n) * std::abs(rate) / (ctl.max_dh * used.f_s));
-  }
+  laws.visit([&](const auto& table) {
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const ContactGeometry g = contact_geometry(s, net, c);
+      const double rate = indentation_rate(net, c, g, V, n);
+      worst = std::max(worst, law_of(table, s, net, c).step_error(law_input(net, c, g, net.a2[c], dt), rate, ctl.max_dh));
+    }
+  });
   double disp = max_speed(s, net, V, ctl.displacement) * dt / (ctl.max_displacement * s.mean_radius());
   if (s.share.active) {
     worst = group.max(worst);
@@ -74,18 +69,20 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
   return std::max(worst, disp);
 }
 
-double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, const StepControl& ctl,
-                   double dt_cap_growth, const ProcessGroup& group) {
+double accuracy_dt(const Sample& s, const ContactNetwork& net, const SinteringLaws& laws, const Eigen::VectorXd& V,
+                   const StepControl& ctl, double dt_cap_growth, const ProcessGroup& group) {
   const int n = int(s.p.size());
   double dt = std::numeric_limits<double>::infinity();
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    const double rate = std::abs(indentation_rate(net, c, g, V, n));
-    // Relative change of the bond (a², E4) per step: |Δh| ≤ max_dh · a²/(4R*), which for a Coble
-    // contact (a² = 4R*h) is |Δh| ≤ max_dh · h.
-    const double scale = std::max(net.a2[c] / (4.0 * g.r_star), ctl.h_floor * g.r_star);
-    if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
-  }
+  laws.visit([&](const auto& table) {
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const ContactGeometry g = contact_geometry(s, net, c);
+      const double rate = std::abs(indentation_rate(net, c, g, V, n));
+      // Relative change of the contact's state per step: |Δh| ≤ max_dh · the law's indentation scale
+      // (a Coble bond, a² = 4R*h: |Δh| ≤ max_dh · h).
+      const double scale = law_of(table, s, net, c).indentation_scale(law_input(net, c, g, net.a2[c], 0.0), ctl.h_floor);
+      if (rate > 0) dt = std::min(dt, ctl.max_dh * scale / rate);
+    }
+  });
   double vmax = max_speed(s, net, V, ctl.displacement);
   if (s.share.active) {
     dt = group.min(dt);
@@ -99,18 +96,20 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const Eigen::Vect
   return dt;
 }
 
-void move_geometry(Sample& s, const ContactNetwork& net, const Eigen::VectorXd& V, double dt,
-                   std::vector<double>& a2, std::vector<double>& h) {
+void move_geometry(Sample& s, const ContactNetwork& net, const SinteringLaws& laws, const Eigen::VectorXd& V,
+                   double dt, std::vector<double>& a2, std::vector<double>& h) {
   const int n = int(s.p.size());
   for (int a = 0; a < n; ++a) s.p.x[a] += dt * V.segment<3>(3 * a);
   s.box.top_z += dt * V[3 * n + 2];
   resize_growing(a2, net.size());
   resize_growing(h, net.size());
-  for (std::size_t c = 0; c < net.size(); ++c) {
-    const ContactGeometry g = contact_geometry(s, net, c);
-    a2[c] = coble_bond_radius2(net.a2[c], g.r_star, g.h - net.h[c]);
-    h[c] = g.h;
-  }
+  laws.visit([&](const auto& table) {
+    for (std::size_t c = 0; c < net.size(); ++c) {
+      const ContactGeometry g = contact_geometry(s, net, c);
+      a2[c] = law_of(table, s, net, c).grow(law_input(net, c, g, net.a2[c], dt), g.h - net.h[c]);
+      h[c] = g.h;
+    }
+  });
 }
 
 }  // namespace sinter
