@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "io/toml_reader.hpp"
+#include "models/law_registry.hpp"
 #include "solvers/petsc_solver.hpp"
 
 namespace fs = std::filesystem;
@@ -248,6 +249,9 @@ CaseSettings load_case(const std::string& path) {
   sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
   sp.eta_particle = positive(s, "eta", sp.eta_particle);
   sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
+  sp.law = s.choice("law", sp.law, sintering_law_keywords());
+  sp.viscosity = nonnegative(s, "viscosity", sp.viscosity);
+  try { SinteringLaws{sp}; } catch (const InputError& e) { s.fail("law", e.what()); }
   // Per material-pair parameters: [[sintering.pairs]] materials = ["A", "B"], then any of the keys above.
   for (auto& t : s.tables("pairs")) {
     const std::vector<std::string> names = t.strings("materials");
@@ -267,6 +271,8 @@ CaseSettings load_case(const std::string& path) {
     mp.p.gamma_s = positive(t, "gamma_s", sp.gamma_s);
     mp.p.eta_particle = positive(t, "eta", sp.eta_particle);
     mp.p.eta_plane = nonnegative(t, "eta_plane", sp.eta_plane);
+    mp.p.viscosity = nonnegative(t, "viscosity", sp.viscosity);
+    try { SinteringLaws{mp.p}; } catch (const InputError& e) { t.fail("materials", e.what()); }
     t.check_unknown();
     cs.pair_params.push_back(mp);
   }
