@@ -8,6 +8,7 @@
 
 #include "io/toml_reader.hpp"
 #include "io/solver_table.hpp"
+#include "models/law_registry.hpp"
 
 namespace fs = std::filesystem;
 
@@ -255,6 +256,8 @@ void parse_sintering_pairs(TomlSection& s, CaseSettings& cs) {
     mp.p.gamma_s = positive(t, "gamma_s", sp.gamma_s);
     mp.p.eta_particle = positive(t, "eta", sp.eta_particle);
     mp.p.eta_plane = nonnegative(t, "eta_plane", sp.eta_plane);
+    mp.p.viscosity = nonnegative(t, "viscosity", sp.viscosity);
+    try { SinteringLaws{mp.p}; } catch (const InputError& e) { t.fail("materials", e.what()); }
     t.check_unknown();
     cs.pair_params.push_back(mp);
   }
@@ -272,6 +275,9 @@ void parse_sintering(TomlSection& top, CaseSettings& cs) {
   sp.gamma_s = positive(s, "gamma_s", sp.gamma_s);
   sp.eta_particle = positive(s, "eta", sp.eta_particle);
   sp.eta_plane = nonnegative(s, "eta_plane", sp.eta_plane);
+  sp.law = s.choice("law", sp.law, sintering_law_keywords());
+  sp.viscosity = nonnegative(s, "viscosity", sp.viscosity);
+  try { SinteringLaws{sp}; } catch (const InputError& e) { s.fail("law", e.what()); }
   parse_sintering_pairs(s, cs);
   cs.top = s.choice("top", "plate", {"plate", "free"}) == "plate" ? TopMode::Plate : TopMode::Free;
   cs.method = s.choice("method", "implicit", {"implicit", "explicit"}) == "implicit" ? SinteringMethod::Implicit

@@ -7,11 +7,11 @@
 #include "io/analysis_record.hpp"
 #include "models/materials.hpp"
 #include "models/powder.hpp"
-#include "models/sintering_law.hpp"
-#include "solvers/green_packing.hpp"
+#include "models/law_params.hpp"
+#include "solvers/packing_settings.hpp"
+#include "solvers/reduction_settings.hpp"
 #include "solvers/solver_options.hpp"
-#include "solvers/quasi_static_sintering.hpp"
-#include "solvers/reduction.hpp"
+#include "solvers/step_settings.hpp"
 
 namespace sinter {
 
