@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The analysis stage against N (issue 8's per-stage costs): the whole microstructure analysis of
-# SPEC §7 (porosity, pore surface, TPB, contacts, percolation; the default analysis settings, no
+# docs/physics.md §7 (porosity, pore surface, TPB, contacts, percolation; the default analysis settings, no
 # voxel image) and one snapshot write, of the green columns of bench/scaling.sh, on one process.
 # Prints a table, the minimum over REPEAT runs of build/snapshot_io_bench per N, and the fitted
 # exponents; keeps the JSON lines in OUT/analysis_scaling.jsonl.

@@ -46,7 +46,7 @@ add_test(NAME blas_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blas_threads.sh $
          $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/blas_threads)
 set_tests_properties(blas_threads PROPERTIES SKIP_RETURN_CODE 77
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-# Distributed runs (issue 6): the same tests under mpirun on 2 and on 3 processes (3 oversubscribes
+# Distributed runs: the same tests under mpirun on 2 and on 3 processes (3 oversubscribes
 # a 2-core machine; the tests are small).
 find_program(MPIRUN NAMES mpirun mpiexec REQUIRED)
 add_executable(test_distributed test_distributed.cpp)

@@ -12,7 +12,7 @@ namespace sinter::test {
 /// Mean particle radius of the reduction test clusters, m.
 inline constexpr double kClusterRadius = 0.25e-6;
 
-/// NiO (2 GPa, SPEC §6, bond strength `nio_strength` Pa) and YSZ (220 GPa, unbreakable), indices 0, 1.
+/// NiO (2 GPa, docs/physics.md §6, bond strength `nio_strength` Pa) and YSZ (220 GPa, unbreakable), indices 0, 1.
 inline MaterialTable nio_ysz_elastic(double nio_strength) {
   MaterialTable m;
   Material nio{"NiO", Phase::Electronic, 6670.0, {}};

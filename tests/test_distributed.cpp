@@ -1,4 +1,4 @@
-// Distributed runs (issue 6), run by ctest under mpirun on 2 and on 3 processes: the split of the
+// Distributed runs, run by ctest under mpirun on 2 and on 3 processes: the split of the
 // nodes, assembly, solve, sintering steps, per-step porosity and reduction. Every check compares
 // the distributed result with an independent serial one computed on each rank: the serial
 // assembler (all rows), CHOLMOD (a direct solve), the serial porosity meter and reduction.

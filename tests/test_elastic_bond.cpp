@@ -1,4 +1,4 @@
-// The elastic bond law of the reduction stage (SPEC §6) against Hooke's law for the bond cylinder,
+// The elastic bond law of the reduction stage (docs/physics.md §6) against Hooke's law for the bond cylinder,
 // its breaking at the stated strength, and the Hertz contact against its closed form.
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@ namespace {
 const double kPi = std::acos(-1.0);
 ElasticParams nio_bond(double strength = std::numeric_limits<double>::infinity()) {
   ElasticParams p;
-  p.youngs_modulus = 2e9;  // SPEC §6: bonds involving NiO/Ni
+  p.youngs_modulus = 2e9;  // docs/physics.md §6: bonds involving NiO/Ni
   p.poisson = 0.3;
   p.strength = strength;
   return p;
@@ -81,7 +81,7 @@ TEST(ElasticBond, StiffnessAndForceAreDerivativesOfTheEnergy) {
 }
 
 // A bond of strength σ_c breaks when the tensile or the shear stress passes σ_c, not in compression;
-// an infinite strength (YSZ–YSZ in SPEC §6) never breaks.
+// an infinite strength (YSZ–YSZ in docs/physics.md §6) never breaks.
 TEST(ElasticBond, BreaksAtTheStatedStrength) {
   const double sc = 1e6, a = 0.1e-6, L = 0.5e-6;
   const ElasticBondLaw law(nio_bond(sc));

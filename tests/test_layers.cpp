@@ -1,4 +1,4 @@
-// Pore formers, stacked layers, co-sintering and size scaling (issue 4).
+// Pore formers, stacked layers, co-sintering and size scaling.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,7 +92,7 @@ TEST(Layers, PoreFormersRemovedAndGreenTargetMetAfterRemoval) {
     }
   }
   ASSERT_GT(pf, 5);
-  EXPECT_NEAR(v_pf / v_all, 0.3, 0.05);  // the pore-former share of the total solid (SPEC §3)
+  EXPECT_NEAR(v_pf / v_all, 0.3, 0.05);  // the pore-former share of the total solid (docs/physics.md §3)
   EXPECT_NEAR(rep.porosity, 0.5, 1e-9);
   const std::size_t removed = remove_fugitive(s, m);
   EXPECT_EQ(long(removed), pf);

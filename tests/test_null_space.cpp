@@ -1,4 +1,4 @@
-// Null space of K (SPEC §5): unbonded particles, x/y translation, floating clusters. Each case is
+// Null space of K (docs/physics.md §5): unbonded particles, x/y translation, floating clusters. Each case is
 // solved and compared with the closed-form velocities of its small configuration.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The reduction stage (SPEC §6) against independent references: homogeneous shrinkage of a NiO
+// The reduction stage (docs/physics.md §6) against independent references: homogeneous shrinkage of a NiO
 // lattice (exact similarity), a rigid YSZ lattice whose NiO fillers detach (no shrinkage, E8
 // porosity), Newton's quadratic convergence, cut-backs, and contacts that form.
 #include <gtest/gtest.h>

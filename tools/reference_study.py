@@ -4,7 +4,7 @@
   tools/reference_study.py [--full] [--build build] [--out study] [--rerun] [CASE ...]
 
 Without CASE: the five small variants (cases/*-small, about a minute in all); --full: the full-size
-reference cases of SPEC §8 (about 40 minutes on a 2-core machine). Each case runs with `sinter run` (skipped if
+reference cases of docs/physics.md §8 (bench/RESULTS.md gives its time). Each case runs with `sinter run` (skipped if
 its output already has an analysis.csv, unless --rerun). Writes into OUT:
   study.csv                  every analysed state of every case (the rows of each analysis.csv + case)
   timings.csv                wall time of each run

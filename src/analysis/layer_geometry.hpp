@@ -1,6 +1,6 @@
 #pragma once
 /// Where a sample's surfaces and layer interfaces lie, and the porosity of each layer of a stacked
-/// sample (SPEC §7; docs/analysis.md): the geometry that the microstructure analysis and the
+/// sample (docs/physics.md §7; docs/analysis.md): the geometry that the microstructure analysis and the
 /// layer targets of a sintering run measure.
 #include <vector>
 

@@ -1,5 +1,5 @@
 #pragma once
-/// Microstructure characterization of a state (SPEC §7, E8–E11): porosity and its z-profile, pore
+/// Microstructure characterization of a state (docs/physics.md §7, E8–E11): porosity and its z-profile, pore
 /// surface, TPB length (total, per material pair, active), contacts, percolation, sample size.
 /// Definitions, conventions and the record layout: docs/analysis.md.
 #include <optional>
@@ -67,7 +67,7 @@ struct MicrostructureReport {
   double pore_surface = 0.0;      ///< m^-1
   double pore_surface_bound = 0.0;  ///< 6(1 − ε)/d32, m^-1 (= 6(1 − ε)/2R for a monomodal powder)
 
-  // TPB (SPEC §7, E11).
+  // TPB (docs/physics.md §7, E11).
   double tpb_total = 0.0, tpb_active = 0.0;  ///< m^-2
   double electronic_fraction = 0.0;  ///< Φ: electronic share of the electronic + ionic solid volume
   double e11_coordination = 0.0;     ///< E11 with the measured Z and ε₀ (NaN without green reference)

@@ -44,7 +44,7 @@ inline Region surface_bounds(const Sample& s) {
   return surface_bounds(s, [](std::size_t) { return true; });
 }
 
-/// Measuring region of SPEC §7: periodic samples use the whole box; samples with free lateral
+/// Measuring region of docs/physics.md §7: periodic samples use the whole box; samples with free lateral
 /// surfaces use the bounding box of the particle surfaces shrunk by lateral_margin (m) on each side,
 /// from z = 0 to the top plate (or to the highest particle surface minus top_margin when top is free).
 Region measuring_region(const Sample& s, double lateral_margin, double top_margin);

@@ -25,7 +25,7 @@ void restart_with_huge_pages(char** argv) {
   if (t.empty()) return;
   if (setenv("GLIBC_TUNABLES", t.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
-  // Only reached if the restart failed: go on without huge pages (the same results, slower).
+  // Only reached if the restart failed: go on without huge pages (the same results, with 4 kB pages).
 }
 
 }  // namespace sinter

@@ -4,7 +4,7 @@
 /// tunable glibc.malloc.hugetlb=1 is set, and glibc reads tunables at start-up only. So the
 /// executable restarts itself once, at the top of main, with the tunable added to GLIBC_TUNABLES.
 /// 2 MB pages cut the page faults of a new sparsity pattern and the TLB misses of the solve
-/// (100,000 particles: assembly 0.70 -> 0.45 s in 4 steps, bench/RESULTS.md).
+/// (bench/RESULTS.md, "Transparent huge pages").
 #include <string>
 
 namespace sinter {

@@ -1,5 +1,5 @@
 #pragma once
-/// Detection and removal of the null space of the contact-network operator K (SPEC §5).
+/// Detection and removal of the null space of the contact-network operator K (docs/physics.md §5).
 ///
 /// Nodes 0..N-1 are particles and node N is the top plate (3 dofs, x and y always pinned).
 /// The null space of K has three sources, each treated deliberately:

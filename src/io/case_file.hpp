@@ -49,7 +49,7 @@ struct CaseSettings {
   std::vector<double> stop_porosities;  ///< decreasing porosities at which to stop and write
   std::vector<double> stop_times;       ///< increasing normalized times t/τ at which to stop
   int stop_layer = -1;                  ///< stops are porosities of this layer (index), −1 = of the whole sample
-  /// Which porosity the stops refer to: the union of the spheres (SPEC §7, default) or the
+  /// Which porosity the stops refer to: the union of the spheres (docs/physics.md §7, default) or the
   /// particles' own volumes (mass-conserving; particle_volume_porosity).
   bool stop_on_particle_volumes = false;
   long max_steps = 1000000;

@@ -26,7 +26,7 @@ using namespace snapshot_hdf5;
 namespace {
 /// Keeps the core driver's memory image of a file when HDF5 closes it (H5Fget_file_image of HDF5
 /// 1.10.8 returns an image whose superblock checksum is wrong for the 1.10 format: HDF5 issue
-/// #1915, fixed in 2025; the image at close is the real closed file).
+/// #1915, fixed in later releases; the image at close is the real closed file).
 struct ClosedImage {
   void* mem = nullptr;      ///< the closed file's bytes (owned once HDF5 has closed the file)
   std::size_t allocated = 0;  ///< mem's size (0 if HDF5 allocated it itself: then it is not trusted)

@@ -1,5 +1,5 @@
 #pragma once
-/// Elastic bonds and unilateral elastic contacts for the reduction stage (SPEC §6): force,
+/// Elastic bonds and unilateral elastic contacts for the reduction stage (docs/physics.md §6): force,
 /// tangent stiffness and breaking of one bond as functions of its radius and relative displacement.
 ///
 /// A bond of radius a between particles i and j is an elastic cylinder of cross-section A = π a²

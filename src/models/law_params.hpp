@@ -6,7 +6,7 @@
 
 namespace sinter {
 
-/// Parameters of the viscous sintering laws (SPEC §4) and the temperature; `law` picks the law
+/// Parameters of the viscous sintering laws (docs/physics.md §4) and the temperature; `law` picks the law
 /// from the registry (law_registry.hpp), the other fields are read by the laws that use them.
 struct SinteringParams {
   std::string law = "bouvard-mcmeeking";  ///< registry keyword of the contact law
@@ -19,7 +19,7 @@ struct SinteringParams {
   double eta_plane = 0.0;         ///< η between a particle and a plane (E3)
   double viscosity = 0.0;         ///< Pa s: shear viscosity of a glass phase (law "frenkel" only)
 
-  /// E1: Δb = Ω δb Db / (k T), m^5/(J s).
+  /// E1: Δb = Ω δb Db / (k T), m^6/(J s) (= m^5/(N s)).
   double delta_b() const;
   /// E5: normalized time unit τ = R^4/(Δb γs) for mean radius R (m), s.
   double tau(double mean_radius) const;
@@ -31,7 +31,7 @@ enum class InitialBond {
   Geometric  ///< a² = 2 R* h: the intersection (lens) radius to first order in h
 };
 
-/// Elastic constants and strength of a bond or contact material pair (reduction, SPEC §6).
+/// Elastic constants and strength of a bond or contact material pair (reduction, docs/physics.md §6).
 struct ElasticParams {
   double youngs_modulus = 220e9;  ///< E, Pa
   double poisson = 0.3;           ///< ν

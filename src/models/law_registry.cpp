@@ -13,7 +13,7 @@ SinteringLawTable make_table(const SinteringParams& p) {
 
 const std::vector<SinteringLawRow>& sintering_law_registry() {
   static const std::vector<SinteringLawRow> rows = {
-      {"bouvard-mcmeeking", "grain-boundary diffusion with Coble bond growth (SPEC E1-E4)", make_table<SinteringLaw>},
+      {"bouvard-mcmeeking", "grain-boundary diffusion with Coble bond growth (docs/physics.md E1-E4)", make_table<SinteringLaw>},
       {"frenkel", "viscous flow of a glass phase (Frenkel), neck-size independent resistance", make_table<FrenkelLaw>},
   };
   return rows;

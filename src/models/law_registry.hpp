@@ -34,7 +34,7 @@ std::vector<std::string> sintering_law_keywords();
 const SinteringLawRow& find_sintering_law(const std::string& keyword);
 
 /// The sintering law of every material pair: the law named by the reference parameters' keyword,
-/// on the reference set for all pairs, optionally replaced for given pairs (SPEC §4: per-pair γs, Δb, η).
+/// on the reference set for all pairs, optionally replaced for given pairs (docs/physics.md §4: per-pair γs, Δb, η).
 /// Normalized time (E5) always uses the reference set.
 class SinteringLaws {
  public:

@@ -1,5 +1,5 @@
 #pragma once
-/// Bouvard–McMeeking viscous sintering contact law with Coble bond growth (SPEC E1–E4), registry
+/// Bouvard–McMeeking viscous sintering contact law with Coble bond growth (docs/physics.md E1–E4), registry
 /// keyword "bouvard-mcmeeking" (the default); a contact law in the sense of contact_law.hpp.
 #include <Eigen/Core>
 #include <algorithm>

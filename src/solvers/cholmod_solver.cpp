@@ -52,8 +52,8 @@ struct CholmodSolver::Impl {
 
   explicit Impl(const SolverOptions& o) : opts(o) {
     // Debian's CHOLMOD runs its OpenMP loops with a fixed team of 4 threads whose idle spinning
-    // competes with OpenBLAS's threads: serialized, a 10,000-particle factorization went from
-    // 0.18-0.20 s to 0.11-0.13 s on the 2-core machine (docs/method.md). BLAS threads are left as
+    // competes with OpenBLAS's threads: serialized, the factorization no longer competes with them
+    // (docs/method.md). BLAS threads are left as
     // they are. (omp_set_num_threads does not reach a num_threads clause; this does.)
     omp_set_max_active_levels(0);
     cholmod_start(&common);
@@ -65,11 +65,9 @@ struct CholmodSolver::Impl {
     common.print = 0;
     // Supernode amalgamation: CHOLMOD merges supernodes of up to nrelax[0..2] columns when the merged
     // one has few explicit zeros (zrelax). K's unknowns come in 3×3 node blocks, and its factor's
-    // small supernodes run the BLAS far below its peak: 4× CHOLMOD's defaults (4, 16, 48) gave
-    // fresh factorizations 19 % faster at 10,000 particles (0.107 -> 0.087 s), 10 % at 87,825
-    // (lsm-ysz-pf, 2.2 -> 1.98 s) and 5 % at 100,000 (3.2-3.5 -> 3.0-3.3 s), for 6-10 % more memory
-    // and 10 % slower factor applications (sinter_bench, 2-core machine; docs/method.md). Larger
-    // values (24, 96, 288) were no faster and used more memory.
+    // small supernodes run the BLAS far below its peak: 4× CHOLMOD's defaults (4, 16, 48) factorize
+    // faster for a little more memory and slightly slower factor applications; larger values gained
+    // nothing and used more memory (docs/method.md).
     common.nrelax[0] = 16;
     common.nrelax[1] = 64;
     common.nrelax[2] = 192;
@@ -242,9 +240,8 @@ struct CholmodSolver::Impl {
     ++n_factor;
     // Cost of a factorization in factor applications. The factorization's flop rate grows with the
     // size of its dense blocks while an application stays bound by memory bandwidth, so the ratio
-    // grows like sqrt(fl/lnz) rather than like fl/lnz. Measured with bench/solver_bench.cpp on
-    // the 2-core machine: 10,000 particles, fl/lnz = 352: 0.11 s against 7 ms (15.7); 72,467
-    // particles, fl/lnz = 1350: 2.57 s against 84 ms (30.7). 0.84 sqrt(fl/lnz) gives 15.8 and 30.9.
+    // grows like sqrt(fl/lnz) rather than like fl/lnz. 0.84 is fitted to the ratios measured with
+    // bench/solver_bench.cpp: 15.7 at fl/lnz = 352 and 30.7 at 1350 (the fit gives 15.8 and 30.9).
     factor_cost = common.lnz > 0 ? 0.84 * std::sqrt(common.fl / common.lnz) : 20.0;
     applications = 0.0;
     solves_with_factor = 0;

@@ -488,7 +488,7 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const double w = v_keep[l] / keep_total;
     h_place = std::max(h_place, v_all[l] / ((1 - set.initial_porosity) * area * w));
-    // Beyond random close packing only if soft pore formers take the overlap (SPEC §3: the target is
+    // Beyond random close packing only if soft pore formers take the overlap (docs/physics.md §3: the target is
     // met after their removal, so a pore-former-rich layer is denser than RCP before it).
     const double limit = v_all[l] > v_keep[l] * (1 + 1e-9) ? 0.80 : 0.74;
     SINTER_VERIFY(v_all[l] / (area * h_final * w) < limit, InputError,

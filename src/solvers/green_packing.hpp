@@ -1,5 +1,5 @@
 #pragma once
-/// Green packing (SPEC §3): random placement at low density, then uniaxial compaction of a
+/// Green packing (docs/physics.md §3): random placement at low density, then uniaxial compaction of a
 /// laterally periodic box by the top plane with stiff (adhesive) repulsion, to a target porosity.
 #include <cstdint>
 #include <string>

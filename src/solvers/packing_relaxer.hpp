@@ -12,7 +12,7 @@
 #include "core/sample.hpp"
 #include "models/repulsion_law.hpp"
 #include "parallel/partition.hpp"
-#include "parallel/process_group.hpp"
+#include "core/process_group.hpp"
 
 namespace sinter::packing {
 

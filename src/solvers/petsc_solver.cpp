@@ -50,7 +50,7 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
   // smoothed aggregation computed (-pc_gamg_use_sa_esteig 0). With the latter the estimate can fall
   // short on these near-mechanical networks, and the V-cycle is then indefinite: CG stopped with
   // DIVERGED_INDEFINITE_PC on cases/nio-ysz-small at step 20 and on cases/small on 2 processes at
-  // step 13. (Symmetric SOR smoothing also cures it, but made a 300,000-particle step 2.1× slower.)
+  // step 13. (Symmetric SOR smoothing also cures it, at a much higher cost per step: docs/method.md.)
   // Set only when GAMG is the preconditioner, so that another -pc_type leaves no unused option.
   {
     char pc_type[64] = "";
@@ -66,9 +66,9 @@ PetscSolver::PetscSolver(const SolverOptions& opts, const ProcessGroup& group) :
       insert_default_petsc_options("-mg_levels_pc_type pbjacobi");
       // GAMG forms each coarse operator with MatPtAP and, on several processes, keeps the product's
       // intermediate matrices for a reuse that never comes here (a new setup recomputes every level
-      // unless -pc_gamg_reuse_interpolation is on): -mat_product_clear frees them. 100,000 particles
-      // on 2 processes: 415 → 326 MB per rank, bit-identical results (bench/RESULTS.md). On one
-      // process it raised a run's peak heap instead (334 → 402 MB at 100,000): parallel runs only.
+      // unless -pc_gamg_reuse_interpolation is on): -mat_product_clear frees them. That lowers a
+      // rank's peak on several processes with bit-identical results, but raised a serial run's
+      // peak heap (docs/method.md): parallel runs only.
       PetscBool reuse = PETSC_FALSE, given = PETSC_FALSE;
       PetscOptionsGetBool(nullptr, nullptr, "-pc_gamg_reuse_interpolation", &reuse, &given);
       if (!reuse && !group.serial()) {

@@ -40,7 +40,7 @@ Reducer::Reducer(const Sample& s, const ContactNetwork& net, const MaterialTable
   asm_.set_record_operator(share_);  // a share's K·dx from local vectors (the adaptive forcing term)
   SINTER_VERIFY(set_.material >= 0 && std::size_t(set_.material) < mats.size(), InputError,
                 "reduction: the reducing material is not in the material table");
-  s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (SPEC §6)
+  s_.box.top = TopMode::Free;  // no substrate, no plate: all boundaries free (docs/physics.md §6)
   s_.box.periodic_xy = false;
   s_.box.bottom_free = true;
   domain_ = free_domain(s_, group_);

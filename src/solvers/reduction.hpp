@@ -1,5 +1,5 @@
 #pragma once
-/// The reduction stage NiO → Ni (SPEC §6): the sintered bonds become elastic bonds, the reducing
+/// The reduction stage NiO → Ni (docs/physics.md §6): the sintered bonds become elastic bonds, the reducing
 /// particles shrink in increments, and after each increment the packing is brought to force
 /// equilibrium by Newton's method on the sparse tangent stiffness, with bonds breaking and new
 /// unilateral (Hertz) contacts forming along the way. Method and rules: docs/method.md, "Reduction".
