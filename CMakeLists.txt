@@ -71,6 +71,16 @@ add_library(sinter_core
   src/io/analysis_record.cpp
   src/io/voxel_io.cpp
   src/app/pipeline.cpp
+  src/app/runner.cpp
+  src/app/run_folder.cpp
+  src/app/stage.cpp
+  src/app/stop_criteria.cpp
+  src/app/packing_stage.cpp
+  src/app/burn_out_stage.cpp
+  src/app/sintering_stage.cpp
+  src/app/sintering_history.cpp
+  src/app/reduction_stage.cpp
+  src/app/reduction_history.cpp
   src/app/progress.cpp
   src/app/analyze.cpp
   src/app/resources.cpp

@@ -43,6 +43,36 @@ void read_analysed_state(const std::string& path, const ProcessGroup& group, Sam
   complete_share(s, net, group, 3.0 * s.max_radius());  // the contact reach of the overlaps, and a margin
 }
 
+/// The share the analysis measures of a share held in memory (collective): its owned particles,
+/// the ghosts within the analysis' halo and the contacts with an owned end, as
+/// read_analysed_state makes them of the snapshot written from it.
+void analysed_share(const Sample& s, const ContactNetwork& net, const ProcessGroup& group, Sample& a,
+                    ContactNetwork& an) {
+  const int n_owned = s.share.n_owned, n_local = int(s.p.size());
+  a = Sample{};
+  a.box = s.box;
+  a.time = s.time;
+  a.step = s.step;
+  for (std::size_t k = 0; k < std::size_t(n_owned); ++k)
+    a.p.add(s.p.id[k], s.p.x[k], s.p.radius[k], s.p.material[k], s.p.species[k], s.p.layer[k]);
+  a.share = Share{true, s.share.n_global, s.share.owned_begin, n_owned, {}, 0.0, 0.0};
+  set_whole_radii(a, group);
+  an.clear();
+  for (std::size_t c = 0; c < net.size(); ++c) {
+    const bool pair = net.kind[c] == ContactKind::Pair;
+    const int i = net.i[c], j = pair ? net.j[c] : -1;
+    if (i >= n_owned && !(j >= 0 && j < n_owned)) continue;
+    int gi = s.share.global_node(i, n_local), gj = pair ? s.share.global_node(j, n_local) : -1;
+    if (pair && gj < gi) std::swap(gi, gj);  // as ContactNetwork::add orders a pair
+    an.i.push_back(gi);
+    an.j.push_back(gj);
+    an.kind.push_back(net.kind[c]);
+    an.a2.push_back(net.a2[c]);
+    an.h.push_back(net.h[c]);
+  }
+  complete_share(a, an, group, 3.0 * a.max_radius());  // as read_analysed_state
+}
+
 /// The elements of every rank's v, in rank order, on rank 0 (empty elsewhere; collective).
 template <class T>
 std::vector<T> gather_to_writer(const std::vector<T>& v, const ProcessGroup& group) {
@@ -152,6 +182,13 @@ bool FigureJobs::wait_all() {
   return ok;
 }
 
+namespace {
+/// Measures a state and writes its records beside `snapshot` (analyze_snapshot, analyze_state);
+/// t0: when the analysis began.
+std::string analyze_measured(const std::string& snapshot, const StateRef& st, const AnalyzeOptions& opt,
+                             std::chrono::steady_clock::time_point t0);
+}  // namespace
+
 std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   Sample s;
@@ -159,6 +196,40 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   MaterialTable mats;
   SnapshotMeta meta;
   read_analysed_state(snapshot, opt.group, s, net, mats, meta);
+  return analyze_measured(snapshot, {s, net, mats, meta}, opt, t0);
+}
+
+std::string analyze_state(const std::string& snapshot, const StateRef& st, const AnalyzeOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!st.s.share.active) return analyze_measured(snapshot, st, opt, t0);
+  Sample s;
+  ContactNetwork net;
+  analysed_share(st.s, st.net, opt.group, s, net);
+  return analyze_measured(snapshot, {s, net, st.mats, st.meta}, opt, t0);
+}
+
+namespace {
+/// The section of a state through its plane (a share's disks gathered on rank 0, in the order of
+/// the particles); `position`, the plane's place along the axis (m).
+std::vector<SectionDisk> state_section(const Sample& s, const ContactNetwork& net, const MaterialTable& mats,
+                                       const MicrostructureReport& rep, const AnalyzeOptions& opt, Region& bounds,
+                                       double& position) {
+  const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
+  const std::size_t own = std::size_t(owned_count(s));
+  bounds = whole_bounds(surface_bounds(s, [own](std::size_t k) { return k < own; }), share_group(s, opt.group));
+  const double lo = axis == 2 ? 0.0 : bounds.lo[axis], hi = axis == 2 ? rep.height : bounds.hi[axis];
+  position = lo + opt.exports.section_position * (hi - lo);
+  std::vector<SectionDisk> disks = section_disks(s, mats, analysis_bonds(s, net), axis, position);
+  if (s.share.active) disks = gather_to_writer(disks, opt.group);
+  return disks;
+}
+
+std::string analyze_measured(const std::string& snapshot, const StateRef& st, const AnalyzeOptions& opt,
+                             std::chrono::steady_clock::time_point t0) {
+  const Sample& s = st.s;
+  const ContactNetwork& net = st.net;
+  const MaterialTable& mats = st.mats;
+  const SnapshotMeta& meta = st.meta;
   const bool share = s.share.active;
 
   RecordSource src;
@@ -195,15 +266,9 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   const std::string stem = stem_of(snapshot);
   std::vector<std::string> files;
 
-  // Section through the sample (a share's disks gathered on rank 0, in the order of the particles).
-  const int axis = opt.exports.section_axis == 'x' ? 0 : opt.exports.section_axis == 'y' ? 1 : 2;
-  const std::size_t own = std::size_t(owned_count(s));
-  const Region bounds =
-      whole_bounds(surface_bounds(s, [own](std::size_t k) { return k < own; }), share_group(s, opt.group));
-  const double lo = axis == 2 ? 0.0 : bounds.lo[axis], hi = axis == 2 ? rep.height : bounds.hi[axis];
-  const double position = lo + opt.exports.section_position * (hi - lo);
-  std::vector<SectionDisk> disks = section_disks(s, mats, analysis_bonds(s, net), axis, position);
-  if (share) disks = gather_to_writer(disks, opt.group);
+  Region bounds;
+  double position = 0.0;
+  const std::vector<SectionDisk> disks = state_section(s, net, mats, rep, opt, bounds, position);
   // The voxel image is drawn by rank 0 from the whole sample's particles: a share's are gathered there.
   Sample whole_particles;
   if (share && opt.exports.image) whole_particles = gather_particles_to_writer(s, opt.group);
@@ -266,6 +331,7 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
   out += "  wrote " + std::to_string(files.size()) + " files: " + stem + ".*\n";
   return out;
 }
+}  // namespace
 
 void collect_run(const std::string& folder, const std::string& csv_path, const AnalyzeOptions& opt) {
   collect_series(folder, csv_path);

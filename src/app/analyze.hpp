@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "analysis/microstructure.hpp"
+#include "app/stage.hpp"
 #include "io/analysis_record.hpp"
 
 namespace sinter {
@@ -49,6 +50,12 @@ std::string find_green(const std::string& snapshot);
 /// Collective on opt.group: the metrics are measured by all its processes, the files written by
 /// rank 0 alone (the section and the voxel image are rank 0's work).
 std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& opt);
+
+/// Analyses a state held in memory as the snapshot file `snapshot` it was just written to, without
+/// reading that back: the same records, tables and figures beside it as analyze_snapshot(snapshot).
+/// Collective like analyze_snapshot; a share (Sample::share) is measured as analyze_snapshot
+/// measures the file's: on each rank's owned particles with the analysis' own ghosts.
+std::string analyze_state(const std::string& snapshot, const StateRef& st, const AnalyzeOptions& opt);
 
 /// Collects the records of a snapshots folder into RUN/analysis.csv and draws the series figure.
 void collect_run(const std::string& snapshots_folder, const std::string& csv_path, const AnalyzeOptions& opt);

@@ -10,6 +10,22 @@
 
 namespace sinter {
 
+std::string HistoryColumns::header() const {
+  std::string h;
+  for (std::size_t k = 0; k < names_.size(); ++k) h += (k ? "," : "") + names_[k];
+  return h;
+}
+
+std::string HistoryColumns::row() const {
+  std::ostringstream os;
+  os.precision(10);
+  for (std::size_t k = 0; k < values_.size(); ++k) {
+    if (k) os << ",";
+    values_[k](os);
+  }
+  return os.str();
+}
+
 HistoryWriter::HistoryWriter(const std::string& path, const std::string& header, long resume_step) {
   if (resume_step >= 0) {
     std::ifstream in(path);

@@ -33,7 +33,8 @@ class QuasiStaticSinterer final : public SinteringStepper {
   StepRecord step(Sample& s, ContactNetwork& net, double dt_cap = 0.0) override;
   /// The halo (m) of the ghosts a share needs: the contact and pattern reach plus a margin of one
   /// largest radius, half of which the particles may move before the ghosts are fetched anew.
-  double ghost_halo(const Sample& s) const;
+  double ghost_halo(const Sample& s) const override;
+  bool splits_state() const override { return true; }
   /// Solves the equilibrium velocities at the current state (no motion); returns the report.
   /// V: 3 per particle of s (a share's local particles), then 3 for the plate.
   StepRecord solve_velocities(const Sample& s, const ContactNetwork& net, Eigen::VectorXd& V) {

@@ -19,6 +19,13 @@ class SinteringStepper {
   /// Time-step controller state (restart data).
   virtual double dt_next() const = 0;
   virtual void set_dt_next(double dt) = 0;
+  /// True when the stepper works on each rank's share of a distributed state (Sample::share).
+  virtual bool splits_state() const { return false; }
+  /// The halo (m) of the ghosts a share of s needs (a stepper that splits the state).
+  virtual double ghost_halo(const Sample& s) const {
+    (void)s;
+    return 0.0;
+  }
   /// Drops reused solver state so that a resumed run continues exactly like an uninterrupted one.
   virtual void reset_solver_state() {}
   /// Test-only hook: trigger a numerical fault on purpose (see FaultInjection).

@@ -1,0 +1,25 @@
+#pragma once
+/// How a run is asked to go: the command line's options for every subcommand.
+#include <string>
+
+#include "parallel/process_group.hpp"
+#include "solvers/state_check.hpp"
+
+namespace sinter {
+
+/// How a run reports progress.
+struct RunOptions {
+  bool resume = false;
+  bool quiet = false;
+  std::string output_override;  ///< replaces the case's output directory if not empty
+  bool analyze = true;          ///< analyse every snapshot written (records, tables, analysis.csv)
+  bool figures = false;         ///< also draw figures (the command line turns this on)
+  FaultInjection fault;         ///< test-only: a numerical fault to trigger (SINTER_INJECT_FAULT)
+  double memory_limit = -1.0;   ///< bytes a run may need: < 0 the machine's memory, 0 no check
+  /// The processes of a distributed run (mpirun): every rank runs the pipeline, on its share of the
+  /// state (docs/method.md "Distributed runs"); rank 0 alone prints and writes the files other than
+  /// snapshots.
+  ProcessGroup group;
+};
+
+}  // namespace sinter
