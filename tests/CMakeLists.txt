@@ -18,6 +18,7 @@ sinter_test(test_packing)
 sinter_test(test_porosity)
 sinter_test(test_case_file)
 sinter_test(test_resume)
+sinter_test(test_runner)
 sinter_test(test_snapshot)
 sinter_test(test_analysis)
 add_test(NAME cli_analyze COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_analyze.sh $<TARGET_FILE:sinter> ${PROJECT_SOURCE_DIR}

@@ -241,7 +241,7 @@ std::string analyze_measured(const std::string& snapshot, const StateRef& st, co
   src.tau = meta.tau;
   GreenReference green;
   bool have_green = false;
-  if (meta.stage == "green" && opt.green.empty()) {
+  if (meta.stage == snapshot_stage(StageKind::Packing) && opt.green.empty()) {
     green = green_reference(s, mats, opt.settings, opt.group);
     have_green = true;
     src.green = src.snapshot;
