@@ -199,6 +199,20 @@ rc=$?
 set -e
 echo "$msg" | grep -q 'needs --backend petsc' || { echo "no clear error for cholmod on 2 processes: $msg"; exit 1; }
 [ "$rc" -eq 2 ] || { echo "exit code $rc for cholmod on 2 processes (expected 2)"; exit 1; }
+# The runs' own analyses measured each stop's state in memory (each rank its share): their records
+# are those `sinter analyze` on as many processes makes of the snapshots written, digit for digit.
+for np in 2 3; do
+  cp "$tmp/np$np/analysis.csv" "$tmp/analysis_run_np$np.csv"
+  "${mpi[@]}" -n "$np" "$sinter" analyze "$tmp/np$np" --case "$tmp/case" --quiet --no-figures
+  python3 - "$tmp/analysis_run_np$np.csv" "$tmp/np$np/analysis.csv" <<'PY'
+import csv, sys
+a, b = (list(csv.DictReader(open(p))) for p in sys.argv[1:3])
+assert len(a) == len(b) == 4, f"{len(a)} and {len(b)} records"
+for x, y in zip(a, b):
+    for k in x:
+        assert x[k] == y[k], f"{x['snapshot']} {k}: in memory {x[k]}, from the snapshot {y[k]}"
+PY
+done
 # `sinter analyze` under mpirun: the metrics measured by 2 and 3 processes (on shares of the green
 # and sintered states) equal the serial run's records (written as the run went) on the same
 # snapshots, to the 9 digits written; rank 0 alone writes.

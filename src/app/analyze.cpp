@@ -201,10 +201,16 @@ std::string analyze_snapshot(const std::string& snapshot, const AnalyzeOptions& 
 
 std::string analyze_state(const std::string& snapshot, const StateRef& st, const AnalyzeOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!st.s.share.active) return analyze_measured(snapshot, st, opt, t0);
+  if (opt.group.serial()) return analyze_measured(snapshot, st, opt, t0);
+  // On several processes the analysis always measures shares, also of a state every rank holds whole.
   Sample s;
   ContactNetwork net;
-  analysed_share(st.s, st.net, opt.group, s, net);
+  if (st.s.share.active) {
+    analysed_share(st.s, st.net, opt.group, s, net);
+  } else {
+    owned_part(st.s, st.net, opt.group, s, net);
+    complete_share(s, net, opt.group, 3.0 * s.max_radius());  // as read_analysed_state
+  }
   return analyze_measured(snapshot, {s, net, st.mats, st.meta}, opt, t0);
 }
 
