@@ -48,7 +48,7 @@ void reduce_snapshot(const CaseSettings& cs, const RunOptions& opt, const fs::pa
                      RunLog& log, FigureJobs& figures) {
   RunState st;
   read_reduction_start(from, opt.group, st);
-  ReductionStage stage(cs, from);
+  ReductionStage stage(cs, from, st.mats);
   Runner runner(cs, opt, root.string(), &figures, &log);
   stage.run(st, runner);
 }

@@ -72,9 +72,11 @@ void read_reduction_start(const fs::path& from, const ProcessGroup& group, RunSt
   }
 }
 
-ReductionStage::ReductionStage(const CaseSettings& cs, const fs::path& from)
+ReductionStage::ReductionStage(const CaseSettings& cs, const fs::path& from, const MaterialTable& snapshot_materials)
     : cs_(cs), source_(from.filename().string()), green_(find_green(from.string())),
-      t_start_(std::chrono::steady_clock::now()) {}
+      t_start_(std::chrono::steady_clock::now()) {
+  mats_ = reduction_materials(cs, snapshot_materials, reducing_, product_);
+}
 
 ReductionStage::~ReductionStage() = default;
 
@@ -124,7 +126,6 @@ void ReductionStage::history_row(Runner& runner, int increment, const IncrementR
 
 void ReductionStage::enter(RunState& st, Runner& runner) {
   const ProcessGroup& group = runner.group();
-  mats_ = reduction_materials(cs_, st.mats, reducing_, product_);
   set_ = cs_.reduction;
   set_.material = reducing_;
   runner.clear(false);

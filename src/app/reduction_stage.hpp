@@ -27,8 +27,9 @@ void read_reduction_start(const std::filesystem::path& from, const ProcessGroup&
 class ReductionStage final : public Stage {
  public:
   /// from: the snapshot the state came from (named in labels; its green state is the shrinkage's
-  /// reference).
-  ReductionStage(const CaseSettings& cs, const std::filesystem::path& from);
+  /// reference); snapshot_materials: its materials, matched to the case's (InputError for one the
+  /// case does not declare).
+  ReductionStage(const CaseSettings& cs, const std::filesystem::path& from, const MaterialTable& snapshot_materials);
   ~ReductionStage() override;
   StageKind kind() const override { return StageKind::Reduction; }
   void run(RunState& st, Runner& runner) override;
@@ -47,7 +48,7 @@ class ReductionStage final : public Stage {
   const CaseSettings& cs_;
   std::string source_, green_;  ///< the start's file name; its green snapshot ("" if none)
   MaterialTable mats_;          ///< the snapshot's, with the case's elastic properties and the product
-  int reducing_ = -1, product_ = -1;
+  int reducing_ = -1, product_ = -1;  ///< the reducing material's and the product's index in mats_
   ReductionSettings set_;
   std::unique_ptr<Reducer> red_;
   ProcessGroup over_;           ///< what whole-sample sums go over
