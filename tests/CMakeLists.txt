@@ -84,3 +84,7 @@ foreach(probe ${SINTER_LAYER_PROBES})
   string(REPLACE "." "\\." pattern "${header}: No such file")
   set_tests_properties(${target} PROPERTIES PASS_REGULAR_EXPRESSION "${pattern}" RESOURCE_LOCK build_tree)
 endforeach()
+# House rules the build cannot see (tools/check_layout.py): files under 600 lines, functions under
+# 120, no include cycle between src/ folders, backend names in the registry only.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layout COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layout.py ${PROJECT_SOURCE_DIR})

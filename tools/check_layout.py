@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Checks the house rules that the build cannot: source files under 600 lines, functions under
-120 lines, and no include cycle between the folders of src/.
+120 lines, no include cycle between the folders of src/, and no linear-solver backend name as a
+string literal outside the backend registry and the backends' own files.
 
     tools/check_layout.py [--max-file 600] [--max-function 120] [ROOT]
 
@@ -8,7 +9,10 @@ Functions are found by their braces: a definition is a line at namespace level (
 that opens a brace and is not a namespace, class, struct, enum or initializer; its length runs
 to the matching closing brace. Member functions defined inside a class body are counted the same
 way at their own indentation. Lines are counted as written, comments and blanks included.
-Exit status 1 names every file, function and cycle that breaks a rule; 0 prints a summary.
+Backend names are the registry's rows (src/solvers/backend_registry.cpp, `{"name", ...`); a
+literal of one elsewhere is a name test the registry should answer. solver_options.hpp may name the
+default (a test checks that it is the registry's first row).
+Exit status 1 names every file, function, cycle and name that breaks a rule; 0 prints a summary.
 """
 import argparse
 import os
@@ -18,6 +22,9 @@ import sys
 SOURCE = (".cpp", ".hpp")
 NOT_FUNCTION = re.compile(r"^\s*(namespace|class|struct|enum|union|extern|template\s*<[^>]*>\s*(class|struct))\b")
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"/]+)/[^"]+"')
+REGISTRY = os.path.join("src", "solvers", "backend_registry.cpp")
+# The backends' own files and the default's one mention.
+NAMES_ALLOWED = re.compile(r"src/solvers/(backend_registry\.cpp|cholmod_solver|petsc_|eigen_cg_solver|solver_options\.hpp)")
 
 
 def sources(root):
@@ -106,6 +113,7 @@ def main():
             m = INCLUDE.match(line)
             if m and m.group(1) != folder:
                 edges.setdefault(folder, set()).add(m.group(1))
+    problems += backend_names_outside_registry(root)
     for cycle in cycles(edges):
         problems.append("folder cycle: " + " -> ".join(cycle))
     for p in problems:
@@ -114,6 +122,26 @@ def main():
         return 1
     print(f"layout ok: {n_files} files, {n_functions} functions, folders {layers(edges)}")
     return 0
+
+
+def backend_names_outside_registry(root):
+    """A string literal of a registered backend's name outside the registry and the backends' files."""
+    with open(os.path.join(root, REGISTRY), encoding="utf-8") as f:
+        names = re.findall(r'^\s*\{"([\w-]+)",', f.read(), re.M)
+    if not names:
+        return [f"{REGISTRY}: no backend rows found"]
+    literal = re.compile(r'"(' + "|".join(map(re.escape, names)) + r')"')
+    found = []
+    for path in sources(root):
+        rel = os.path.relpath(path, root).replace(os.sep, "/")
+        if NAMES_ALLOWED.match(rel):
+            continue
+        with open(path, encoding="utf-8") as f:
+            for k, line in enumerate(f, 1):
+                code = line.split("//", 1)[0]
+                if literal.search(code):
+                    found.append(f"{rel}:{k}: backend name outside the registry: {line.strip()}")
+    return found
 
 
 def cycles(edges):

@@ -3,6 +3,7 @@
 #include "app/runner.hpp"
 #include "core/error.hpp"
 #include "parallel/partition.hpp"
+#include "solvers/green_packing.hpp"
 
 namespace sinter {
 

@@ -21,7 +21,7 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
 /// `sinter sinter`: sinters from a snapshot (green or a stop) to the case's stops.
 int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from);
 
-/// `sinter reduce`: reduces one sintered snapshot as the case's [reduction] table says (SPEC §6);
+/// `sinter reduce`: reduces one sintered snapshot as the case's [reduction] table says (docs/physics.md §6);
 /// writes OUTPUT/reduction_STEM/ (or --output): history.csv with one row per increment, log.txt,
 /// and snapshots with their analyses at the record volume losses.
 int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from);

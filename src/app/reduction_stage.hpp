@@ -1,6 +1,6 @@
 #pragma once
 /// Stage 4, reduction: a sintered state's reducing material (NiO) shrinks to its product (Ni) in
-/// increments of volume loss, each an elastic equilibrium (SPEC §6).
+/// increments of volume loss, each an elastic equilibrium (docs/physics.md §6).
 #include <chrono>
 #include <filesystem>
 #include <memory>

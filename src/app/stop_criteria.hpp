@@ -12,7 +12,7 @@
 namespace sinter {
 
 /// Which porosity a run follows and its stops refer to: the whole sample's or one layer's, of the
-/// union of the spheres (voxels, SPEC §7) or of the particles' own volumes.
+/// union of the spheres (voxels, docs/physics.md §7) or of the particles' own volumes.
 struct PorosityMeasure {
   int layer = -1;                 ///< layer index; −1: the whole sample
   bool particle_volumes = false;  ///< particle_volume_porosity instead of the voxel count
