@@ -14,6 +14,7 @@
 #include "models/repulsion_law.hpp"
 #include "solvers/explicit_sintering.hpp"
 #include "solvers/quasi_static_sintering.hpp"
+#include "pair_samples.hpp"
 
 using namespace sinter;
 
@@ -30,26 +31,8 @@ SinteringParams frenkel_params(double viscosity = kViscosity) {
 }
 
 // Two spheres of materials m0, m1 along x touching with indentation h0, far from every plane.
-Sample two_spheres(double h0, int m0 = 0, int m1 = 0) {
-  Sample s;
-  s.box.periodic_xy = false;
-  s.box.top = TopMode::Free;
-  s.box.lx = s.box.ly = 10 * R;
-  s.box.top_z = 100 * R;
-  s.p.add(0, Vec3(0, 0, 10 * R), R, m0, 0, 0);
-  s.p.add(1, Vec3(2 * R - h0, 0, 10 * R), R, m1, 0, 0);
-  return s;
-}
-
-Sample sphere_on_plane(double h0) {
-  Sample s;
-  s.box.periodic_xy = false;
-  s.box.top = TopMode::Free;
-  s.box.lx = s.box.ly = 10 * R;
-  s.box.top_z = 100 * R;
-  s.p.add(0, Vec3(0, 0, R - h0), R, 0, 0, 0);
-  return s;
-}
+Sample two_spheres(double h0, int m0 = 0, int m1 = 0) { return test::two_spheres(R, h0, m0, m1); }
+Sample sphere_on_plane(double h0) { return test::sphere_on_plane(R, h0); }
 
 // Sinters s to t_end with the implicit stepper; returns the bond radius squared of its one contact.
 double sinter_to(Sample& s, const SinteringLaws& laws, double t_end, double fixed_dt = 0.0) {

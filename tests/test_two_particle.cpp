@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "solvers/quasi_static_sintering.hpp"
+#include "pair_samples.hpp"
 
 using namespace sinter;
 
@@ -11,27 +12,8 @@ namespace {
 
 constexpr double R = 0.25e-6;
 
-Sample two_spheres(double h0) {
-  Sample s;
-  s.box.periodic_xy = false;
-  s.box.top = TopMode::Free;
-  s.box.lx = s.box.ly = 10 * R;
-  s.box.top_z = 100 * R;
-  const double z = 10 * R;  // far from the bottom plane
-  s.p.add(0, Vec3(0, 0, z), R, 0, 0, 0);
-  s.p.add(1, Vec3(2 * R - h0, 0, z), R, 0, 0, 0);
-  return s;
-}
-
-Sample sphere_on_plane(double h0) {
-  Sample s;
-  s.box.periodic_xy = false;
-  s.box.top = TopMode::Free;
-  s.box.lx = s.box.ly = 10 * R;
-  s.box.top_z = 100 * R;
-  s.p.add(0, Vec3(0, 0, R - h0), R, 0, 0, 0);
-  return s;
-}
+Sample two_spheres(double h0) { return test::two_spheres(R, h0); }
+Sample sphere_on_plane(double h0) { return test::sphere_on_plane(R, h0); }
 
 double analytic_h(double h0, double t, double r_star, const SinteringLaw& law) {
   return std::cbrt(h0 * h0 * h0 + 27.0 / 8.0 * law.delta_b() * law.params().gamma_s * t / r_star);
