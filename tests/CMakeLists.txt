@@ -32,6 +32,10 @@ sinter_test(test_elastic_bond)
 sinter_test(test_reduction)
 sinter_test(test_faults)
 sinter_test(test_resources)
+sinter_test(test_folder_claim)
+add_test(NAME folder_rules COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/folder_rules.sh $<TARGET_FILE:sinter> ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/tmp/folder_rules)
+set_tests_properties(folder_rules PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 add_executable(snapshot_equal snapshot_equal.cpp)
 target_link_libraries(snapshot_equal PRIVATE sinter_core)
 add_test(NAME kill_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh $<TARGET_FILE:sinter>

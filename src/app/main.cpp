@@ -170,7 +170,7 @@ void add_stage_commands(CLI::App& app, Commands& c) {
   };
   c.run = app.add_subcommand("run", "whole pipeline: pack, sinter to every stop, write snapshots");
   common(c.run);
-  c.run->add_flag("--resume", c.opt.resume, "continue from the newest snapshot in the output folder");
+  CLI::Option* resume = c.run->add_flag("--resume", c.opt.resume, "continue from the newest snapshot in the output folder");
   c.pack = app.add_subcommand("pack", "green packing only; writes the green snapshot");
   common(c.pack);
   c.pack->add_option("--to", c.out_file, "snapshot file to write (default: OUTPUT/snapshots/000_green.h5)");
@@ -180,6 +180,12 @@ void add_stage_commands(CLI::App& app, Commands& c) {
   c.red = app.add_subcommand("reduce", "reduce NiO to Ni from a sintered snapshot ([reduction] of the case)");
   common(c.red);
   c.red->add_option("snapshot", c.reduce_from, "sintered snapshot to reduce (e.g. OUTPUT/snapshots/003_stop.h5)")->required();
+  for (CLI::App* sc : {c.run, c.pack, c.red}) {
+    CLI::Option* o = sc->add_flag("--overwrite", c.opt.overwrite,
+                                  "replace another run's results in the output folder (moved to OUTPUT/previous-run, "
+                                  "deleted once the new run has its green state)");
+    if (sc == c.run) o->excludes(resume);
+  }
   for (CLI::App* sc : {c.run, c.pack, c.sint, c.red})
     sc->add_flag("--no-figures", c.no_figures, "do not draw PNG figures at the stops (records and tables are still written)");
   for (CLI::App* sc : {c.run, c.sint, c.red})

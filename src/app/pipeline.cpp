@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "app/folder_claim.hpp"
 #include "app/format.hpp"
 #include "app/resources.hpp"
 #include "app/runner.hpp"
@@ -32,6 +33,9 @@ std::string output_folder(const CaseSettings& cs, const RunOptions& opt) {
   return opt.output_override.empty() ? cs.output_directory : opt.output_override;
 }
 
+/// How a new run may use a folder that holds results: replace them only if asked to.
+FolderUse folder_use(const RunOptions& opt) { return opt.overwrite ? FolderUse::Overwrite : FolderUse::Fresh; }
+
 /// Burn-out (of a green state) and sintering through the remaining stops, with the case's stepper.
 void sinter_state(const CaseSettings& cs, RunState& st, Runner& runner) {
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs, runner.group());
@@ -58,11 +62,14 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   const MemoryEstimate mem = estimate_run_memory(cs);
   check_memory(cs, mem, opt.memory_limit);
   FigureJobs figures;  // stop figures are drawn while sintering goes on
+  const FolderLock lock(output_folder(cs, opt), opt.group);
   Runner runner(cs, opt, output_folder(cs, opt), &figures);
   const std::string hash = case_hash(cs.file);
   const auto snaps = runner.folder().snapshots();
-  opt.group.barrier();  // every rank has listed the snapshots before rank 0 may remove them
+  opt.group.barrier();  // every rank has listed the snapshots before rank 0 may move them
   const bool resuming = opt.resume && !snaps.empty();
+  // --resume with no snapshot to resume from starts anew over what an earlier attempt left.
+  if (!resuming) claim_folder(runner.folder().root, opt.resume ? FolderUse::Overwrite : folder_use(opt), opt.group);
   runner.open_log(resuming);
   runner.say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
   runner.note(describe(mem));
@@ -71,9 +78,9 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   if (resuming) {
     runner.resume(st, snaps, hash);
   } else {
-    runner.clear(true);
     // On several processes sintering on shares, no rank holds the whole packing (pack_stage).
     PackingStage(shares_state(cs, opt.group), runner.folder().snapshot(0, "green"), false).run(st, runner);
+    drop_previous_run(runner.folder().root, opt.group);  // the new run has its first complete state
   }
   sinter_state(cs, st, runner);
   if (cs.has_reduction)
@@ -85,17 +92,21 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
 }
 
 int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
+  const FolderLock lock(output_folder(cs, opt), opt.group);
   Runner runner(cs, opt, output_folder(cs, opt), nullptr);
+  claim_folder(runner.folder().root, folder_use(opt), opt.group);
   runner.open_log(false);
   const fs::path file = out_file.empty() ? runner.folder().snapshot(0, "green") : fs::path(out_file);
   RunState st;
   PackingStage(true, file, true).run(st, runner);  // a share on several processes
+  drop_previous_run(runner.folder().root, opt.group);
   return 0;
 }
 
 int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string& from) {
   const MemoryEstimate mem = checked_estimate(cs, opt, from);
   FigureJobs figures;
+  const FolderLock lock(output_folder(cs, opt), opt.group);  // it extends the run in that folder
   Runner runner(cs, opt, output_folder(cs, opt), &figures);
   runner.open_log(true);
   runner.note(describe(mem));
@@ -116,10 +127,13 @@ int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string
                             ? fs::path(cs.output_directory) / ("reduction_" + fs::path(from).stem().string())
                             : fs::path(opt.output_override);
   FigureJobs figures;
+  const FolderLock lock(root, opt.group);
   Runner runner(cs, opt, root.string(), &figures);
+  claim_folder(root, folder_use(opt), opt.group);
   runner.open_log(false);
   runner.note(describe(mem));
   reduce_snapshot(cs, opt, from, root, runner.log(), figures);
+  drop_previous_run(root, opt.group);
   figures.wait_all();
   return 0;
 }

@@ -10,6 +10,7 @@ namespace sinter {
 /// How a run reports progress.
 struct RunOptions {
   bool resume = false;
+  bool overwrite = false;  ///< a new run may replace another run's results in its folder (moved aside first)
   bool quiet = false;
   std::string output_override;  ///< replaces the case's output directory if not empty
   bool analyze = true;          ///< analyse every snapshot written (records, tables, analysis.csv)
