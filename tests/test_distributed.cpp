@@ -13,6 +13,7 @@
 #include <random>
 
 #include "assembly/contact_assembly.hpp"
+#include "core/domain.hpp"
 #include "assembly/contact_detection.hpp"
 #include "analysis/microstructure.hpp"
 #include "analysis/porosity.hpp"
@@ -1226,6 +1227,83 @@ TEST(Distributed, AShareWithNoParticleTakesPartInTheSteps) {
   EXPECT_LT(g.max(dx), 1e-9 * ref.mean_radius());
   EXPECT_GT((ref.p.x[1] - whole.p.x[1]).norm(), 1e-6 * ref.mean_radius()) << "the particles should have moved";
   EXPECT_EQ(whole_contacts(s, net, g), long(rnet.size()));
+}
+
+// The domain of a row of N particles along x (id k at x = k d, global node k), on one process,
+// for the whole sample on the group, and for each rank's share: the owned ranges cover the ids
+// once, the reductions give the sums known in closed form, each neighbour pair counts on one rank.
+TEST(Distributed, DomainReducesLikeTheWholeSample) {
+  const ProcessGroup g = world();
+  const int N = 25;
+  const double d = 1e-6;
+  Sample whole;
+  whole.box = Box{30e-6, 2e-6, 2e-6, false, TopMode::Free, false};
+  for (int k = 0; k < N; ++k) whole.p.add(k, Vec3((k + 0.5) * d, 1e-6, 1e-6), 0.5 * d, 0, 0, 0);
+  auto id_sum = [](const Sample& s, const Domain& dom) {
+    double v = 0.0;
+    for (int a = dom.owned().begin; a < dom.owned().end; ++a) v += double(s.p.id[std::size_t(a)]);
+    return dom.sum(v);
+  };
+  auto pairs_counted = [](const Sample& s, const Domain& dom) {  // neighbours (k, k + 1) held here
+    long n = 0;
+    for (int a = 0; a < dom.n_local(); ++a)
+      for (int b = 0; b < dom.n_local(); ++b)
+        if (s.p.id[std::size_t(b)] == s.p.id[std::size_t(a)] + 1) n += dom.counts(a, b);
+    return dom.sum(n);
+  };
+  // Serial form, and the whole sample on the group: every particle owned, no ghosts, identity sums.
+  for (const Domain& dom : {Domain(whole, ProcessGroup()), Domain(whole, g), Domain(N)}) {
+    EXPECT_EQ(dom.owned().begin, 0);
+    EXPECT_EQ(dom.n_owned(), N);
+    EXPECT_EQ(dom.ghosts().size(), 0);
+    EXPECT_EQ(dom.n_global(), N);
+    EXPECT_FALSE(dom.distributed());
+    EXPECT_EQ(dom.sum(2.5), 2.5);
+    EXPECT_EQ(dom.sum(7L), 7L);
+    EXPECT_EQ(dom.max(-3.0), -3.0);
+    EXPECT_EQ(dom.global_node(N), N);
+    EXPECT_EQ(dom.local_of(7), 7);
+    EXPECT_EQ(dom.gather(std::vector<std::int64_t>{4, 2}), (std::vector<std::int64_t>{4, 2}));
+  }
+  EXPECT_EQ(id_sum(whole, Domain(whole, g)), N * (N - 1) / 2);
+  EXPECT_EQ(pairs_counted(whole, Domain(whole, g)), N - 1);
+  // The whole sample split over the group: each rank its slice, the sums over the ranks.
+  const Domain split = Domain::split(whole, g);
+  EXPECT_EQ(split.sum(long(split.n_owned())), N);
+  EXPECT_EQ(id_sum(whole, split), N * (N - 1) / 2);
+  EXPECT_EQ(pairs_counted(whole, split), N - 1);
+  // Each rank's share.
+  Sample sh;
+  ContactNetwork net;
+  make_share(whole, ContactNetwork{}, g, 1.5 * d, sh, net);
+  const Domain dom(sh, g);
+  EXPECT_EQ(dom.distributed(), g.size() > 1);
+  EXPECT_EQ(dom.n_global(), N);
+  EXPECT_EQ(dom.n_local(), int(sh.p.size()));
+  EXPECT_EQ(dom.ghosts().begin, dom.n_owned());
+  EXPECT_EQ(dom.ghosts().end, dom.n_local());
+  EXPECT_EQ(dom.sum(long(dom.n_owned())), N);
+  EXPECT_EQ(id_sum(sh, dom), N * (N - 1) / 2);
+  EXPECT_EQ(pairs_counted(sh, dom), N - 1);
+  double lo = N, hi = -1;
+  std::vector<std::int64_t> mine;
+  for (int a = dom.owned().begin; a < dom.owned().end; ++a) {
+    const double id = double(sh.p.id[std::size_t(a)]);
+    lo = std::min(lo, id);
+    hi = std::max(hi, id);
+    mine.push_back(sh.p.id[std::size_t(a)]);
+  }
+  EXPECT_EQ(dom.min(lo), 0.0);
+  EXPECT_EQ(dom.max(hi), N - 1.0);
+  std::vector<std::int64_t> all = dom.gather(mine), want(N);
+  for (int k = 0; k < N; ++k) want[std::size_t(k)] = k;
+  EXPECT_EQ(all, want);  // ranks own consecutive ranges in rank order
+  for (int a = 0; a <= dom.n_local(); ++a) {
+    const int gnode = dom.global_node(a);
+    EXPECT_EQ(dom.local_of(gnode), a);
+    if (a < dom.n_local()) EXPECT_EQ(gnode, int(sh.p.id[std::size_t(a)]));  // global node = whole index = id
+  }
+  if (g.size() > 1) EXPECT_GT(dom.ghosts().size(), 0);  // a row split over ranks has neighbours across
 }
 
 // A distributed run gives each process one BLAS thread whatever blas_threads says (a second one

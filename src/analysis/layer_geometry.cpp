@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "core/domain.hpp"
 #include "parallel/partition.hpp"
 
 namespace sinter {
@@ -16,60 +17,48 @@ struct ColumnRecord {
   double z;
 };
 
-/// Mean over lateral columns of the highest (top) or lowest particle surface in each column. For a
-/// share (over not serial) each column's extremes go to one rank (by the column's key), which merges
-/// them; the means of the ranks' columns are then summed.
-double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top,
-                      const ProcessGroup& over = ProcessGroup()) {
+/// Mean over lateral columns of the highest (top) or lowest particle surface in each column, over
+/// the domain's own particles. For a distributed share each column's extremes go to one rank (by
+/// the column's key), which merges them; the means of the ranks' columns are then summed.
+double column_surface(const Sample& s, const std::vector<bool>& skip, double column, bool top, const Domain& dom) {
   std::map<std::pair<long, long>, double> ext;
   auto merge = [&](const std::pair<long, long>& key, double z) {
     auto it = ext.find(key);
     if (it == ext.end()) ext.emplace(key, z);
     else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
   };
-  if (!over.serial()) {
-    const int P = over.size();
+  for (std::size_t k = 0; k < std::size_t(dom.n_owned()); ++k) {
+    if (!skip.empty() && skip[k]) continue;
+    merge({long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column))},
+          top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k]);
+  }
+  if (dom.distributed()) {  // a column may span ranks: its owner by key merges it
+    const int P = dom.group().size();
     std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
-    for (std::size_t k = 0; k < std::size_t(s.share.n_owned); ++k) {
-      if (!skip.empty() && skip[k]) continue;
-      merge({long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column))},
-            top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k]);
-    }
     for (const auto& [key, z] : ext) {
       const unsigned long h = (unsigned long)(key.first) * 73856093UL ^ (unsigned long)(key.second) * 19349663UL;
       put_bytes(send[std::size_t(h % unsigned(P))], ColumnRecord{key.first, key.second, z});
     }
-    const std::vector<char> got = over.exchange(send);
+    const std::vector<char> got = dom.group().exchange(send);
     ext.clear();
     for (std::size_t at = 0; at < got.size();) {
       const auto c = get_bytes<ColumnRecord>(got, at);
       merge({c.kx, c.ky}, c.z);
     }
-    double sum = 0.0;
-    for (const auto& [key, z] : ext) sum += z;
-    const double columns = over.sum(double(ext.size()));
-    return columns > 0 ? over.sum(sum) / columns : 0.0;
-  }
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    if (!skip.empty() && skip[k]) continue;
-    const auto key = std::make_pair(long(std::floor(s.p.x[k].x() / column)), long(std::floor(s.p.x[k].y() / column)));
-    const double z = top ? s.p.x[k].z() + s.p.radius[k] : s.p.x[k].z() - s.p.radius[k];
-    auto it = ext.find(key);
-    if (it == ext.end()) ext.emplace(key, z);
-    else it->second = top ? std::max(it->second, z) : std::min(it->second, z);
   }
   double sum = 0.0;
   for (const auto& [key, z] : ext) sum += z;
-  return ext.empty() ? 0.0 : sum / double(ext.size());
+  const double columns = dom.sum(double(ext.size()));
+  return columns > 0 ? dom.sum(sum) / columns : 0.0;
 }
 }  // namespace
 
 double column_top_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, true, share_group(s, group));
+  return column_surface(s, skip, column, true, Domain(s, group));
 }
 
 double column_bottom_height(const Sample& s, const std::vector<bool>& skip, double column, const ProcessGroup& group) {
-  return column_surface(s, skip, column, false, share_group(s, group));
+  return column_surface(s, skip, column, false, Domain(s, group));
 }
 
 namespace {
@@ -190,17 +179,16 @@ double share_interface(const std::vector<std::pair<double, int>>& zl, int l, con
 }  // namespace
 
 std::vector<double> layer_interfaces(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const bool share = s.share.active && !group.serial();
-  const std::size_t n = share ? std::size_t(s.share.n_owned) : s.p.size();
+  const Domain dom(s, group);
   std::vector<std::pair<double, int>> zl;
-  for (std::size_t k = 0; k < n; ++k)
+  for (std::size_t k = 0; k < std::size_t(dom.n_owned()); ++k)
     if (!skip[k]) zl.emplace_back(s.p.x[k].z(), s.p.layer[k]);
-  if (!share) return interfaces_of(zl);
+  if (!dom.distributed()) return interfaces_of(zl);  // all centres here: the serial scan
   int nl = 0;
   for (const auto& [z, layer] : zl) nl = std::max(nl, layer + 1);
-  nl = int(group.max(double(nl)));
+  nl = int(dom.max(double(nl)));
   std::vector<double> out;
-  for (int l = 0; l + 1 < nl; ++l) out.push_back(share_interface(zl, l, group));
+  for (int l = 0; l + 1 < nl; ++l) out.push_back(share_interface(zl, l, dom.group()));
   return out;
 }
 
@@ -225,10 +213,10 @@ LayeredPorosity layered_porosity(const Sample& s, const Region& reg, double voxe
     r.lo.z() = out.z_bounds[std::size_t(l)];
     r.hi.z() = out.z_bounds[std::size_t(l) + 1];
     if (!s.box.periodic_xy) {
-      const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+      const Domain dom(s, meter.group());
+      const std::size_t own = std::size_t(dom.n_owned());
       const Region b = whole_bounds(
-          surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k] && s.p.layer[k] == l; }),
-          share_group(s, meter.group()));
+          surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k] && s.p.layer[k] == l; }), dom.group());
       r.lo.x() = b.lo.x() + margin;
       r.lo.y() = b.lo.y() + margin;
       r.hi.x() = b.hi.x() - margin;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "core/domain.hpp"
 #include "core/error.hpp"
 #include "parallel/partition.hpp"
 
@@ -40,8 +41,9 @@ struct Size {
 };
 
 Size sample_size(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const ProcessGroup over = share_group(s, group);
-  const std::size_t own = std::size_t(owned_count(s));
+  const Domain dom(s, group);
+  const ProcessGroup& over = dom.group();
+  const std::size_t own = std::size_t(dom.n_owned());
   const Region b = whole_bounds(surface_bounds(s, [&](std::size_t k) { return k < own && !skip[k]; }), over);
   double h = s.box.top == TopMode::Plate ? s.box.top_z : column_top_height(s, skip, 2.0 * s.mean_radius(), over);
   if (s.box.bottom_free) h -= column_bottom_height(s, skip, 2.0 * s.mean_radius(), over);
@@ -54,11 +56,11 @@ struct Diameters {
 };
 
 Diameters diameters(const Sample& s, const std::vector<bool>& skip, const ProcessGroup& group) {
-  const ProcessGroup over = share_group(s, group);
+  const Domain dom(s, group);
   double s1 = 0, s2 = 0, s3 = 0;
   long n = 0;
   std::map<int, std::pair<double, long>> per_species;
-  for (std::size_t k = 0; k < std::size_t(owned_count(s)); ++k) {
+  for (std::size_t k = 0; k < std::size_t(dom.n_owned()); ++k) {
     if (skip[k]) continue;
     const double d = 2.0 * s.p.radius[k];
     s1 += d;
@@ -69,17 +71,17 @@ Diameters diameters(const Sample& s, const std::vector<bool>& skip, const Proces
     e.first += d;
     ++e.second;
   }
-  if (!over.serial()) {  // a share: the sums of every rank, per species on the dense range of species
+  {  // the sums of every rank (of a share), per species on the dense range of species
     int species = 0;
     for (const auto& [sp, e] : per_species) species = std::max(species, sp + 1);
-    species = int(over.max(double(species)));
+    species = int(dom.max(double(species)));
     std::vector<double> sums{s1, s2, s3, double(n)};
     for (int sp = 0; sp < species; ++sp) {
       const auto it = per_species.find(sp);
       sums.push_back(it == per_species.end() ? 0.0 : it->second.first);
       sums.push_back(it == per_species.end() ? 0.0 : double(it->second.second));
     }
-    over.sum_in_place(sums);
+    dom.sum_in_place(sums);
     s1 = sums[0];
     s2 = sums[1];
     s3 = sums[2];
@@ -150,10 +152,8 @@ struct Analysed {
   const Sample& s;
   const MaterialTable& mats;
   const ProcessGroup& group;
-  bool share;             ///< a share of a distributed sample, on several ranks
-  ProcessGroup over;      ///< what whole-sample counts are summed over
-  NodeRange own;          ///< the particles whose sums count on this rank
-  std::size_t n_own;      ///< the particles this rank holds as its own (owned_count)
+  Domain dom;             ///< whole-sample counts: this rank's own particles, summed over a share's ranks
+  Domain split;           ///< the particle and bond sums, split over the ranks (of a whole sample too)
   std::vector<bool> skip; ///< pore formers (not analysed)
   Diameters dia;          ///< m
 };
@@ -212,9 +212,9 @@ void measure_porosity(const Analysed& c, const AnalysisSettings& set, Microstruc
                            1.0 - double(f) / (per_layer_voxels * per_slab)});
   }
   int n_layers = 0;
-  for (std::size_t k = 0; k < c.n_own; ++k)
+  for (std::size_t k = 0; k < std::size_t(c.dom.n_owned()); ++k)
     if (!c.skip[k]) n_layers = std::max(n_layers, s.p.layer[k] + 1);
-  n_layers = int(c.over.max(double(n_layers)));
+  n_layers = int(c.dom.max(double(n_layers)));
   if (n_layers <= 1) return;
   const LayeredPorosity lp = layered_porosity(s, reg, rep.voxel, n_layers, margin, meter, c.skip);
   const std::vector<double>& bounds = lp.z_bounds;
@@ -224,8 +224,8 @@ void measure_porosity(const Analysed& c, const AnalysisSettings& set, Microstruc
     lay.z_lo = bounds[std::size_t(l)];
     lay.z_hi = bounds[std::size_t(l) + 1];
     lay.porosity = lp.layer[std::size_t(l)];
-    for (std::size_t k = 0; k < c.n_own; ++k) lay.particles += !c.skip[k] && s.p.layer[k] == l;
-    lay.particles = c.over.sum(lay.particles);
+    for (std::size_t k = 0; k < std::size_t(c.dom.n_owned()); ++k) lay.particles += !c.skip[k] && s.p.layer[k] == l;
+    lay.particles = c.dom.sum(lay.particles);
     rep.layers.push_back(lay);
   }
   for (auto& sl : rep.profile) {
@@ -250,10 +250,10 @@ BondsAndPhases bonds_and_phases(const Analysed& c, const ContactNetwork& net, Mi
   for (std::size_t k = 0; k < n; ++k) {
     b.in_region[k] = !c.skip[k] && (s.box.periodic_xy ? s.p.x[k].z() >= reg.lo.z() && s.p.x[k].z() < reg.hi.z()
                                                        : reg.contains(s.p.x[k]));
-    if (k < c.n_own) rep.particles_in_region += b.in_region[k];
+    if (k < std::size_t(c.dom.n_owned())) rep.particles_in_region += b.in_region[k];
     b.phase_of[k] = c.mats.items[std::size_t(s.p.material[k])].phase;
   }
-  rep.particles_in_region = c.over.sum(rep.particles_in_region);
+  rep.particles_in_region = c.dom.sum(rep.particles_in_region);
   return b;
 }
 
@@ -277,10 +277,10 @@ PhaseClusters percolation(const Analysed& c, const AnalysisSettings& set, double
     touch.bottom[k] = s.p.x[k].z() - s.p.radius[k] <= bottom_z + bottom_depth;
     touch.top[k] = s.p.x[k].z() + s.p.radius[k] >= top_z - top_depth;
   }
-  const PhaseClusters pc = c.share ? find_clusters(s, bp.phase_of, bp.bonds, touch, c.skip, c.group)
+  const PhaseClusters pc = c.dom.distributed() ? find_clusters(s, bp.phase_of, bp.bonds, touch, c.skip, c.group)
                                    : find_clusters(n, bp.phase_of, bp.bonds, touch, c.skip);
   for (Phase ph : {Phase::Electronic, Phase::Ionic, Phase::Inert}) {
-    const PhasePercolation pp = c.share ? phase_percolation(ph, s, pc, c.group)
+    const PhasePercolation pp = c.dom.distributed() ? phase_percolation(ph, s, pc, c.group)
                                         : phase_percolation(ph, bp.phase_of, s.p.radius, pc, c.skip);
     if (pp.particles > 0) rep.percolation.push_back(pp);
   }
@@ -310,12 +310,9 @@ ContactSums sum_contacts(const Analysed& c, const BondsAndPhases& bp, const Phas
   };
   // The rank where a bond's sums count: the owner of its first particle (whole sample), or of its
   // particle with the lowest global node (share; a plane bond's particle).
-  auto counted = [&](const Bond& b) {
-    if (!c.share) return c.own.contains(b.i);
-    return b.kind == ContactKind::Pair ? counts_here(s, b.i, b.j) : b.i < s.share.n_owned;
-  };
+  auto counted = [&](const Bond& b) { return b.kind == ContactKind::Pair ? c.split.counts(b.i, b.j) : c.split.counts(b.i); };
   ContactSums t;
-  for (std::size_t k = std::size_t(c.own.begin); k < std::size_t(c.own.end); ++k) {
+  for (std::size_t k = std::size_t(c.split.owned().begin); k < std::size_t(c.split.owned().end); ++k) {
     if (!in_region[k]) continue;
     const double r = s.p.radius[k];
     t.area += 4.0 * M_PI * r * r;
@@ -417,20 +414,20 @@ void contact_statistics(const Analysed& c, const BondsAndPhases& bp, ContactSums
                         MicrostructureReport& rep) {
   const std::vector<long>& coord = t.coord;
   long coord_sum = 0, coord_all = 0, coord_max = -1;
-  for (std::size_t k = 0; k < c.n_own; ++k)
+  for (std::size_t k = 0; k < std::size_t(c.dom.n_owned()); ++k)
     if (bp.in_region[k]) coord_max = std::max(coord_max, coord[k]);  // the same histogram length on every rank
-  coord_max = long(c.over.max(double(coord_max)));
+  coord_max = long(c.dom.max(double(coord_max)));
   rep.coordination_histogram.assign(std::size_t(coord_max + 1), 0);
-  for (std::size_t k = std::size_t(c.own.begin); k < std::size_t(c.own.end); ++k) {
+  for (std::size_t k = std::size_t(c.split.owned().begin); k < std::size_t(c.split.owned().end); ++k) {
     if (c.skip[k]) continue;
     coord_all += coord[k];
     if (!bp.in_region[k]) continue;
     coord_sum += coord[k];
     ++rep.coordination_histogram[std::size_t(coord[k])];
   }
-  coord_all = c.group.sum(coord_all);
-  coord_sum = c.group.sum(coord_sum);
-  c.group.sum_in_place(rep.coordination_histogram);
+  coord_all = c.split.sum(coord_all);
+  coord_sum = c.split.sum(coord_sum);
+  c.split.sum_in_place(rep.coordination_histogram);
   rep.mean_coordination = rep.particles_in_region ? double(coord_sum) / double(rep.particles_in_region) : 0.0;
   rep.mean_coordination_all = rep.particles ? double(coord_all) / double(rep.particles) : 0.0;
   rep.mean_bond_radius = t.bond_a.mean();
@@ -458,22 +455,13 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
                                             const AnalysisSettings& set, const GreenReference* green,
                                             const ProcessGroup& group) {
   MicrostructureReport rep;
-  const bool share = s.share.active && !group.serial();
   const std::vector<bool> skip = fugitive_mask(s, mats);
-  const Analysed c{s,
-                   mats,
-                   group,
-                   share,
-                   share_group(s, group),
-                   share ? NodeRange{0, s.share.n_owned} : group.owned_particles(int(s.p.size())),
-                   std::size_t(owned_count(s)),
-                   skip,
-                   diameters(s, skip, group)};
+  const Analysed c{s, mats, group, Domain(s, group), Domain::split(s, group), skip, diameters(s, skip, group)};
   rep.mean_diameter = c.dia.mean;
   rep.sauter_diameter = c.dia.sauter;
   rep.small_diameter = c.dia.small;
-  for (std::size_t k = 0; k < c.n_own; ++k) rep.particles += !skip[k];
-  rep.particles = c.over.sum(rep.particles);
+  for (std::size_t k = 0; k < std::size_t(c.dom.n_owned()); ++k) rep.particles += !skip[k];
+  rep.particles = c.dom.sum(rep.particles);
 
   const Size sz = measure_size(c, green, rep);
   measure_porosity(c, set, rep);
@@ -482,7 +470,7 @@ MicrostructureReport analyze_microstructure(const Sample& s, const ContactNetwor
 
   // Surface (E9), TPB, contact statistics.
   ContactSums t = sum_contacts(c, bp, pc, rep);
-  sum_over_ranks(t, int(mats.size()), group, rep);
+  sum_over_ranks(t, int(mats.size()), c.split.group(), rep);
   SINTER_VERIFY(t.volume > 0, InputError, "no particle centre lies in the measuring region; reduce analysis.lateral_margin");
   const double norm = (1.0 - rep.porosity) / t.volume;  // E9 normalization
   rep.pore_surface = norm * t.area;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <thread>
 
+#include "core/domain.hpp"
 #include "core/error.hpp"
 #include "parallel/partition.hpp"
 
@@ -35,8 +36,7 @@ Region measuring_region(const Sample& s, double margin, double top_margin) {
 }
 
 Region whole_bounds(const Region& local, const ProcessGroup& group) {
-  if (group.serial()) return local;
-  Region b;
+  Region b;  // one process: -max(-x) is x exactly
   for (int k = 0; k < 3; ++k) {
     b.lo[k] = -group.max(-local.lo[k]);
     b.hi[k] = group.max(local.hi[k]);
@@ -45,9 +45,10 @@ Region whole_bounds(const Region& local, const ProcessGroup& group) {
 }
 
 Region measuring_region(const Sample& s, double margin, double top_margin, const ProcessGroup& group) {
-  if (!s.share.active || s.box.periodic_xy) return measuring_region(s, margin, top_margin);
-  const int own = s.share.n_owned;
-  const Region b = whole_bounds(surface_bounds(s, [own](std::size_t k) { return int(k) < own; }), group);
+  if (s.box.periodic_xy) return measuring_region(s, margin, top_margin);
+  const Domain dom(s, group);
+  const int own = dom.n_owned();
+  const Region b = whole_bounds(surface_bounds(s, [own](std::size_t k) { return int(k) < own; }), dom.group());
   return region_in(s, b, margin, top_margin);
 }
 
@@ -107,11 +108,18 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   };
   // The spheres to mark: the sample's, or for a share (Sample::share) those of every rank's own
   // particles that reach this rank's layers, sent to it by their owners (collective).
-  const bool share = s.share.active && !group_.serial();
-  if (share) {
+  const Domain dom(s, group_);
+  if (!dom.distributed()) {
+    spheres_.clear();
+    for (int a = 0; a < dom.n_owned(); ++a)
+      if (skip.empty() || !skip[std::size_t(a)]) {
+        const Vec3& c = s.p.x[std::size_t(a)];
+        spheres_.push_back({c.x(), c.y(), c.z(), s.p.radius[std::size_t(a)]});
+      }
+  } else {
     const int P = group_.size();
     std::vector<std::vector<char>> send(static_cast<std::size_t>(P));
-    for (int a = 0; a < s.share.n_owned; ++a) {
+    for (int a = 0; a < dom.n_owned(); ++a) {
       if (!skip.empty() && skip[std::size_t(a)]) continue;
       const Vec3& c = s.p.x[std::size_t(a)];
       const double r = s.p.radius[std::size_t(a)];
@@ -136,7 +144,6 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
   if (bits_.size() < std::size_t(T)) bits_.resize(std::size_t(T));
   for (int t = 0; t < T; ++t)
     bits_[std::size_t(t)].resize(per_layer * std::size_t(std::min(chunk_t, n_layers_here)));  // zeroed per chunk
-  const std::size_t count = share ? spheres_.size() : s.p.size();
   auto work = [&](int t) {
     std::vector<std::uint64_t>& bits = bits_[std::size_t(t)];
     for (int k = t; k < n_chunks; k += T) {
@@ -144,10 +151,9 @@ const std::vector<std::size_t>& PorosityMeter::solid_per_layer(const Sample& s, 
       std::fill(bits.begin(), bits.end(), 0);
       // The layers of the chunk hold the centres z in [zlo, zhi): a sphere reaching none is skipped.
       const double zlo = reg.lo.z() + l0 * dz, zhi = reg.lo.z() + l1 * dz;
-      for (std::size_t a = 0; a < count; ++a) {
-        if (!share && !skip.empty() && skip[a]) continue;
-        const Vec3 c = share ? Vec3(spheres_[a][0], spheres_[a][1], spheres_[a][2]) : s.p.x[a];
-        const double r = share ? spheres_[a][3] : s.p.radius[a];
+      for (const auto& sp : spheres_) {
+        const Vec3 c(sp[0], sp[1], sp[2]);
+        const double r = sp[3];
         if (c.z() + r < zlo - dz || c.z() - r > zhi + dz) continue;  // mark() clamps to the chunk anyway
         if (!s.box.periodic_xy) {
           mark(c, r, l0, l1, bits.data());
@@ -182,14 +188,15 @@ double particle_volume_porosity(const Sample& s, const Region& r, const std::vec
                                 const ProcessGroup& group) {
   SINTER_VERIFY(r.has_volume(), InputError, "porosity region has no volume");
   const double unit = std::ldexp(1.0, 50) / r.volume();  // a particle's share in 2^-50 of the region's volume
-  const std::size_t own = s.share.active ? std::size_t(s.share.n_owned) : s.p.size();
+  const Domain dom(s, group);
+  const std::size_t own = std::size_t(dom.n_owned());
   long solid = 0;
   for (std::size_t a = 0; a < own; ++a) {
     if ((!skip.empty() && skip[a]) || !r.contains(s.p.x[a])) continue;
     const double R = s.p.radius[a];
     solid += std::lround(4.0 / 3.0 * M_PI * R * R * R * unit);
   }
-  return 1.0 - std::ldexp(double(share_group(s, group).sum(solid)), -50);
+  return 1.0 - std::ldexp(double(dom.sum(solid)), -50);
 }
 
 double mean_coordination(std::size_t n, std::size_t pairs) { return n ? 2.0 * double(pairs) / double(n) : 0.0; }

@@ -86,7 +86,7 @@ class PorosityMeter {
   int threads_ = 2;
   std::vector<std::vector<std::uint64_t>> bits_;  // one bit buffer per thread
   std::vector<std::size_t> layer_counts_;
-  std::vector<std::array<double, 4>> spheres_;  // a share: the spheres (centre, radius) that reach this rank's layers
+  std::vector<std::array<double, 4>> spheres_;  // the spheres (centre, radius, m) to mark: the own ones, or a share's that reach its layers
   ProcessGroup group_;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/domain.hpp"
 #include "core/storage.hpp"
 
 namespace sinter {
@@ -46,10 +47,11 @@ void ContactAssembler::map_ends(const Sample& s, const ContactNetwork& net) {
 }
 
 void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const std::function<void()>& before_rebuild) {
-  const int n = s.share.active ? s.share.n_global : int(s.p.size());  // particles of the whole sample
+  const Domain dom(s, group_);
+  const int n = dom.n_global();  // particles of the whole sample
   bool rebuild_needed = n_particles_ != n || share_ != s.share.active;
   bool changed = version_ != net.topology_version;  // the same on every rank holding the whole network
-  if (s.share.active && !group_.serial()) changed = group_.max(changed ? 1.0 : 0.0) > 0.0;  // shares differ
+  changed = dom.max(changed ? 1.0 : 0.0) > 0.0;    // shares differ
   if (!rebuild_needed && !changed) return;
   map_ends(s, net);
   const NodeRange& own = pattern_.owned();
@@ -61,7 +63,7 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const
     if (!held) rebuild_needed = true;
   }
   // A new pattern is a new parallel matrix: every rank rebuilds when any rank must.
-  if (!group_.serial()) rebuild_needed = group_.max(rebuild_needed ? 1.0 : 0.0) > 0.0;
+  rebuild_needed = group_.max(rebuild_needed ? 1.0 : 0.0) > 0.0;
   if (rebuild_needed) {
     if (before_rebuild) before_rebuild();
     rebuild(s, net);
@@ -71,8 +73,8 @@ void ContactAssembler::prepare(const Sample& s, const ContactNetwork& net, const
 }
 
 void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
-  const int n_local = int(s.p.size());
-  const int n = share_ ? s.share.n_global : n_local, plate = n;
+  const Domain dom(s, group_);
+  const int n = dom.n_global(), plate = n;
   free_matrix();  // the old arrays go first, so that a step's peak never holds two patterns (K is a third of it)
   std::vector<std::pair<int, int>> edges;
   edges.reserve(2 * net.size());
@@ -83,9 +85,8 @@ void ContactAssembler::rebuild(const Sample& s, const ContactNetwork& net) {
   if (skin_ > 0) {
     const std::size_t first = edges.size();
     near_pairs(s, skin_, edges);
-    if (share_)  // local to global nodes (the plate is local node n_local)
-      for (std::size_t e = first; e < edges.size(); ++e)
-        edges[e] = {s.share.global_node(edges[e].first, n_local), s.share.global_node(edges[e].second, n_local)};
+    for (std::size_t e = first; e < edges.size(); ++e)  // local to global nodes (the plate is local node n_local)
+      edges[e] = {dom.global_node(edges[e].first), dom.global_node(edges[e].second)};
     if (decouple_plate_)
       edges.erase(std::remove_if(edges.begin() + long(first), edges.end(),
                                  [&](const std::pair<int, int>& e) { return !couples(e.second, plate); }),

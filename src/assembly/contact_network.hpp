@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/domain.hpp"
 #include "core/sample.hpp"
 #include "core/storage.hpp"
 
@@ -54,5 +55,11 @@ ContactGeometry contact_geometry(const Sample& s, const ContactNetwork& net, std
 /// Geometry of a pair or plane contact given explicitly (non-periodic).
 ContactGeometry pair_geometry(const Vec3& xi, double ri, const Vec3& xj, double rj);
 ContactGeometry plane_geometry(ContactKind k, const Vec3& xi, double ri, double top_z);
+
+/// True on the one process of dom where contact c counts (sums, records): a pair where
+/// Domain::counts(i, j), a plane contact with its particle's owner.
+inline bool counts_contact(const Domain& dom, const ContactNetwork& net, std::size_t c) {
+  return net.kind[c] == ContactKind::Pair ? dom.counts(net.i[c], net.j[c]) : dom.counts(net.i[c]);
+}
 
 }  // namespace sinter

@@ -116,10 +116,8 @@ double apply_pinning(const NullSpaceInfo& info, CsrMatrix& K, const BlockPattern
         ++count;
       }
   }
-  if (!group.serial()) {
-    diag = group.sum(diag);
-    count = group.sum(count);
-  }
+  diag = group.sum(diag);  // one process: the sums themselves
+  count = group.sum(count);
   diag = count ? diag / double(count) : 1.0;
   // Only the pinned rows and the blocks in the pinned columns are visited, not the whole of K.
   const std::vector<int>& pin = info.pinned_dofs;  // sorted

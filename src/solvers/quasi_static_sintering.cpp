@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/domain.hpp"
 #include "core/error.hpp"
 #include "parallel/null_space_share.hpp"
 #include "parallel/partition.hpp"
@@ -48,11 +49,11 @@ QuasiStaticSinterer::QuasiStaticSinterer(const SinteringLaws& law, const StepCon
 
 int QuasiStaticSinterer::update_contacts(const Sample& s, ContactNetwork& net) {
   const std::size_t before = net.size();
-  const int added = form_new_bonds(s, net, det_, ctl_.initial_bond, group_);  // split over the ranks, shared
-  if (!s.share.active) return added;
-  long mine = 0;  // a share: the new contacts of the whole sample, each counted by one rank
-  for (std::size_t c = before; c < net.size(); ++c) mine += counts_here(s, net, c) ? 1 : 0;
-  return int(group_.sum(mine));
+  form_new_bonds(s, net, det_, ctl_.initial_bond, group_);  // split over the ranks, shared
+  const Domain dom(s, group_);
+  long mine = 0;  // the new contacts of the whole sample, each counted by one rank
+  for (std::size_t c = before; c < net.size(); ++c) mine += counts_contact(dom, net, c) ? 1 : 0;
+  return int(dom.sum(mine));
 }
 
 std::string QuasiStaticSinterer::solver_summary() const {
@@ -88,7 +89,7 @@ double QuasiStaticSinterer::assemble_system(const Sample& s, const ContactNetwor
                                             double dt_bond, StepRecord& rec) {
   const int n = int(s.p.size());
   const bool share = s.share.active;
-  const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
+  const int N = Domain(s, group_).n_global();  // particles of the whole sample (the plate is node N)
   const auto t0 = std::chrono::steady_clock::now();
   asm_.set_skin(ctl_.pattern_skin * s.mean_radius());
   // With K·x from the contacts' blocks, the assembled K only builds the preconditioner, and it
@@ -137,14 +138,15 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
                                          const std::vector<double>& a2, Eigen::VectorXd& V, double dt_bond) {
   StepRecord rec;
   const int n = int(s.p.size());
+  const Domain dom(s, group_);
   const bool share = s.share.active;
-  const int N = share ? s.share.n_global : n;  // particles of the whole sample (the plate is node N)
+  const int N = dom.n_global();  // particles of the whole sample (the plate is node N)
   const double fmax = assemble_system(s, net, a2, dt_bond, rec);
   CsrMatrix& K = asm_.matrix();
   auto t0 = std::chrono::steady_clock::now();
   // Node coordinates, for backends that build rigid-body modes (before the matrix): all nodes, or
   // a share's rows (its own particles, and the plate on the last rank).
-  const int own = share ? s.share.n_owned : n;
+  const int own = dom.n_owned();
   const bool plate_here = !share || K.rows() > 3 * own;
   xyz_.resize(share ? K.rows() : 3 * (N + 1));
   for (int a = 0; a < own; ++a) xyz_.segment<3>(3 * a) = s.p.x[std::size_t(a)];

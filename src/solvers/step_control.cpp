@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/domain.hpp"
 #include "core/error.hpp"
 #include "core/storage.hpp"
 
@@ -60,10 +61,9 @@ double step_error_ratio(const Sample& s, const ContactNetwork& net, const Eigen:
     }
   });
   double disp = max_speed(s, net, V, ctl.displacement) * dt / (ctl.max_displacement * s.mean_radius());
-  if (s.share.active) {
-    worst = group.max(worst);
-    disp = group.max(disp);
-  }
+  const Domain dom(s, group);  // a share's largest ratios over the group; a whole sample's own
+  worst = dom.max(worst);
+  disp = dom.max(disp);
   if (displacement_ratio) *displacement_ratio = disp;
   if (bond_ratio) *bond_ratio = worst;
   return std::max(worst, disp);
@@ -84,10 +84,9 @@ double accuracy_dt(const Sample& s, const ContactNetwork& net, const SinteringLa
     }
   });
   double vmax = max_speed(s, net, V, ctl.displacement);
-  if (s.share.active) {
-    dt = group.min(dt);
-    vmax = group.max(vmax);
-  }
+  const Domain dom(s, group);
+  dt = dom.min(dt);
+  vmax = dom.max(vmax);
   if (vmax > 0) dt = std::min(dt, ctl.max_displacement * s.mean_radius() / vmax);
   if (ctl.dt_max > 0) dt = std::min(dt, ctl.dt_max);
   if (dt_cap_growth > 0) dt = std::min(dt, dt_cap_growth);
