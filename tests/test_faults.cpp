@@ -1,13 +1,15 @@
 // Numerical faults are detected where they happen and reported with the step, the particle or
 // contact ids and the values, leaving the last good state untouched: each fault is triggered on
-// purpose (the test-only FaultInjection hook, or crafted input) and its report asserted against the
+// purpose (the test-only fault seam, or crafted input) and its report asserted against the
 // particle the test chose independently.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "core/error.hpp"
 #include "solvers/cholmod_solver.hpp"
+#include "solvers/injected_faults.hpp"
 #include "solvers/reduction.hpp"
 #include "solvers/state_check.hpp"
 #include "reduction_support.hpp"
@@ -41,7 +43,7 @@ NumericalFault step_fault(test::SinteringStart& st, FaultInjection::What what) {
   FaultInjection f;
   f.what = what;
   f.step = st.s.step + 1;
-  st.q.inject_fault(f);
+  st.q.set_faults(injected_faults(f));
   try {
     st.q.step(st.s, st.net, 0.0);
   } catch (const NumericalFault& e) {
@@ -195,6 +197,64 @@ TEST(Faults, InjectionSpecIsParsed) {
     EXPECT_THROW(parse_fault_injection(bad, "X"), InputError) << bad;
 }
 
+// The seam's test implementation changes exactly what its kind names, at its step only, and an
+// unarmed seam nothing: 3 particles and the plate, a dense 12×12 K.
+TEST(Faults, InjectedFaultsCorruptOnlyTheirTarget) {
+  EXPECT_FALSE(injected_faults(FaultInjection{}).armed());
+  Sample s;
+  for (int k = 0; k < 3; ++k) s.p.add(10 + k, Vec3(k * 1e-6, 0.0, 1e-6), 0.5e-6, 0, 0, 0);
+  CsrMatrix K0;
+  K0.n = 12;
+  for (int r = 0; r <= 12; ++r) K0.rowptr.push_back(12 * r);
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 12; ++c) {
+      K0.col.push_back(c);
+      K0.val.push_back(1.0 + r + 12 * c);
+    }
+  const Eigen::VectorXd F0 = Eigen::VectorXd::LinSpaced(12, 1.0, 12.0);
+  FaultInjection f;
+  f.what = FaultInjection::What::Singular;
+  f.step = 2;
+  const FaultSeam singular = injected_faults(f);
+  CsrMatrix K = K0;
+  Eigen::VectorXd F = F0, V = F0;
+  singular.system(1, s, K, &F);  // not its step
+  singular.solution(2, s, V);    // not its point
+  EXPECT_EQ(K.val, K0.val);
+  EXPECT_EQ(F, F0);
+  EXPECT_EQ(V, F0);
+  singular.system(2, s, K, &F);  // node 3 / 2 = 1: rows and columns 3..5
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 12; ++c) {
+      const bool held = r / 3 != 1 && c / 3 != 1;
+      EXPECT_EQ(K.val[std::size_t(12 * r + c)], held ? 1.0 + r + 12 * c : 0.0) << r << " " << c;
+    }
+  for (int r = 0; r < 12; ++r) EXPECT_EQ(F[r], r / 3 == 1 ? 0.0 : 1.0 + r) << r;
+
+  f.what = FaultInjection::What::NanVelocity;
+  injected_faults(f).solution(2, s, V);  // particle 3 / 2 = 1, its x entry
+  for (int r = 0; r < 12; ++r) EXPECT_EQ(std::isnan(V[r]), r == 3) << r;
+
+  f.what = FaultInjection::What::LeaveDomain;
+  std::vector<Vec3> x = s.p.x;
+  const DomainBounds d{Vec3(-1e-6, -1e-6, 0.0), Vec3(3e-6, 1e-6, 2e-6)};
+  injected_faults(f).centres(2, x, d);  // one domain height (2 µm) below its bottom
+  EXPECT_EQ(x[1], Vec3(1e-6, 0.0, -2e-6));
+  EXPECT_EQ(x[0], s.p.x[0]);
+  EXPECT_EQ(x[2], s.p.x[2]);
+
+  f.what = FaultInjection::What::NegativeBond;
+  ContactNetwork net;
+  net.add(ContactKind::Bottom, 0, -1, 1e-14, 0.0);
+  net.add(ContactKind::Pair, 0, 1, 2e-14, 0.0);
+  net.add(ContactKind::Pair, 1, 2, 3e-14, 0.0);
+  std::vector<double> a2{1e-14, 2e-14, 3e-14};
+  injected_faults(f).bond_radii(1, net, a2);
+  EXPECT_EQ(a2, (std::vector<double>{1e-14, 2e-14, 3e-14}));
+  injected_faults(f).bond_radii(2, net, a2);  // the first pair contact only
+  EXPECT_EQ(a2, (std::vector<double>{1e-14, -2e-14, 3e-14}));
+}
+
 namespace {
 /// A jittered 4×4×4 cluster of NiO (2 GPa) and YSZ particles, every overlap bonded (unbreakable),
 /// with ids from 100 (so that ids and indices differ).
@@ -210,7 +270,7 @@ struct Cluster {
     FaultInjection f;
     f.what = what;
     f.step = 2;
-    red.inject_fault(f);
+    red.set_faults(injected_faults(f));
     red.advance_to(0.1);
     const std::vector<Vec3> x = red.sample().p.x;
     try {

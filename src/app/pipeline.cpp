@@ -35,7 +35,7 @@ std::string output_folder(const CaseSettings& cs, const RunOptions& opt) {
 /// Burn-out (of a green state) and sintering through the remaining stops, with the case's stepper.
 void sinter_state(const CaseSettings& cs, RunState& st, Runner& runner) {
   std::unique_ptr<SinteringStepper> stepper = make_stepper(cs, runner.group());
-  stepper->inject_fault(runner.options().fault);
+  stepper->set_faults(injected_faults(runner.options().fault));
   const bool fresh = st.meta.stage == snapshot_stage(StageKind::Packing);
   const bool share_ready = fresh && st.s.share.active;  // a share of the green state, made whole by burn-out
   if (fresh) BurnOutStage(cs, *stepper).run(st, runner);

@@ -138,7 +138,7 @@ void ReductionStage::enter(RunState& st, Runner& runner) {
   so.cholmod_drop_zero_blocks = true;  // broken bonds and near pairs are zero blocks of the pattern
   // Split over the ranks like the sintering.
   red_ = std::make_unique<Reducer>(st.s, st.net, mats_, set_, make_linear_solver(so, group), group);
-  red_->inject_fault(runner.options().fault);
+  red_->set_faults(injected_faults(runner.options().fault));
   column_ = 2.0 * st.s.mean_radius();
   bottom0_ = column_bottom_height(red_->sample(), {}, column_, group);
   over_ = share_group(st.s, group);

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "core/process_group.hpp"
-#include "solvers/state_check.hpp"
+#include "solvers/injected_faults.hpp"
 
 namespace sinter {
 

@@ -117,7 +117,7 @@ double QuasiStaticSinterer::assemble_system(const Sample& s, const ContactNetwor
   ContactOperator& op = asm_.contact_operator();
   OperatorInput* matrix_free = solver_->capability<OperatorInput>();
   if (matrix_free) op.set_pinning(ns_.pinned_dofs, pinned_diag);
-  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::Singular) zero_node(K, N / 2, &F_);
+  faults_.system(s.step + 1, s, K, &F_);
   // A particle with nothing holding it that the null-space handling did not pin: the system is
   // singular whatever the backend (CHOLMOD would stop at it; CG would leave it anywhere).
   if (std::vector<std::int64_t> loose = group_.all_of(unsupported_particles(s, K, asm_.pattern())); !loose.empty()) {
@@ -183,8 +183,7 @@ StepRecord QuasiStaticSinterer::solve_at(const Sample& s, const ContactNetwork& 
     ghosts_.prepare(s, group_);
     ghosts_.fill(V, group_);
   }
-  if (fault_.at(s.step + 1) && fault_.what == FaultInjection::What::NanVelocity)
-    V[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
+  faults_.solution(s.step + 1, s, V);
   check_on_every_rank(state_group(s), s.step + 1, [&] { check_finite(s, V, s.step + 1, "velocity"); });
   rec.iterations = sr.iterations;
   rec.factorizations = sr.factorized ? 1 : 0;
@@ -345,14 +344,8 @@ StepRecord QuasiStaticSinterer::finish_step(Sample& s, ContactNetwork& net, cons
   const double top_before = s.box.top_z;
   try {
     move_geometry(s, net, law_, V, dt, a2_new_, h_new_);
-    if (fault_.at(step) && fault_.what == FaultInjection::What::LeaveDomain && !s.p.x.empty())
-      s.p.x[s.p.size() / 2].z() += 10.0 * std::max(s.box.top_z, s.box.lx);
-    if (fault_.at(step) && fault_.what == FaultInjection::What::NegativeBond)
-      for (std::size_t c = 0; c < net.size(); ++c)  // the first pair contact
-        if (net.kind[c] == ContactKind::Pair) {
-          a2_new_[c] = -a2_new_[c];
-          break;
-        }
+    faults_.centres(step, s.p.x, stage_domain(s));
+    faults_.bond_radii(step, net, a2_new_);
     check_on_every_rank(state_group(s), step, [&] {
       check_in_domain(s, nullptr, 0.0, stage_domain(s), step, &x_before_);
       check_bond_radii(s, net, a2_new_, step);

@@ -63,7 +63,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
     asm_.release();  // the pattern (with its near pairs) is rebuilt from this state, as after a restart
     V_.resize(0);       // zero initial guess, as after a restart
   }
-  void inject_fault(const FaultInjection& f) override { fault_ = f; }
+  void set_faults(FaultSeam faults) override { faults_ = std::move(faults); }
   std::string describe() const override { return "implicit quasi-static, " + solver_->name(); }
   std::string solver_summary() const override;
 
@@ -112,7 +112,7 @@ class QuasiStaticSinterer final : public SinteringStepper {
   std::vector<double> a2_half_, h_half_, a2_new_, h_new_;
   std::vector<Vec3> x_before_;  // positions before the move, restored when the new state fails a check
   double dt_next_ = 0.0;
-  FaultInjection fault_;
+  FaultSeam faults_;
 };
 
 }  // namespace sinter

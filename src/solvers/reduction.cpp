@@ -272,8 +272,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
     if (res <= tolerance) return true;
     if (it == set_.newton.max_iterations) break;
     const double norm = group_.norm(R_);
-    if (fault_.at(increment_) && fault_.what == FaultInjection::What::Singular)
-      zero_node(asm_.matrix(), share_ ? s_.share.n_global / 2 : int(n / 2), nullptr);
+    faults_.system(increment_, s_, asm_.matrix(), nullptr);
     if (set_.adaptive_rtol && it > 0) {
       // Eisenstat–Walker choice 1: where the residual is ruled by the nonlinearity (contacts that open
       // and close, a cut step), a tighter solve would not bring it down faster. Safeguarded against
@@ -284,8 +283,7 @@ bool Reducer::equilibrate(IncrementRecord& rec, double tolerance) {
       eta = std::clamp(e, set_.linear_rtol, set_.linear_rtol_max);
     }
     if (!newton_direction(rec, eta)) return false;
-    if (fault_.at(increment_) && fault_.what == FaultInjection::What::NanVelocity)
-      dx_[3 * Eigen::Index(n / 2)] = std::numeric_limits<double>::quiet_NaN();
+    faults_.solution(increment_, s_, dx_);
     check_on_every_rank(share_ ? group_ : ProcessGroup(), increment_,
                         [&] { check_finite(s_, dx_, increment_, "Newton displacement", "reduction increment"); });
     // An inexact solve with a preconditioner that couples the pinned dofs (AMG) leaves small values
@@ -444,8 +442,7 @@ IncrementRecord Reducer::advance_to(double dv) {
         ok = true;
         break;
       }
-      if (ok && fault_.at(increment_) && fault_.what == FaultInjection::What::LeaveDomain && !s_.p.x.empty())
-        s_.p.x[s_.p.size() / 2].z() = domain_.lo.z() - (domain_.hi.z() - domain_.lo.z());
+      if (ok) faults_.centres(increment_, s_.p.x, domain_);
       if (ok)
         check_on_every_rank(share_ ? group_ : ProcessGroup(), increment_, [&] {
           check_in_domain(s_, nullptr, 0.0, domain_, increment_, &st.x, "reduction increment");

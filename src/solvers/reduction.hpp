@@ -14,6 +14,7 @@
 #include "models/elastic_bond.hpp"
 #include "models/materials.hpp"
 #include "parallel/partition.hpp"
+#include "solvers/fault_seam.hpp"
 #include "solvers/linear_solver.hpp"
 #include "solvers/reduction_settings.hpp"
 #include "solvers/state_check.hpp"
@@ -99,9 +100,9 @@ class Reducer {
   /// Max |residual force| (N) at the current positions, over the unpinned dofs.
   double residual_force();
   const LinearSolver& solver() const { return *solver_; }
-  /// Test-only hook: trigger a numerical fault on purpose (FaultInjection::step counts increments,
-  /// i.e. calls of advance_to, from 1).
-  void inject_fault(const FaultInjection& f) { fault_ = f; }
+  /// Plugs a test's fault injector into the seam (solvers/fault_seam.hpp); its steps count
+  /// increments, i.e. calls of advance_to, from 1.
+  void set_faults(FaultSeam faults) { faults_ = std::move(faults); }
 
  private:
   struct Bond {
@@ -190,7 +191,7 @@ class Reducer {
   long increment_ = 0;         // calls of advance_to so far
   std::string last_failure_;   // why the last failed sub-increment failed (for the report)
   Eigen::Index worst_dof_ = -1;  // unknown with the largest residual at the last Newton iterate
-  FaultInjection fault_;
+  FaultSeam faults_;
 };
 
 }  // namespace sinter

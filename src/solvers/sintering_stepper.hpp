@@ -3,6 +3,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "solvers/fault_seam.hpp"
 #include "solvers/state_check.hpp"
 #include "solvers/step_control.hpp"
 
@@ -28,10 +29,10 @@ class SinteringStepper {
   }
   /// Drops reused solver state so that a resumed run continues exactly like an uninterrupted one.
   virtual void reset_solver_state() {}
-  /// Test-only hook: trigger a numerical fault on purpose (see FaultInjection).
-  virtual void inject_fault(const FaultInjection& f) {
-    SINTER_VERIFY(f.what == FaultInjection::What::None, InputError,
-                  describe() << " has no fault-injection hook");
+  /// Plugs a test's fault injector into the stepper's seam (solvers/fault_seam.hpp); a stepper
+  /// without the seam's points refuses an armed one.
+  virtual void set_faults(FaultSeam faults) {
+    SINTER_VERIFY(!faults.armed(), InputError, describe() << " has no fault-injection hook");
   }
   virtual std::string describe() const = 0;
   /// One line on where the linear solver's time went (for the log); empty if nothing to say.

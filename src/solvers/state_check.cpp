@@ -42,43 +42,6 @@ DomainBounds free_domain(const Sample& s, const ProcessGroup& group) {
   return d;
 }
 
-void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs) {
-  for (int q = 0; q < K.rows(); ++q)
-    for (int k = K.rowptr[std::size_t(q)]; k < K.rowptr[std::size_t(q) + 1]; ++k)
-      if ((K.row0 + q) / 3 == a || K.col[std::size_t(k)] / 3 == a) K.val[std::size_t(k)] = 0.0;
-  if (!rhs) return;
-  if (rhs->size() == K.rows() && !K.all_rows()) {  // the rows held here only
-    if (3 * a >= K.row0 && 3 * a < K.row0 + K.rows()) rhs->segment<3>(3 * a - K.row0).setZero();
-  } else {
-    rhs->segment<3>(3 * a).setZero();
-  }
-}
-
-FaultInjection parse_fault_injection(const std::string& spec, const std::string& source) {
-  FaultInjection f;
-  if (spec.empty()) return f;
-  const auto at = spec.find('@');
-  const std::string kind = spec.substr(0, at);
-  if (kind == "nan-velocity") f.what = FaultInjection::What::NanVelocity;
-  else if (kind == "singular") f.what = FaultInjection::What::Singular;
-  else if (kind == "negative-bond") f.what = FaultInjection::What::NegativeBond;
-  else if (kind == "leave-domain") f.what = FaultInjection::What::LeaveDomain;
-  std::size_t used = 0;
-  long step = -1;
-  if (at != std::string::npos) try {
-      step = std::stol(spec.substr(at + 1), &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-  SINTER_VERIFY(f.what != FaultInjection::What::None && at != std::string::npos && used > 0 &&
-                    used == spec.size() - at - 1 && step >= 0,
-                InputError,
-                source << " = \"" << spec
-                       << "\": expected KIND@STEP with KIND nan-velocity, singular, negative-bond or leave-domain");
-  f.step = step;
-  return f;
-}
-
 namespace {
 /// The local particle of global node `node` (−1: not held here; s.p.size(): the plate).
 long local_of(const Sample& s, long node) {

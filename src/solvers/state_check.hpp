@@ -1,7 +1,7 @@
 #pragma once
 /// Checks of a stepper's state that turn a silently wrong state into a located NumericalFault
-/// (non-finite values, bond radii, particles leaving the domain), and the fault-injection hook of
-/// the tests that trigger each fault on purpose.
+/// (non-finite values, bond radii, particles leaving the domain). The tests that trigger each fault
+/// on purpose go through the fault seam (solvers/fault_seam.hpp, solvers/injected_faults.hpp).
 #include <Eigen/Core>
 #include <string>
 #include <functional>
@@ -29,23 +29,6 @@ DomainBounds stage_domain(const Sample& s);
 /// particle centres grown on every side by half its largest extent plus the largest radius.
 /// Of a share of a distributed sample (Sample::share), the whole sample's (collective on group).
 DomainBounds free_domain(const Sample& s, const ProcessGroup& group = ProcessGroup());
-
-/// A deliberate fault, for the tests of the fault reports only: what goes wrong and at which step
-/// (sintering: the number of the step being computed, from 1; reduction: the increment, from 1).
-struct FaultInjection {
-  enum class What { None, NanVelocity, Singular, NegativeBond, LeaveDomain };
-  What what = What::None;
-  long step = -1;
-  bool at(long st) const { return what != What::None && st == step; }
-};
-
-/// Fault injection (What::Singular): node a's rows and columns of K become zero, and its entries of
-/// rhs if given, so that nothing holds it.
-void zero_node(CsrMatrix& K, int a, Eigen::VectorXd* rhs);
-
-/// Parses "KIND@STEP" with KIND nan-velocity | singular | negative-bond | leave-domain; empty = none.
-/// Throws InputError naming `source` (e.g. the environment variable) for anything else.
-FaultInjection parse_fault_injection(const std::string& spec, const std::string& source);
 
 /// "particle 12 (index 3)" or "the top plate" for unknown `dof` of a system with a node per
 /// particle and the plate node last (global numbering when s is one rank's share).
