@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -56,6 +57,30 @@ int fail(const ProcessGroup& g, int rc, const char* what, const char* message) {
   return rc;
 }
 
+/// The check of a numeric flag: a finite number at least `lo` (above it when `open`); CLI11 names
+/// the flag in its message and the run ends with exit code 2.
+CLI::Validator finite_from(double lo, bool open) {
+  char bound[64];
+  std::snprintf(bound, sizeof bound, "%s %g", open ? ">" : ">=", lo);
+  const std::string want = bound;
+  return CLI::Validator(
+      [lo, open, want](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end) return "\"" + text + "\" is not a number";
+        if (!std::isfinite(v) || (open ? !(v > lo) : !(v >= lo)))
+          return "must be a finite number " + want + ", got " + text;
+        return std::string();
+      },
+      "NUMBER " + want);
+}
+
+/// Prints the case file's plausibility warnings on stderr (rank 0 of a launcher's processes).
+void print_warnings(const CaseSettings& cs) {
+  if (launcher_rank() != 0) return;
+  for (const auto& w : cs.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+}
+
 /// Flags of `sinter analyze` that override the case's [analysis] settings (negative = not given).
 struct AnalyzeFlags {
   std::string path, case_dir, green, section, image_format, image_region;
@@ -81,6 +106,7 @@ int analyze_main(const AnalyzeFlags& f, const ProcessGroup& group) {
   if (fs::is_directory(target) && fs::exists(target / "case.toml") && case_dir.empty()) case_dir = target.string();
   if (!case_dir.empty()) {
     const CaseSettings cs = load_case(case_dir);
+    print_warnings(cs);
     a.settings = cs.analysis;
     a.exports = cs.exports;
     if (fs::is_directory(target) && fs::exists(target / "case.toml")) target = cs.output_directory;
@@ -110,11 +136,11 @@ int analyze_main(const AnalyzeFlags& f, const ProcessGroup& group) {
     SINTER_VERIFY(eq == 1 && (f.section[0] == 'x' || f.section[0] == 'y' || f.section[0] == 'z'), InputError,
                   "--section: expected AXIS=FRACTION, e.g. z=0.5 or x=0.3, got \"" << f.section << "\"");
     a.exports.section_axis = f.section[0];
-    try {
-      a.exports.section_position = std::stod(f.section.substr(2));
-    } catch (const std::exception&) {
-      throw InputError("--section: \"" + f.section.substr(2) + "\" is not a number");
-    }
+    const std::string text = f.section.substr(2);
+    char* end = nullptr;
+    a.exports.section_position = std::strtod(text.c_str(), &end);
+    SINTER_VERIFY(!text.empty() && end != text.c_str() && !*end, InputError,
+                  "--section: \"" << text << "\" is not a number");
     SINTER_VERIFY(a.exports.section_position >= 0 && a.exports.section_position <= 1, InputError,
                   "--section: the position is a fraction of the sample extent, in [0, 1]");
   }
@@ -148,6 +174,14 @@ std::string backends_footer() {
     s += "PETSc options (backend = " + petsc_reader + ") go after \"--\", e.g. sinter run cases/nio-ysz --backend " +
          petsc_reader + " -- -ksp_type cg -pc_type gamg -ksp_monitor; PETSC_OPTIONS is read too.\n";
   return s;
+}
+
+/// The backends that read the PETSc options database, from the registry ("petsc" or "a, b").
+std::string petsc_reader_list() {
+  std::string s;
+  for (const BackendEntry& e : backend_registry())
+    if (e.reads_petsc_options) s += (s.empty() ? "" : ", ") + std::string(e.name);
+  return s.empty() ? "(none)" : s;
 }
 
 /// The subcommands and their options, as parsed.
@@ -185,7 +219,7 @@ void add_stage_commands(CLI::App& app, Commands& c) {
   for (CLI::App* sc : {c.run, c.sint, c.red})
     sc->add_option("--memory-limit", c.memory_limit_gb,
                    "refuse to start when the memory estimate exceeds this many GB (default: the machine's memory; 0: no check)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_from(0.0, false));
 }
 
 /// Declares the subcommand analyze (snapshots, runs) on app.
@@ -196,12 +230,16 @@ void add_analyze_command(CLI::App& app, Commands& c) {
   an->add_option("path", af.path, "snapshot file, run output folder, or case directory (all its snapshots)")->required();
   an->add_option("--case", af.case_dir, "case whose [analysis] settings apply (default: built-in defaults)");
   an->add_option("--green", af.green, "green snapshot for shrinkage and E11 (default: *_green.h5 beside it)");
-  an->add_option("--voxels", af.voxels, "porosity grid, voxels per mean diameter (default 10)");
-  an->add_option("--margin", af.margin, "lateral measuring margin, largest-particle diameters (default 2)");
-  an->add_option("--slab", af.slab, "z-profile slab thickness, m (default: smallest species' diameter)");
+  an->add_option("--voxels", af.voxels, "porosity grid, voxels per mean diameter (default 10)")
+      ->check(finite_from(2.0, false));
+  an->add_option("--margin", af.margin, "lateral measuring margin, largest-particle diameters (default 2)")
+      ->check(finite_from(0.0, false));
+  an->add_option("--slab", af.slab, "z-profile slab thickness, m (default: smallest species' diameter)")
+      ->check(finite_from(0.0, true));
   an->add_option("--section", af.section, "section plane AXIS=FRACTION of the sample extent (default z=0.5)");
   an->add_flag("--image", af.image, "write the labelled voxel image (STEM.labels.h5/.xdmf, .raw/.mhd)");
-  an->add_option("--image-voxels", af.image_voxels, "voxel image resolution, voxels per smallest diameter (default 20)");
+  an->add_option("--image-voxels", af.image_voxels, "voxel image resolution, voxels per smallest diameter (default 20)")
+      ->check(finite_from(2.0, false));
   an->add_option("--image-format", af.image_format, "hdf5, raw or both (default both)")
       ->check(CLI::IsMember({"hdf5", "raw", "both"}));
   an->add_option("--image-region", af.image_region, "measuring (default: the measuring region) or sample (all particles)")
@@ -226,7 +264,12 @@ int run_stage_command(Commands& c, const std::vector<std::string>& petsc_args, P
                   "--backend: unknown backend \"" << c.backend << "\" (expected " << backend_name_list() << ")");
     cs.solver.backend = c.backend;
   }
+  print_warnings(cs);
   const BackendEntry& backend = find_backend(cs.solver.backend);
+  SINTER_VERIFY(petsc_args.empty() || backend.reads_petsc_options, InputError,
+                "PETSc options after \"--\" (" << petsc_args.front() << " ...) are read only by the backends "
+                                                << petsc_reader_list() << "; the backend is " << cs.solver.backend
+                                                << ": choose one of those (--backend) or drop the options");
   // Under mpirun, PETSc (and with it MPI) is initialized whatever the backend, so that the
   // processes know each other: a serial backend on several processes is then a clear error.
   if (backend.reads_petsc_options || !petsc_args.empty() || started_by_mpi_launcher())
@@ -240,9 +283,6 @@ int run_stage_command(Commands& c, const std::vector<std::string>& petsc_args, P
       opt.figures = false;
     }
   }
-  if (!petsc_args.empty() && !backend.reads_petsc_options && group.writer())
-    std::fprintf(stderr, "warning: PETSc options given but the backend is %s; they are ignored\n",
-                 cs.solver.backend.c_str());
   int rc = 0;
   if (c.run->parsed()) rc = run_case(cs, opt);
   else if (c.pack->parsed()) rc = pack_case(cs, opt, c.out_file);
@@ -284,6 +324,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<PetscEnvironment> petsc;
   try {
     if (c.an->parsed()) {
+      SINTER_VERIFY(petsc_args.empty(), InputError,
+                    "PETSc options after \"--\" (" << petsc_args.front() << " ...): sinter analyze solves no system and reads none");
       if (started_by_mpi_launcher()) {  // the metrics measured by all processes
         petsc = std::make_unique<PetscEnvironment>(petsc_args);
         group = ProcessGroup(MPI_COMM_WORLD);

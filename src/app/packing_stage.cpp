@@ -8,6 +8,22 @@
 
 namespace sinter {
 
+std::string composition_lines(const CaseSettings& cs, const PackingSums& sums) {
+  std::ostringstream os;
+  std::size_t q = 0;
+  for (const Layer& layer : cs.layers) {
+    double layer_volume = 0.0;
+    for (std::size_t k = 0; k < layer.species.size(); ++k) layer_volume += sums.species_volume.at(q + k);
+    for (const Species& sp : layer.species) {
+      os << "\n  layer \"" << layer.name << "\", species \"" << sp.name << "\": " << sums.species_particles.at(q)
+         << " particles, volume fraction " << fmt("%.4f", sums.species_volume[q] / layer_volume) << " (requested "
+         << fmt("%.4f", sp.volume_fraction) << ")";
+      ++q;
+    }
+  }
+  return os.str();
+}
+
 Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group, PackingSums* sums,
                   bool share) {
   PackingReport rep;
@@ -34,6 +50,7 @@ Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGro
        << fmt("%.2g", rep.residual) << (rep.residual > cs.packing.tolerance ? " (above packing.tolerance!)" : "") << ", "
        << rep.sweeps << " sweeps, " << fmt("%.2f", rep.seconds) << " s";
     if (!group.serial()) os << "; at most " << rep.largest_part << " particles on one process (its own and ghosts)";
+    os << composition_lines(cs, sum);
     *summary = os.str();
   }
   return s;

@@ -18,6 +18,10 @@ namespace sinter {
 Sample pack_stage(const CaseSettings& cs, std::string* summary, const ProcessGroup& group = ProcessGroup(),
                   PackingSums* sums = nullptr, bool share = false);
 
+/// One log line per species of the packing ("\n  layer "L", species "S": N particles, volume
+/// fraction A (requested R)"): its count and achieved share of its layer's solid volume.
+std::string composition_lines(const CaseSettings& cs, const PackingSums& sums);
+
 /// The metadata of a green snapshot, from the packing's sums.
 SnapshotMeta green_meta(const Sample& s, const PackingSums& sums, const std::string& hash);
 

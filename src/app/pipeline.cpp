@@ -64,6 +64,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   opt.group.barrier();  // every rank has listed the snapshots before rank 0 may remove them
   const bool resuming = opt.resume && !snaps.empty();
   runner.open_log(resuming);
+  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
   runner.note(describe(mem));
   RunState st;
@@ -87,6 +88,7 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
 int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& out_file) {
   Runner runner(cs, opt, output_folder(cs, opt), nullptr);
   runner.open_log(false);
+  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   const fs::path file = out_file.empty() ? runner.folder().snapshot(0, "green") : fs::path(out_file);
   RunState st;
   PackingStage(true, file, true).run(st, runner);  // a share on several processes
@@ -98,6 +100,7 @@ int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   FigureJobs figures;
   Runner runner(cs, opt, output_folder(cs, opt), &figures);
   runner.open_log(true);
+  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.note(describe(mem));
   RunState st;
   read_run_state(from, cs, opt.group, st);
@@ -118,6 +121,7 @@ int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   FigureJobs figures;
   Runner runner(cs, opt, root.string(), &figures);
   runner.open_log(false);
+  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.note(describe(mem));
   reduce_snapshot(cs, opt, from, root, runner.log(), figures);
   figures.wait_all();

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "io/case_checks.hpp"
 #include "io/toml_reader.hpp"
 #include "io/solver_table.hpp"
 #include "models/law_registry.hpp"
@@ -46,8 +47,25 @@ double nonnegative(TomlSection& t, const std::string& key, double def) {
   return v;
 }
 
-/// Reads the array of species tables `key` of section t into layer (volume fractions must sum to 1).
-void parse_species(TomlSection& t0, const std::string& key, const MaterialTable& materials, Layer& layer) {
+/// A lognormal's optional truncation d_min, d_max (m).
+void parse_truncation(TomlSection& t, Species& sp) {
+  if (!t.has("d_min") && !t.has("d_max")) return;
+  const std::string key = t.has("d_min") ? "d_min" : "d_max";
+  if (sp.distribution != SizeDistribution::Lognormal) t.fail(key, "only with distribution = \"lognormal\"");
+  sp.d_min = nonnegative(t, "d_min", 0.0);
+  sp.d_max = nonnegative(t, "d_max", 0.0);
+  if (sp.d_max > 0 && !(sp.d_max > sp.d_min)) t.fail("d_max", "must be > d_min, got " + num(sp.d_max));
+  const double mass = sp.window_mass();
+  if (mass < 0.01)
+    t.fail(key, "[d_min, d_max] holds " + num(mass) + " of the lognormal (median diameter, spread); at least 0.01 is needed");
+  if (sp.d_min > 0) warn_diameter(t, "d_min", sp.d_min);
+  if (sp.d_max > 0) warn_diameter(t, "d_max", sp.d_max);
+}
+
+/// Reads the array of species tables `key` of section t into layer (volume fractions must sum to 1);
+/// returns the species' tables, for the checks of the whole case.
+std::vector<TomlSection> parse_species(TomlSection& t0, const std::string& key, const MaterialTable& materials,
+                                       Layer& layer) {
   auto species = t0.tables(key);
   if (species.empty()) t0.fail(key, "at least one [[" + t0.qualified(key) + "]] entry is required");
   double fsum = 0.0;
@@ -68,6 +86,7 @@ void parse_species(TomlSection& t0, const std::string& key, const MaterialTable&
       double s = 0.0;
       for (std::size_t k = 0; k < sp.table_diameters.size(); ++k) {
         if (!(sp.table_diameters[k] > 0)) t.fail("diameters", "diameters must be > 0");
+        warn_diameter(t, "diameters", sp.table_diameters[k]);
         if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
         s += sp.table_fractions[k];
       }
@@ -78,7 +97,9 @@ void parse_species(TomlSection& t0, const std::string& key, const MaterialTable&
       sp.spread = nonnegative(t, "spread", 0.0);
       if (sp.distribution == SizeDistribution::Uniform && sp.spread >= 1.0)
         t.fail("spread", "uniform spread must be < 1 (relative half-width)");
+      warn_diameter(t, "diameter", sp.diameter);
     }
+    parse_truncation(t, sp);
     sp.volume_fraction = positive(t, "volume_fraction");
     if (sp.volume_fraction > 1.0) t.fail("volume_fraction", "must be <= 1");
     fsum += sp.volume_fraction;
@@ -87,6 +108,7 @@ void parse_species(TomlSection& t0, const std::string& key, const MaterialTable&
   }
   if (std::abs(fsum - 1.0) > 1e-6)
     species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
+  return species;
 }
 
 
@@ -125,6 +147,7 @@ void parse_materials(TomlSection& top, CaseSettings& cs) {
     mat.phase = parse_phase(m);
     mat.density = positive(m, "density", 6000.0);
     mat.elastic.youngs_modulus = positive(m, "youngs_modulus", mat.elastic.youngs_modulus);
+    warn_material(m, mat);
     mat.elastic.poisson = m.number("poisson", mat.elastic.poisson);
     if (!(mat.elastic.poisson > -1.0 && mat.elastic.poisson < 0.5)) m.fail("poisson", "must be in (-1, 0.5)");
     mat.elastic.strength = positive(m, "bond_strength", mat.elastic.strength);
@@ -155,19 +178,28 @@ void layer_size(TomlSection& t, Layer& layer, const std::string& height_key) {
   }
 }
 
+/// The layers' tables: the sintered targets (resolved once the green porosity is known), where
+/// each layer's keys are, and [box].
+struct LayerTables {
+  std::vector<SinteredTarget> targets;
+  std::vector<LayerKeys> keys;
+  TomlSection box;
+};
+
 /// Layers: [[layers]] each with its [[layers.species]] and size, or one layer from [[species]] +
-/// [box]; and [box]'s lateral size. Returns the layers given by a sintered target.
-std::vector<SinteredTarget> parse_layers(TomlSection& top, CaseSettings& cs) {
+/// [box]; and [box]'s lateral size.
+LayerTables parse_layers(TomlSection& top, CaseSettings& cs) {
   auto layer_tables = top.tables("layers");
-  std::vector<SinteredTarget> sintered_targets;  // resolved once the green porosity is known
-  TomlSection b = top.table("box");
+  LayerTables out{{}, {}, top.table("box")};
+  TomlSection& b = out.box;
   cs.packing.lx = positive(b, "lateral_size");
   cs.packing.ly = positive(b, "lateral_size_y", cs.packing.lx);
   if (layer_tables.empty()) {
     Layer layer;
     layer.name = "layer";
-    parse_species(top, "species", cs.materials, layer);
+    auto species = parse_species(top, "species", cs.materials, layer);
     layer_size(b, layer, "green_height");
+    out.keys.push_back({species, b, layer.particles > 0 ? "particles" : "green_height"});
     cs.layers.push_back(layer);
   } else {
     if (top.has("species")) top.fail("species", "with [[layers]], give each layer's species as [[layers.species]]");
@@ -179,7 +211,7 @@ std::vector<SinteredTarget> parse_layers(TomlSection& top, CaseSettings& cs) {
       layer.name = t.string("name", "layer " + std::to_string(cs.layers.size()));
       for (const auto& other : cs.layers)
         if (other.name == layer.name) t.fail("name", "duplicate layer name \"" + layer.name + "\"");
-      parse_species(t, "species", cs.materials, layer);
+      auto species = parse_species(t, "species", cs.materials, layer);
       if (t.has("sintered_thickness")) {
         // A sintered target: the green thickness that reaches it if the layer shrinks along z only
         // (mass conservation at fixed lateral size; the lateral shrinkage of a free pillar makes the
@@ -188,17 +220,19 @@ std::vector<SinteredTarget> parse_layers(TomlSection& top, CaseSettings& cs) {
           t.fail("sintered_thickness", "give one of 'particles', 'green_thickness' and 'sintered_thickness'");
         const double ts = positive(t, "sintered_thickness");
         const double es = t.number("sintered_porosity");
-        sintered_targets.push_back({cs.layers.size(), ts, es, t});
+        out.targets.push_back({cs.layers.size(), ts, es, t});
+        out.keys.push_back({species, t, "sintered_thickness"});
       } else {
         if (t.has("sintered_porosity")) t.fail("sintered_porosity", "only with 'sintered_thickness'");
         layer_size(t, layer, "green_thickness");
+        out.keys.push_back({species, t, layer.particles > 0 ? "particles" : "green_thickness"});
       }
       t.check_unknown();
       cs.layers.push_back(layer);
     }
   }
   b.check_unknown();
-  return sintered_targets;
+  return out;
 }
 
 /// [packing]; resolves the sintered targets' green thicknesses.
@@ -278,6 +312,7 @@ void parse_sintering(TomlSection& top, CaseSettings& cs) {
   sp.law = s.choice("law", sp.law, sintering_law_keywords());
   sp.viscosity = nonnegative(s, "viscosity", sp.viscosity);
   try { SinteringLaws{sp}; } catch (const InputError& e) { s.fail("law", e.what()); }
+  warn_sintering(s, cs);
   parse_sintering_pairs(s, cs);
   cs.top = s.choice("top", "plate", {"plate", "free"}) == "plate" ? TopMode::Plate : TopMode::Free;
   cs.method = s.choice("method", "implicit", {"implicit", "explicit"}) == "implicit" ? SinteringMethod::Implicit
@@ -462,11 +497,13 @@ CaseSettings load_case(const std::string& path) {
   cs.file = p.string();
   cs.directory = p.parent_path().empty() ? "." : p.parent_path().string();
   const toml::table root = parse_toml(cs.file);
-  TomlSection top(&root, "", cs.file, 1);
+  TomlSection top(&root, "", cs.file, 1, &cs.warnings);
   parse_case(top, p, cs);
   parse_materials(top, cs);
-  const std::vector<SinteredTarget> sintered_targets = parse_layers(top, cs);
-  parse_packing(top, sintered_targets, cs);
+  LayerTables layer_tables = parse_layers(top, cs);
+  parse_packing(top, layer_tables.targets, cs);
+  check_composition(cs, layer_tables.keys);
+  check_geometry(cs, layer_tables.keys, layer_tables.box);
   parse_sintering(top, cs);
   parse_analysis(top, cs);
   parse_solver(top, cs);

@@ -66,6 +66,8 @@ struct CaseSettings {
   /// Also a checkpoint when this much wall time (min) passed since the last one; 0 = none. Such a
   /// checkpoint does not reset the solver (runs stay deterministic): resuming from it is exact to round-off.
   double checkpoint_minutes = 0.0;
+  /// Plausibility warnings of the case file ("file:line: key 'k': warning: ..."), for stderr and the log.
+  std::vector<std::string> warnings;
 };
 
 /// Reads and validates a case; `path` is a case directory (containing case.toml) or a file.

@@ -18,6 +18,13 @@ void TomlSection::fail(const std::string& key, const std::string& msg) const {
   throw InputError(os.str());
 }
 
+void TomlSection::warn(const std::string& key, const std::string& msg) const {
+  if (!warnings_) return;
+  std::ostringstream os;
+  os << file_ << ":" << line_of(key) << ": key '" << qualified(key) << "': warning: " << msg;
+  warnings_->push_back(os.str());
+}
+
 const toml::node* TomlSection::get(const std::string& key) {
   used_.insert(key);
   return t_ ? t_->get(key) : nullptr;
@@ -103,7 +110,7 @@ std::vector<std::string> TomlSection::strings(const std::string& key) {
 TomlSection TomlSection::table(const std::string& key) {
   const toml::node* n = get(key);
   if (n && !n->is_table()) fail(key, "expected a table [" + qualified(key) + "]");
-  return TomlSection(n ? n->as_table() : nullptr, qualified(key), file_, line_of(key));
+  return TomlSection(n ? n->as_table() : nullptr, qualified(key), file_, line_of(key), warnings_);
 }
 
 std::vector<TomlSection> TomlSection::tables(const std::string& key) {
@@ -115,7 +122,7 @@ std::vector<TomlSection> TomlSection::tables(const std::string& key) {
   int k = 0;
   for (const auto& e : *a) {
     out.emplace_back(e.as_table(), qualified(key) + "[" + std::to_string(k++) + "]", file_,
-                     int(e.source().begin.line));
+                     int(e.source().begin.line), warnings_);
   }
   return out;
 }

@@ -13,8 +13,10 @@ namespace sinter {
 /// A view of one TOML table with its dotted path, recording which keys were read.
 class TomlSection {
  public:
-  TomlSection(const toml::table* t, std::string path, std::string file, int line)
-      : t_(t), path_(std::move(path)), file_(std::move(file)), line_(line) {}
+  /// warnings: where warn() appends its lines (nullptr: they go nowhere); sub-tables share it.
+  TomlSection(const toml::table* t, std::string path, std::string file, int line,
+              std::vector<std::string>* warnings = nullptr)
+      : t_(t), path_(std::move(path)), file_(std::move(file)), line_(line), warnings_(warnings) {}
 
   bool has(const std::string& key) const { return t_ && t_->contains(key); }
   double number(const std::string& key, double def) { return number_impl(key, &def); }
@@ -37,6 +39,8 @@ class TomlSection {
 
   /// Throws InputError "file:line: key 'path.key': msg".
   [[noreturn]] void fail(const std::string& key, const std::string& msg) const;
+  /// Records the warning "file:line: key 'path.key': warning: msg" (the run goes on).
+  void warn(const std::string& key, const std::string& msg) const;
   /// Throws for the first key of this table that was never read (call once per section when done).
   void check_unknown() const;
   int line_of(const std::string& key) const;
@@ -50,6 +54,7 @@ class TomlSection {
   const toml::table* t_;
   std::string path_, file_;
   int line_;
+  std::vector<std::string>* warnings_;
   std::set<std::string> used_;
 };
 

@@ -431,6 +431,11 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
   s.box.periodic_xy = true;
   const double area = set.lx * set.ly;
   const std::vector<std::vector<long>> all_counts = stack_counts(layers, mats, set);
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    for (std::size_t k = 0; k < layers[l].species.size(); ++k)
+      SINTER_VERIFY(all_counts[l][k] > 0, InputError,
+                    "species \"" << layers[l].species[k].name << "\" of layer " << l
+                                  << " would get no particle: the layer is too small for its share");
   // The particles' draws in id order, each passed to visit(id, r, material, species, layer). A
   // sequential placement keeps them all (every rank); a tiled one draws them three times, keeping
   // only sums, counts, and at last this rank's tiles' particles, so no rank holds the whole sample.
@@ -448,8 +453,13 @@ Sample pack_stack_part(const std::vector<Layer>& layers, const MaterialTable& ma
   };
   std::vector<double> v_keep(layers.size(), 0.0), v_all(layers.size(), 0.0);
   PackingSums sum;
-  auto tally = [&](std::int64_t, double r, int mat, int, int l) {
+  for (const auto& c : all_counts) {
+    sum.species_particles.insert(sum.species_particles.end(), c.begin(), c.end());
+    sum.species_volume.resize(sum.species_particles.size(), 0.0);
+  }
+  auto tally = [&](std::int64_t, double r, int mat, int spec, int l) {
     const double v = 4.0 / 3.0 * M_PI * r * r * r;
+    sum.species_volume[std::size_t(spec)] += v;
     v_all[std::size_t(l)] += v;
     sum.volume += v;
     if (!is_fugitive(mats, mat)) {

@@ -42,6 +42,8 @@ struct PackingSums {
   double kept_radius = 0.0;  ///< sum of the kept particles' radii, m
   double max_radius = 0.0;   ///< m
   double volume = 0.0;       ///< sum of the volumes, m^3 (Sample::solid_volume of the whole)
+  std::vector<long> species_particles;  ///< per species index (counted over all layers in order)
+  std::vector<double> species_volume;   ///< sum of the volumes per species index, m^3
   /// The kept particles' mean radius, m (0 when none is kept).
   double kept_mean_radius() const { return kept > 0 ? kept_radius / double(kept) : 0.0; }
 };
