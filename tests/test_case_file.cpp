@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "io/case_file.hpp"
@@ -197,4 +200,127 @@ TEST(CaseFile, SyntaxErrorNamesLineAndColumn) {
 
 TEST(CaseFile, MissingCaseIsReported) {
   EXPECT_THROW(load_case("/nonexistent/case"), InputError);
+}
+
+namespace {
+
+/// The case's plausibility warnings after one mutation (the case must load).
+std::vector<std::string> warnings_of() { return load_case(fs::path(g_path).parent_path().string()).warnings; }
+
+}  // namespace
+
+// Issue's example: 20 vol % of 10 µm pore formers in a 500-particle case get no particle.
+TEST(CaseFile, SpeciesWithoutParticleIsRefusedWithTheCountItNeeds) {
+  const int line = write_case("volume_fraction = 0.35\n",
+                              "volume_fraction = 0.15\n\n[[species]]\nname = \"PF\"\nmaterial = \"pore\"\n"
+                              "diameter = 10e-6\nvolume_fraction = 0.2\n",
+                              "volume_fraction = 0.2");
+  // The pore-former material, after the other two.
+  std::string text;
+  {
+    std::ifstream in(g_path);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  text.replace(text.find("[[species]]"), 0, "[[materials]]\nname = \"pore\"\nphase = \"fugitive\"\n\n");
+  std::ofstream(g_path) << text;
+  // Number shares from the volume fractions and the mean volumes: E[D^3] = d^3 (1 + s^2) for a uniform
+  // spread s, d^3 for the single-size pore former.
+  const double v_small = 0.5e-6 * 0.5e-6 * 0.5e-6 * (1 + 0.05 * 0.05), v_pf = 1e-15;
+  const double w = 0.65 / v_small + 0.15 / v_small + 0.2 / v_pf, share = 0.2 / v_pf / w;
+  EXPECT_LT(500 * share, 0.5);  // rounds to none
+  const long need = long(std::ceil(1 / share));
+  EXPECT_GT(need, 1000);
+  std::ostringstream pct;
+  pct << 100 * share;
+  EXPECT_EQ(error_of(), at(line + 4) + "key 'species[2].volume_fraction': species \"PF\" would get no particle: it is " +
+                            pct.str() + " % of the particles by number and layer \"layer\" has 500; it needs at least " +
+                            std::to_string(need) + " particles");
+  // With that many particles every species gets one (the box is then too small: the next check).
+  text.replace(text.find("particles = 500"), 15, "particles = " + std::to_string(need));
+  std::ofstream(g_path) << text;
+  EXPECT_EQ(error_of().find("would get no particle"), std::string::npos) << error_of();
+}
+
+TEST(CaseFile, GeometryIsCheckedAtLoad) {
+  int line = write_case("lateral_size = 3e-6", "lateral_size = 1e-6", "lateral_size");
+  EXPECT_EQ(error_of(), at(line) + "key 'box.lateral_size': the box must be at least 3 largest-particle diameters "
+                                   "wide: species \"NiO\" reaches 5.25e-07 m, so at least 1.575e-06 m, got 1e-06 m");
+  // Two particles (one of each species) in a 3 µm box: a stack far thinner than one diameter.
+  line = write_case("particles = 500", "particles = 2", "particles");
+  const double v = M_PI / 6 * 0.125e-18 * (1 + 0.05 * 0.05), h = 2 * v / (0.5 * 9e-12);
+  std::ostringstream hs;
+  hs << h;
+  EXPECT_EQ(error_of(), at(line) + "key 'box.particles': the green stack would be " + hs.str() +
+                            " m high, less than one largest-particle diameter (5.25e-07 m, species \"NiO\")");
+}
+
+TEST(CaseFile, PlausibilityWarningsNameTheirKey) {
+  struct Warn {
+    std::string from, to, marker, message;
+    std::size_t count = 1;  // warnings in all
+  };
+  const std::vector<Warn> cases = {
+      {"diameter = 0.5e-6\nspread = 0.05\nvolume_fraction = 0.65\n\n[[species]]\nmaterial = \"YSZ\"\n"
+       "diameter = 0.5e-6\nspread = 0.05\nvolume_fraction = 0.35\n\n[box]\nlateral_size = 3e-6",
+       "diameter = 2e-3\nspread = 0.05\nvolume_fraction = 0.65\n\n[[species]]\nmaterial = \"YSZ\"\n"
+       "diameter = 2e-3\nspread = 0.05\nvolume_fraction = 0.35\n\n[box]\nlateral_size = 1e-2",
+       "diameter = 2e-3",
+       "key 'species[0].diameter': warning: 0.002 m is outside 10 nm – 1 mm, the range of powders (a size in µm "
+       "typed as metres?)", 3},  // also species[1].diameter and tau
+      {"temperature = 1623.0", "temperature = 5000.0", "temperature",
+       "key 'sintering.temperature': warning: 5000 K is outside 300 – 2500 K, the range of furnaces (a temperature in "
+       "°C?)"},
+      {"temperature = 1623.0", "temperature = 1623.0\ngamma_s = 50.0", "gamma_s",
+       "key 'sintering.gamma_s': warning: 50 J/m^2 is outside 0.01 – 10 J/m^2, the range of surface energies"},
+      {"phase = \"ionic\"", "phase = \"ionic\"\ndensity = 60.0", "density",
+       "key 'materials[1].density': warning: 60 kg/m^3 is outside 100 – 25000 kg/m^3, the range of solids"},
+      {"phase = \"ionic\"", "phase = \"ionic\"\nyoungs_modulus = 1e15", "youngs_modulus",
+       "key 'materials[1].youngs_modulus': warning: 1e+15 Pa is outside 1 MPa – 2 TPa, the range of solids"},
+  };
+  for (const Warn& c : cases) {
+    const int line = write_case(c.from, c.to, c.marker);
+    const std::vector<std::string> w = warnings_of();
+    ASSERT_EQ(w.size(), c.count) << c.to;
+    EXPECT_EQ(w[0], at(line) + c.message);
+    if (c.count == 3) {
+      EXPECT_NE(w[1].find("key 'species[1].diameter': warning: 0.002 m is outside"), std::string::npos) << w[1];
+      EXPECT_NE(w[2].find("key 'sintering.dbD0b': warning: the time scale tau"), std::string::npos) << w[2];
+    }
+  }
+  // No warning for the base case.
+  write_case("", "", "");
+  EXPECT_TRUE(warnings_of().empty());
+}
+
+TEST(CaseFile, TimeScaleAboveAYearWarns) {
+  // E1, E5 by hand: τ = R^4 / (Ω δbDb γs / (k T)) at the smallest species' radius, 0.25 µm.
+  const int line = write_case("temperature = 1623.0", "temperature = 1623.0\ndbD0b = 1.3e-11", "dbD0b");
+  const double kb = 1.380649e-23, rgas = 8.314462618, T = 1623.0, R = 0.25e-6;
+  const double delta_b = 8.47e-30 * 1.3e-11 * std::exp(-475e3 / (rgas * T)) / (kb * T);
+  const double tau = R * R * R * R / (delta_b * 1.1);
+  ASSERT_GT(tau, 365.25 * 86400);
+  const std::vector<std::string> w = warnings_of();
+  ASSERT_EQ(w.size(), 1u);
+  const std::string head = at(line) + "key 'sintering.dbD0b': warning: the time scale tau = ";
+  ASSERT_EQ(w[0].rfind(head, 0), 0u) << w[0];
+  EXPECT_NEAR(std::stod(w[0].substr(head.size())) / tau, 1.0, 1e-5);
+  EXPECT_NE(w[0].find(" s at the smallest diameter (5e-07 m) is above a year"), std::string::npos) << w[0];
+}
+
+TEST(CaseFile, LognormalTruncationKeys) {
+  int line = write_case("diameter = 0.5e-6", "diameter = 0.5e-6\nd_max = 1e-6", "d_max");
+  EXPECT_EQ(error_of(), at(line) + "key 'species[0].d_max': only with distribution = \"lognormal\"");
+  write_case("diameter = 0.5e-6\nspread = 0.05", "distribution = \"lognormal\"\ndiameter = 0.5e-6\nspread = 0.4\n"
+             "d_min = 0.3e-6\nd_max = 1e-6", "");
+  const Species sp = load_case(fs::path(g_path).parent_path().string()).layers.at(0).species.at(0);
+  EXPECT_DOUBLE_EQ(sp.d_min, 0.3e-6);
+  EXPECT_DOUBLE_EQ(sp.d_max, 1e-6);
+  line = write_case("diameter = 0.5e-6\nspread = 0.05", "distribution = \"lognormal\"\ndiameter = 0.5e-6\n"
+                    "spread = 0.1\nd_min = 1e-6", "d_min");
+  // ln(2)/0.1 = 6.9 σ above the median: the window holds 2.6e-12 of the distribution.
+  const std::string e = error_of();
+  EXPECT_EQ(e.rfind(at(line) + "key 'species[0].d_min': [d_min, d_max] holds ", 0), 0u) << e;
+  line = write_case("diameter = 0.5e-6\nspread = 0.05", "distribution = \"lognormal\"\ndiameter = 0.5e-6\n"
+                    "spread = 0.4\nd_min = 1e-6\nd_max = 0.8e-6", "d_max");
+  EXPECT_EQ(error_of(), at(line) + "key 'species[0].d_max': must be > d_min, got 8e-07");
 }

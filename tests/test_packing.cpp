@@ -171,3 +171,86 @@ TEST(Packing, TiledPackingIsStatisticallyTheSequentialOne) {
     EXPECT_NEAR(solid(t), solid(q), 0.02) << "half " << half;
   }
 }
+
+namespace {
+/// Closed form of the truncated lognormal (ln D normal, median d, σ s, cut to [a, b]):
+/// E[D^k] = d^k exp(k²s²/2) (Φ(β − ks) − Φ(α − ks)) / (Φ(β) − Φ(α)), α = ln(a/d)/s, β = ln(b/d)/s.
+double truncated_moment(double d, double s, double a, double b, int k) {
+  auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  const double al = std::log(a / d) / s, be = std::log(b / d) / s;
+  return std::pow(d, k) * std::exp(0.5 * k * k * s * s) * (phi(be - k * s) - phi(al - k * s)) / (phi(be) - phi(al));
+}
+/// E[D^k] by quadrature of the parent density over ln D in [ln a, ln b] (Simpson, 4000 intervals).
+double quadrature_moment(double d, double s, double a, double b, int k) {
+  const int n = 4000;
+  const double lo = std::log(a), hi = std::log(b), h = (hi - lo) / n;
+  double num = 0, den = 0;
+  for (int q = 0; q <= n; ++q) {
+    const double y = lo + q * h, wq = (q == 0 || q == n) ? 1 : (q % 2 ? 4 : 2);
+    const double pdf = std::exp(-0.5 * std::pow((y - std::log(d)) / s, 2));
+    num += wq * pdf * std::exp(k * y);
+    den += wq * pdf;
+  }
+  return num / den;
+}
+}  // namespace
+
+// A lognormal cut to [d_min, d_max]: every draw inside, the draws' moments and mean_volume those of
+// the truncated distribution (closed form and quadrature), not the parent's.
+TEST(Packing, TruncatedLognormalHasTheTruncatedMoments) {
+  Species sp;
+  sp.distribution = SizeDistribution::Lognormal;
+  sp.diameter = 1e-6;
+  sp.spread = 0.6;
+  sp.d_min = 0.5e-6;
+  sp.d_max = 2.5e-6;
+  for (int k : {1, 3}) {
+    EXPECT_NEAR(truncated_moment(1e-6, 0.6, 0.5e-6, 2.5e-6, k) / quadrature_moment(1e-6, 0.6, 0.5e-6, 2.5e-6, k), 1.0,
+                1e-9);
+    EXPECT_NEAR(sp.moment(k) / truncated_moment(1e-6, 0.6, 0.5e-6, 2.5e-6, k), 1.0, 1e-12);
+  }
+  const double m3 = truncated_moment(1e-6, 0.6, 0.5e-6, 2.5e-6, 3);
+  EXPECT_NEAR(sp.mean_volume() / (M_PI / 6 * m3), 1.0, 1e-12);
+  EXPECT_LT(m3, 0.8 * std::pow(1e-6, 3) * std::exp(4.5 * 0.36));  // the parent's E[D^3] is far larger
+  Rng rng(7);
+  const int n = 400000;
+  double s1 = 0, s3 = 0, lo = 1, hi = 0;
+  for (int q = 0; q < n; ++q) {
+    const double x = sp.draw_diameter(rng);
+    s1 += x;
+    s3 += x * x * x;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  EXPECT_GE(lo, 0.5e-6);
+  EXPECT_LE(hi, 2.5e-6);
+  // Standard errors: about 0.07 % for the mean, 0.2 % for E[D^3] with this many draws.
+  EXPECT_NEAR(s1 / n / truncated_moment(1e-6, 0.6, 0.5e-6, 2.5e-6, 1), 1.0, 3e-3);
+  EXPECT_NEAR(s3 / n / m3, 1.0, 1e-2);
+  // The window's share of the parent: Φ(ln 2.5/0.6) − Φ(ln 0.5/0.6).
+  const double phi_b = 0.5 * std::erfc(-std::log(2.5) / 0.6 / std::sqrt(2.0));
+  const double phi_a = 0.5 * std::erfc(-std::log(0.5) / 0.6 / std::sqrt(2.0));
+  EXPECT_NEAR(sp.window_mass(), phi_b - phi_a, 1e-15);
+}
+
+// The packing's per-species sums: the counts species_counts gives, and volumes that add up.
+TEST(Packing, PerSpeciesSumsAddUp) {
+  PackingSettings ps;
+  ps.lx = ps.ly = 3.5e-6;
+  ps.n_particles = 300;
+  ps.seed = 5;
+  PackingReport rep;
+  PackingSums sums;
+  Layer l = test::nio_ysz_layer();
+  l.particles = 300;
+  const Sample s = pack_stack({l}, test::two_materials(), ps, &rep, ProcessGroup(), &sums);
+  const auto n = species_counts(l, 300, 0.0);
+  ASSERT_EQ(sums.species_particles.size(), 2u);
+  EXPECT_EQ(sums.species_particles[0], n[0]);
+  EXPECT_EQ(sums.species_particles[1], n[1]);
+  std::vector<double> v(2, 0.0);
+  for (std::size_t a = 0; a < s.p.size(); ++a) v[std::size_t(s.p.species[a])] += 4.0 / 3.0 * M_PI * std::pow(s.p.radius[a], 3);
+  EXPECT_NEAR(sums.species_volume[0] / v[0], 1.0, 1e-12);
+  EXPECT_NEAR(sums.species_volume[1] / v[1], 1.0, 1e-12);
+  EXPECT_NEAR((sums.species_volume[0] + sums.species_volume[1]) / sums.volume, 1.0, 1e-12);
+}

@@ -33,11 +33,11 @@ double smallest_diameter(const Species& sp) {
   return sp.diameter;
 }
 
-/// Warns when v lies outside [lo, hi].
+/// Warns when v lies outside [lo, hi] ("v unit is outside range, the range of what").
 void warn_range(const TomlSection& t, const std::string& key, double v, double lo, double hi, const std::string& unit,
-                const std::string& what) {
+                const std::string& range, const std::string& what) {
   if (v >= lo && v <= hi) return;
-  t.warn(key, num(v) + " " + unit + " is outside " + num(lo) + " – " + num(hi) + " " + unit + ", the range of " + what);
+  t.warn(key, num(v) + " " + unit + " is outside " + range + ", the range of " + what);
 }
 
 }  // namespace
@@ -102,18 +102,18 @@ void check_geometry(const CaseSettings& cs, const std::vector<LayerKeys>& keys, 
 }
 
 void warn_diameter(const TomlSection& t, const std::string& key, double d) {
-  warn_range(t, key, d, 1e-8, 1e-3, "m", "powders (a size in µm typed as metres?)");
+  warn_range(t, key, d, 1e-8, 1e-3, "m", "10 nm – 1 mm", "powders (a size in µm typed as metres?)");
 }
 
 void warn_material(const TomlSection& t, const Material& m) {
-  warn_range(t, "density", m.density, 100.0, 25000.0, "kg/m^3", "solids");
-  warn_range(t, "youngs_modulus", m.elastic.youngs_modulus, 1e6, 2e12, "Pa", "solids");
+  warn_range(t, "density", m.density, 100.0, 25000.0, "kg/m^3", "100 – 25000 kg/m^3", "solids");
+  warn_range(t, "youngs_modulus", m.elastic.youngs_modulus, 1e6, 2e12, "Pa", "1 MPa – 2 TPa", "solids");
 }
 
 void warn_sintering(const TomlSection& s, const CaseSettings& cs) {
   const SinteringParams& sp = cs.sintering;
-  warn_range(s, "temperature", sp.temperature, 300.0, 2500.0, "K", "furnaces (a temperature in °C?)");
-  warn_range(s, "gamma_s", sp.gamma_s, 0.01, 10.0, "J/m^2", "surface energies");
+  warn_range(s, "temperature", sp.temperature, 300.0, 2500.0, "K", "300 – 2500 K", "furnaces (a temperature in °C?)");
+  warn_range(s, "gamma_s", sp.gamma_s, 0.01, 10.0, "J/m^2", "0.01 – 10 J/m^2", "surface energies");
   if (sp.law != "bouvard-mcmeeking") return;
   double d = 0.0;
   for (const Layer& layer : cs.layers)
