@@ -239,6 +239,17 @@ TEST(CaseFile, SpeciesWithoutParticleIsRefusedWithTheCountItNeeds) {
   text.replace(text.find("particles = 500"), 15, "particles = " + std::to_string(need));
   std::ofstream(g_path) << text;
   EXPECT_EQ(error_of().find("would get no particle"), std::string::npos) << error_of();
+  // A layer sized by its green thickness: also the thickness that gives that many particles,
+  // need / Σ(f_k / V_k) of solid, (1 − 0.2 fugitive) / ((1 − 0.5 porosity) · 9e-12 m²) thick.
+  text.replace(text.find("particles = " + std::to_string(need)), 12 + std::to_string(need).size(), "green_height = 2e-6");
+  std::ofstream(g_path) << text;
+  const long in_layer = std::lround(0.5 * 9e-12 * 2e-6 / 0.8 * w / (M_PI / 6));
+  std::ostringstream hs;
+  hs << double(need) / (w / (M_PI / 6)) * 0.8 / (0.5 * 9e-12);
+  EXPECT_EQ(error_of(), at(line + 4) + "key 'species[2].volume_fraction': species \"PF\" would get no particle: it is " +
+                            pct.str() + " % of the particles by number and layer \"layer\" has " +
+                            std::to_string(in_layer) + "; it needs at least " + std::to_string(need) +
+                            " particles (a green thickness of at least " + hs.str() + " m)");
 }
 
 TEST(CaseFile, GeometryIsCheckedAtLoad) {
@@ -272,6 +283,9 @@ TEST(CaseFile, PlausibilityWarningsNameTheirKey) {
        "°C?)"},
       {"temperature = 1623.0", "temperature = 1623.0\ngamma_s = 50.0", "gamma_s",
        "key 'sintering.gamma_s': warning: 50 J/m^2 is outside 0.01 – 10 J/m^2, the range of surface energies"},
+      {"diameter = 0.5e-6\nspread = 0.05", "distribution = \"lognormal\"\ndiameter = 0.5e-6\nspread = 1.2", "spread = 1.2",
+       "key 'species[0].spread': warning: a lognormal spread of 1.2 without d_max: E[D^3] is e^(4.5 spread^2) = 651.971 "
+       "times the median's cube, so a few particles take most of the volume; cut the tail with d_max"},
       {"phase = \"ionic\"", "phase = \"ionic\"\ndensity = 60.0", "density",
        "key 'materials[1].density': warning: 60 kg/m^3 is outside 100 – 25000 kg/m^3, the range of solids"},
       {"phase = \"ionic\"", "phase = \"ionic\"\nyoungs_modulus = 1e15", "youngs_modulus",

@@ -105,6 +105,13 @@ void warn_diameter(const TomlSection& t, const std::string& key, double d) {
   warn_range(t, key, d, 1e-8, 1e-3, "m", "10 nm – 1 mm", "powders (a size in µm typed as metres?)");
 }
 
+void warn_spread(const TomlSection& t, const Species& sp) {
+  if (sp.distribution != SizeDistribution::Lognormal || !(sp.spread > 1.0) || sp.d_max > 0) return;
+  t.warn("spread", "a lognormal spread of " + num(sp.spread) + " without d_max: E[D^3] is e^(4.5 spread^2) = " +
+                       num(std::exp(4.5 * sp.spread * sp.spread)) +
+                       " times the median's cube, so a few particles take most of the volume; cut the tail with d_max");
+}
+
 void warn_material(const TomlSection& t, const Material& m) {
   warn_range(t, "density", m.density, 100.0, 25000.0, "kg/m^3", "100 – 25000 kg/m^3", "solids");
   warn_range(t, "youngs_modulus", m.elastic.youngs_modulus, 1e6, 2e12, "Pa", "1 MPa – 2 TPa", "solids");

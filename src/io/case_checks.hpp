@@ -28,6 +28,9 @@ void check_geometry(const CaseSettings& cs, const std::vector<LayerKeys>& keys, 
 /// Warns for a diameter (m) outside 10 nm – 1 mm.
 void warn_diameter(const TomlSection& t, const std::string& key, double d);
 
+/// Warns for a lognormal spread above 1 without d_max (a few huge particles would hold the volume).
+void warn_spread(const TomlSection& t, const Species& sp);
+
 /// Warns for a density (kg/m^3) or Young's modulus (Pa) outside those of solids.
 void warn_material(const TomlSection& t, const Material& m);
 

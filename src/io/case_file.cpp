@@ -100,6 +100,7 @@ std::vector<TomlSection> parse_species(TomlSection& t0, const std::string& key, 
       warn_diameter(t, "diameter", sp.diameter);
     }
     parse_truncation(t, sp);
+    warn_spread(t, sp);
     sp.volume_fraction = positive(t, "volume_fraction");
     if (sp.volume_fraction > 1.0) t.fail("volume_fraction", "must be <= 1");
     fsum += sp.volume_fraction;
