@@ -71,7 +71,6 @@ int run_case(const CaseSettings& cs, const RunOptions& opt) {
   // --resume with no snapshot to resume from starts anew over what an earlier attempt left.
   if (!resuming) claim_folder(runner.folder().root, opt.resume ? FolderUse::Overwrite : folder_use(opt), opt.group);
   runner.open_log(resuming);
-  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.say("sinter " + cs.name + ": " + cs.file + (resuming ? " (resume)" : ""));
   runner.note(describe(mem));
   RunState st;
@@ -97,7 +96,6 @@ int pack_case(const CaseSettings& cs, const RunOptions& opt, const std::string& 
   Runner runner(cs, opt, output_folder(cs, opt), nullptr);
   claim_folder(runner.folder().root, folder_use(opt), opt.group);
   runner.open_log(false);
-  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   const fs::path file = out_file.empty() ? runner.folder().snapshot(0, "green") : fs::path(out_file);
   RunState st;
   PackingStage(true, file, true).run(st, runner);  // a share on several processes
@@ -111,7 +109,6 @@ int sinter_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   const FolderLock lock(output_folder(cs, opt), opt.group);  // it extends the run in that folder
   Runner runner(cs, opt, output_folder(cs, opt), &figures);
   runner.open_log(true);
-  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.note(describe(mem));
   RunState st;
   read_run_state(from, cs, opt.group, st);
@@ -134,7 +131,6 @@ int reduce_case(const CaseSettings& cs, const RunOptions& opt, const std::string
   Runner runner(cs, opt, root.string(), &figures);
   claim_folder(root, folder_use(opt), opt.group);
   runner.open_log(false);
-  for (const auto& w : cs.warnings) runner.note(w);  // printed on stderr by main
   runner.note(describe(mem));
   reduce_snapshot(cs, opt, from, root, runner.log(), figures);
   drop_previous_run(root, opt.group);
