@@ -73,6 +73,16 @@ sinter_layer(io PUBLIC sinter_analysis_lib sinter_solvers_lib tomlplusplus::toml
   PRIVATE PkgConfig::HDF5 nlohmann_json::nlohmann_json)
 sinter_layer(app PUBLIC sinter_io_lib)
 target_compile_definitions(sinter_app_lib PRIVATE SINTER_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
+# The version and git commit the program reports (sinter --version, the head of every log.txt):
+# written at every build into build/generated/sinter_version.hpp, included by src/app/version.cpp alone.
+set(SINTER_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/sinter_version.hpp)
+add_custom_target(sinter_version_header
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/cmake/sinter_version.hpp.in -DOUT=${SINTER_VERSION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/sinter_version.cmake
+  BYPRODUCTS ${SINTER_VERSION_HEADER} VERBATIM)
+add_dependencies(sinter_app_lib sinter_version_header)
+target_include_directories(sinter_app_lib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # Every layer at once, for the program, the tests, the benchmarks and the fuzz targets (which
 # also call PETSc, HDF5 and JSON themselves).

@@ -88,3 +88,12 @@ endforeach()
 # 120, no include cycle between src/ folders, backend names in the registry only.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layout COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/check_layout.py ${PROJECT_SOURCE_DIR})
+# Provenance and integrity of the outputs: --version, the log's header and warnings; snapshots
+# written and corrupted by h5py (skipped without python3-h5py).
+add_test(NAME provenance COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:sinter> ${PROJECT_SOURCE_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/tmp/provenance ${PROJECT_VERSION})
+set_tests_properties(provenance PROPERTIES ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME h5py_snapshot COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/h5py_snapshot.py
+         $<TARGET_FILE:sinter> $<TARGET_FILE:snapshot_equal> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/h5py_snapshot)
+set_tests_properties(h5py_snapshot PROPERTIES SKIP_RETURN_CODE 77
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

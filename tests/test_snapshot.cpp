@@ -3,7 +3,9 @@
 #include <hdf5.h>
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
+#include <utility>
 
 #include "core/error.hpp"
 #include "io/snapshot.hpp"
@@ -171,5 +173,74 @@ TEST(Snapshot, WriteLargerThanTheFreeSpaceIsRefused) {
     const std::string m = e.what();
     EXPECT_NE(m.find("the test file needs 1e+12 GB in " + dir + ", only "), std::string::npos) << m;
     EXPECT_NE(m.find("GB free (disk full?)"), std::string::npos) << m;
+  }
+}
+
+namespace {
+/// The file offset and size of the first chunk of dataset `name` in path (HDF5's chunk index).
+std::pair<haddr_t, hsize_t> first_chunk(const std::string& path, const char* name) {
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+  hsize_t offset[2] = {0, 0}, size = 0;
+  unsigned mask = 0;
+  haddr_t addr = HADDR_UNDEF;
+  hid_t space = H5Dget_space(ds);
+  H5Dget_chunk_info(ds, space, 0, offset, &mask, &addr, &size);
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+  return {addr, size};
+}
+/// Flips the bits of the byte at `at` of path.
+void flip_byte(const std::string& path, std::uint64_t at) {
+  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+  io.seekg(std::streamoff(at));
+  char c = 0;
+  io.get(c);
+  io.seekp(std::streamoff(at));
+  io.put(char(~c));
+}
+}  // namespace
+
+// Every dataset carries HDF5's Fletcher32 checksum: chunked, its one chunk (a small state) holding
+// exactly the data plus the 4-byte checksum.
+TEST(Snapshot, EveryDatasetIsChecksummed) {
+  const std::string f = tmp("checksummed.h5");
+  write_example(f);
+  hid_t file = H5Fopen(f.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  for (const char* name : {"particles/id", "particles/position", "particles/radius", "particles/material",
+                           "particles/species", "particles/layer", "contacts/pair", "contacts/kind",
+                           "contacts/bond_radius", "contacts/bond_radius_squared", "contacts/indentation",
+                           "materials/density"}) {
+    hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
+    ASSERT_GE(ds, 0) << name;
+    hid_t dcpl = H5Dget_create_plist(ds), space = H5Dget_space(ds), type = H5Dget_type(ds);
+    unsigned flags = 0;
+    EXPECT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED) << name;
+    EXPECT_GE(H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, nullptr, nullptr, 0, nullptr, nullptr), 0)
+        << name << " has no checksum";
+    const hsize_t data_bytes = hsize_t(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type);
+    EXPECT_GT(data_bytes, 0u) << name;
+    EXPECT_EQ(first_chunk(f, name).second, data_bytes + 4) << name;
+    H5Tclose(type);
+    H5Sclose(space);
+    H5Pclose(dcpl);
+    H5Dclose(ds);
+  }
+  H5Fclose(file);
+}
+
+// A flipped bit in a dataset's data (outside every header) is refused, naming the file and the
+// dataset; the same file before the flip reads.
+TEST(Snapshot, FlippedBitInTheDataIsRefusedByItsChecksum) {
+  for (const char* name : {"particles/radius", "contacts/bond_radius_squared", "particles/id"}) {
+    const std::string f = tmp(std::string("bitflip_") + (std::strchr(name, '/') + 1) + ".h5");
+    write_example(f);
+    ASSERT_EQ(read_error(f), "no error");
+    const auto [addr, size] = first_chunk(f, name);
+    ASSERT_NE(addr, HADDR_UNDEF) << name;
+    ASSERT_GT(size, 12u) << name;
+    flip_byte(f, addr + 9);  // a byte of the second value
+    EXPECT_EQ(read_error(f), f + ": dataset /" + name + " fails its checksum (corrupted data)");
   }
 }

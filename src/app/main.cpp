@@ -1,5 +1,5 @@
 // sinter: packs powders, sinters them with the implicit quasi-static DEM method, writes snapshots.
-// Usage: sinter --help; sinter run CASE_DIR [--resume] [-- PETSC_OPTIONS...]
+// Usage: sinter --help; sinter --version; sinter run CASE_DIR [--resume] [-- PETSC_OPTIONS...]
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include "app/analyze.hpp"
 #include "app/huge_pages.hpp"
 #include "app/pipeline.hpp"
+#include "app/provenance.hpp"
 #include "io/snapshot.hpp"
 #include "core/error.hpp"
 #include "solvers/backend_registry.hpp"
@@ -241,8 +242,7 @@ int run_stage_command(Commands& c, const std::vector<std::string>& petsc_args, P
     }
   }
   if (!petsc_args.empty() && !backend.reads_petsc_options && group.writer())
-    std::fprintf(stderr, "warning: PETSc options given but the backend is %s; they are ignored\n",
-                 cs.solver.backend.c_str());
+    opt.record->warn("PETSc options given but the backend is " + cs.solver.backend + "; they are ignored");
   int rc = 0;
   if (c.run->parsed()) rc = run_case(cs, opt);
   else if (c.pack->parsed()) rc = pack_case(cs, opt, c.out_file);
@@ -250,7 +250,7 @@ int run_stage_command(Commands& c, const std::vector<std::string>& petsc_args, P
   else rc = sinter_case(cs, opt, c.from);
   if (petsc && backend.reads_petsc_options && group.writer())
     for (const auto& o : unused_petsc_options())
-      std::fprintf(stderr, "warning: PETSc option %s was never used (misspelt?)\n", o.c_str());
+      opt.record->warn("PETSc option " + o + " was never used (misspelt?)");
   return rc;
 }
 
@@ -272,7 +272,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer(backends_footer() +
              "Exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 file error, 5 not enough memory.");
+  app.set_version_flag("--version", version_line(), "print the version and the git commit it was built from");
   Commands c;
+  RunRecord record(argc, argv, petsc_args);  // the head of every log and the warnings at its end
+  c.opt.record = &record;
   add_stage_commands(app, c);
   add_analyze_command(app, c);
   try {
@@ -290,16 +293,23 @@ int main(int argc, char** argv) {
       }
       return analyze_main(c.af, group);
     }
-    return run_stage_command(c, petsc_args, group, petsc);
+    const int rc = run_stage_command(c, petsc_args, group, petsc);
+    record.close_logs();
+    return rc;
   } catch (const InputError& e) {
+    record.close_logs();
     return fail(group, 2, "error", e.what());
   } catch (const NumericalError& e) {
+    record.close_logs();
     return fail(group, 3, "numerical failure", e.what());
   } catch (const IoError& e) {
+    record.close_logs();
     return fail(group, 4, "file error", e.what());
   } catch (const ResourceError& e) {
+    record.close_logs();
     return fail(group, 5, "not enough memory", e.what());
   } catch (const std::exception& e) {
+    record.close_logs();
     return fail(group, 1, "internal error", e.what());
   }
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "app/provenance.hpp"
 #include "core/error.hpp"
 #include "parallel/partition.hpp"
 
@@ -75,9 +76,13 @@ void OutputFolder::save_failed(const StateRef& st) const {
   else if (writer) write_snapshot(failed().string(), st.s, st.net, st.mats, st.meta);
 }
 
-RunLog::RunLog(const OutputFolder& out, bool append, bool quiet)
+RunLog::RunLog(const OutputFolder& out, bool append, bool quiet, const CaseSettings& cs, RunRecord* record)
     : log_(out.writer ? std::make_unique<LogFile>((out.root / "log.txt").string(), append) : nullptr),
-      quiet_(quiet || !out.writer) {}
+      quiet_(quiet || !out.writer) {
+  if (!log_) return;
+  for (const auto& line : log_header(cs, record)) note(line);
+  if (record) record->add_log((out.root / "log.txt").string());
+}
 
 void RunLog::operator()(const std::string& line) {
   if (!quiet_) std::printf("%s\n", line.c_str());

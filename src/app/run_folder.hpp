@@ -43,11 +43,16 @@ struct OutputFolder {
   void update_collection() const;
 };
 
+struct CaseSettings;
+class RunRecord;
+
 /// Prints and logs a line (rank 0 of a distributed run; the others say nothing).
 class RunLog {
  public:
-  /// Opens root/log.txt (rank 0), appending to it if `append`.
-  RunLog(const OutputFolder& out, bool append, bool quiet);
+  /// Opens root/log.txt (rank 0), appending to it if `append`, and begins it with the run's origin
+  /// (log_header: version, commit, command line, case hash, backend, PETSc options). The log is
+  /// named to `record` (if any), which ends it with the run's warnings.
+  RunLog(const OutputFolder& out, bool append, bool quiet, const CaseSettings& cs, RunRecord* record);
   /// Prints (unless quiet) and logs a line.
   void operator()(const std::string& line);
   /// Logs a line without printing it.

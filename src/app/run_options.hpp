@@ -2,6 +2,7 @@
 /// How a run is asked to go: the command line's options for every subcommand.
 #include <string>
 
+#include "app/provenance.hpp"
 #include "core/process_group.hpp"
 #include "solvers/state_check.hpp"
 
@@ -20,6 +21,7 @@ struct RunOptions {
   /// state (docs/method.md "Distributed runs"); rank 0 alone prints and writes the files other than
   /// snapshots.
   ProcessGroup group;
+  RunRecord* record = nullptr;  ///< the invocation's origin and warnings, for the logs (none: not recorded)
 };
 
 }  // namespace sinter

@@ -13,7 +13,7 @@ Runner::Runner(const CaseSettings& cs, const RunOptions& opt, const std::string&
     : cs_(cs), opt_(opt), out_(folder, opt.group), figures_(figures), log_(log) {}
 
 void Runner::open_log(bool append) {
-  own_log_ = std::make_unique<RunLog>(out_, append, opt_.quiet);
+  own_log_ = std::make_unique<RunLog>(out_, append, opt_.quiet, cs_, opt_.record);
   log_ = own_log_.get();
 }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -33,6 +34,25 @@ struct Rows {
   bool all = true;               ///< one process writes every row
 };
 
+/// Rows per chunk of a checksummed dataset: about 1 MiB of data, and no more than the dataset has.
+inline hsize_t chunk_rows(hsize_t rows, hsize_t cols, std::size_t bytes) {
+  const hsize_t target = std::max<hsize_t>(1, hsize_t(1 << 20) / (cols * bytes));
+  return std::max<hsize_t>(1, std::min(rows, target));
+}
+
+/// The creation properties of a dataset of rows × cols values of `bytes` each: chunked with HDF5's
+/// Fletcher32 checksum per chunk, which HDF5 verifies on every read, so a flipped bit in the data is
+/// refused like one in the headers. An empty dataset stores no data and stays contiguous (a chunk
+/// cannot be larger than a fixed dimension).
+inline hid_t checksummed_layout(hsize_t rows, hsize_t cols, std::size_t bytes) {
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  if (rows * cols == 0) return dcpl;
+  hsize_t chunk[2] = {chunk_rows(rows, cols, bytes), cols};
+  SINTER_VERIFY(dcpl >= 0 && H5Pset_chunk(dcpl, cols > 1 ? 2 : 1, chunk) >= 0 && H5Pset_fletcher32(dcpl) >= 0,
+                IoError, "cannot set up the checksummed layout of an HDF5 dataset");
+  return dcpl;
+}
+
 /// Creates dataset `name` of rows × cols and writes data (all rows, or rows.count rows at rows.first
 /// when !rows.all). Returns false if the write failed (a collective write must not stop half-way:
 /// the caller decides after the file is closed); throws if the dataset cannot be created.
@@ -42,7 +62,8 @@ bool write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsi
   hsize_t dims[2] = {rows, cols};
   const int rank = cols > 1 ? 2 : 1;
   H5Id space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
-  H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  H5Id dcpl(checksummed_layout(rows, cols, sizeof(T)), H5Pclose);
+  H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
   if (part.all) {
     if (rows * cols > 0)
@@ -76,13 +97,26 @@ hsize_t dataset_rows(hid_t loc, const char* name, hsize_t cols, const std::strin
   const int nd = H5Sget_simple_extent_dims(space, dims, nullptr);
   SINTER_VERIFY((cols == 1 && nd == 1) || (cols > 1 && nd == 2 && dims[1] == cols), InputError,
                 path << ": dataset " << name << " has the wrong shape");
-  // Snapshots are written uncompressed, so a dataset cannot hold more bytes than the file: a larger
-  // size is a corrupted header (found by fuzzing: it asked for 26 TB).
+  // Snapshots are written uncompressed (a checksum adds 4 bytes per chunk), so a dataset cannot hold
+  // more bytes than the file: a larger size is a corrupted header (found by fuzzing: it asked for 26 TB).
   std::error_code ec;
   const auto file_bytes = std::filesystem::file_size(path, ec);
   SINTER_VERIFY(!ec && dims[0] <= file_bytes / (sizeof(T) * cols), InputError,
                 path << ": dataset " << name << " claims " << dims[0] << " rows, more than the file holds (corrupted?)");
   return dims[0];
+}
+
+/// Why dataset ds (`name` in its group) could not be read, naming it by its path in the file: its
+/// checksum, when it has one, or the file.
+inline std::string unreadable(hid_t ds, const char* name) {
+  char full[256] = {0};
+  const std::string where = H5Iget_name(ds, full, sizeof full) > 0 ? std::string(full) : std::string(name);
+  H5Id dcpl(H5Dget_create_plist(ds), H5Pclose);
+  unsigned flags = 0;
+  const bool fletcher = dcpl.ok() && H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, nullptr, nullptr, 0,
+                                                          nullptr, nullptr) >= 0;
+  return fletcher ? "dataset " + where + " fails its checksum (corrupted data)"
+                  : "cannot read dataset " + where + " (file corrupted?)";
 }
 
 /// Reads dataset `name` (rows × cols): all rows, or the `count` rows from `first` on.
@@ -102,7 +136,7 @@ std::vector<T> read_dataset(hid_t loc, const char* name, hsize_t cols, const std
   H5Id mem(H5Screate_simple(rank, n, nullptr), H5Sclose);
   SINTER_VERIFY(H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, n, nullptr) >= 0 &&
                     H5Dread(ds, h5type<T>(), mem, space, H5P_DEFAULT, v.data()) >= 0,
-                InputError, path << ": cannot read dataset " << name << " (file corrupted?)");
+                InputError, path << ": " << unreadable(ds, name));
   return v;
 }
 
@@ -128,11 +162,30 @@ inline std::string read_attr_string(hid_t loc, const char* name, const std::stri
   H5Id a(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
   H5Id type(H5Aget_type(a), H5Tclose);
   SINTER_VERIFY(H5Tget_class(type) == H5T_STRING, InputError, path << ": attribute " << name << " is not a string");
-  std::string s(H5Tget_size(type), '\0');
+  H5Id space(H5Aget_space(a), H5Sclose);
+  SINTER_VERIFY(H5Sget_simple_extent_npoints(space) == 1, InputError,
+                path << ": attribute " << name << " is not a single string");
+  // The memory type keeps the file's character set (HDF5 converts no ASCII to UTF-8 strings, h5py
+  // writes UTF-8); a fixed-length one gets room for a terminating null, so that no character of a
+  // NULLPAD or SPACEPAD string (h5py's fixed-length bytes) is dropped.
   H5Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(mem, s.size());
-  H5Aread(a, mem, s.data());
-  return std::string(s.c_str());
+  SINTER_VERIFY(H5Tset_cset(mem, H5Tget_cset(type)) >= 0, InputError,
+                path << ": attribute " << name << " has an unknown character set");
+  if (H5Tis_variable_str(type) > 0) {
+    SINTER_VERIFY(H5Tset_size(mem, H5T_VARIABLE) >= 0, InputError, path << ": cannot read attribute " << name);
+    char* v = nullptr;
+    SINTER_VERIFY(H5Aread(a, mem, &v) >= 0, InputError, path << ": cannot read attribute " << name);
+    const std::string s = v ? std::string(v) : std::string();
+    H5free_memory(v);
+    return s;
+  }
+  std::string s(H5Tget_size(type) + 1, '\0');
+  SINTER_VERIFY(H5Tset_size(mem, s.size()) >= 0 && H5Tset_strpad(mem, H5T_STR_NULLTERM) >= 0 &&
+                    H5Aread(a, mem, s.data()) >= 0,
+                InputError, path << ": cannot read attribute " << name);
+  s.resize(std::strlen(s.c_str()));
+  if (H5Tget_strpad(type) == H5T_STR_SPACEPAD) s.erase(s.find_last_not_of(' ') + 1);
+  return s;
 }
 
 }  // namespace sinter::snapshot_hdf5

@@ -1,0 +1,52 @@
+#!/bin/bash
+# Provenance of the outputs: `sinter --version` prints the CMake project version and the git commit
+# of the source tree; a log.txt begins with version, commit, command line, case file and hash
+# (FNV-1a of case.toml, computed here independently), backend and PETSc options, and ends with the
+# warnings that went to stderr.
+#   provenance.sh SINTER SOURCE_DIR TMP_DIR VERSION
+set -euo pipefail
+sinter=$1 src=$2 tmp=$3 version=$4
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rm -rf "$tmp"
+mkdir -p "$tmp/case"
+cp "$src/cases/small/case.toml" "$tmp/case/case.toml"
+
+commit=unknown
+if command -v git > /dev/null && git -C "$src" rev-parse --short=12 HEAD > /dev/null 2>&1; then
+  commit=$(git -C "$src" rev-parse --short=12 HEAD)
+fi
+out=$("$sinter" --version)
+echo "--version: $out"
+re="^sinter ${version//./\\.} \\(commit ${commit}(-dirty)?\\)\$"
+[[ "$out" =~ $re ]] || fail "--version printed \"$out\", expected /$re/"
+
+# A packing given PETSc options for a backend that reads none: one warning, on stderr and in the log.
+export PETSC_OPTIONS="-no_signal_handler"
+"$sinter" pack "$tmp/case" --output "$tmp/out" --quiet --no-figures --backend cholmod -- -ksp_type cg \
+  > /dev/null 2> "$tmp/err"
+warning="warning: PETSc options given but the backend is cholmod; they are ignored"
+grep -qxF "$warning" "$tmp/err" || fail "stderr: $(cat "$tmp/err")"
+hash=$(python3 -c '
+import sys
+h = 1469598103934665603
+for c in open(sys.argv[1], "rb").read():
+    h = ((h ^ c) * 1099511628211) % 2**64
+print("%016x" % h)' "$tmp/case/case.toml")
+log="$tmp/out/log.txt"
+expected=("$out"
+  "command line: $sinter pack $tmp/case --output $tmp/out --quiet --no-figures --backend cholmod -- -ksp_type cg"
+  "case: $tmp/case/case.toml (hash $hash)"
+  "backend: cholmod"
+  "petsc options: command line [-ksp_type cg], PETSC_OPTIONS [-no_signal_handler], case file []")
+for k in "${!expected[@]}"; do
+  got=$(sed -n "$((k + 1))p" "$log")
+  [ "$got" = "${expected[$k]}" ] || fail "log line $((k + 1)): \"$got\", expected \"${expected[$k]}\""
+done
+[ "$(tail -n 2 "$log")" = "warnings (also printed on stderr): 1"$'\n'"$warning" ] ||
+  fail "the log does not end with the warning: $(tail -n 3 "$log")"
+
+# A run without warnings says so at its end.
+unset PETSC_OPTIONS
+"$sinter" pack "$tmp/case" --output "$tmp/out2" --quiet --no-figures > /dev/null
+[ "$(tail -n 1 "$tmp/out2/log.txt")" = "warnings: none" ] || fail "log end: $(tail -n 1 "$tmp/out2/log.txt")"
+echo "provenance: --version, the log's header and its warnings as expected"
