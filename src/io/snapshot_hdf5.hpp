@@ -34,10 +34,13 @@ struct Rows {
   bool all = true;               ///< one process writes every row
 };
 
-/// Rows per chunk of a checksummed dataset: about 1 MiB of data, and no more than the dataset has.
+/// Rows per chunk of a checksummed dataset: at most 64 KiB of data, the rows shared evenly over the
+/// chunks (HDF5 stores the last chunk whole, however few rows it holds). Small chunks keep the
+/// collective write fast: parallel HDF5 sends each filtered chunk to one rank, which writes it.
 inline hsize_t chunk_rows(hsize_t rows, hsize_t cols, std::size_t bytes) {
-  const hsize_t target = std::max<hsize_t>(1, hsize_t(1 << 20) / (cols * bytes));
-  return std::max<hsize_t>(1, std::min(rows, target));
+  const hsize_t target = std::max<hsize_t>(1, hsize_t(1 << 16) / (cols * bytes));
+  const hsize_t chunks = (rows + target - 1) / target;
+  return std::max<hsize_t>(1, (rows + chunks - 1) / std::max<hsize_t>(chunks, 1));
 }
 
 /// The creation properties of a dataset of rows × cols values of `bytes` each: chunked with HDF5's
@@ -48,7 +51,10 @@ inline hid_t checksummed_layout(hsize_t rows, hsize_t cols, std::size_t bytes) {
   const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
   if (rows * cols == 0) return dcpl;
   hsize_t chunk[2] = {chunk_rows(rows, cols, bytes), cols};
-  SINTER_VERIFY(dcpl >= 0 && H5Pset_chunk(dcpl, cols > 1 ? 2 : 1, chunk) >= 0 && H5Pset_fletcher32(dcpl) >= 0,
+  // Every value is written, so no fill value is (parallel HDF5 allocates the chunks at creation and
+  // would otherwise write each one twice).
+  SINTER_VERIFY(dcpl >= 0 && H5Pset_chunk(dcpl, cols > 1 ? 2 : 1, chunk) >= 0 && H5Pset_fletcher32(dcpl) >= 0 &&
+                    H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER) >= 0,
                 IoError, "cannot set up the checksummed layout of an HDF5 dataset");
   return dcpl;
 }

@@ -73,6 +73,13 @@ struct ClosedImage {
   }
 };
 
+/// The bytes by which the core driver grows a file's memory image: the whole snapshot's size (its
+/// datasets' bytes and room for the metadata), so that the image is allocated once instead of
+/// being copied into a larger buffer as each checksummed chunk is added.
+std::size_t image_increment(const Sample& s, const ContactNetwork& net) {
+  return std::size_t(s.p.size()) * 52 + std::size_t(net.size()) * 44 + (std::size_t(1) << 20);
+}
+
 /// Writes the snapshot's attributes and datasets into the open file f. On a group of several
 /// processes the file is open on all of them (MPI-IO): each writes the particles it owns and its
 /// share of the contacts, rank 0 the materials; every process holds the whole state. Returns false
@@ -261,7 +268,7 @@ void write_snapshot(const std::string& path, const Sample& s, const ContactNetwo
     H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5FD_file_image_callbacks_t cb = closed.callbacks();
     SINTER_VERIFY(fapl.ok() && H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110) >= 0 &&
-                      H5Pset_fapl_core(fapl, 1 << 20, 0) >= 0 && H5Pset_file_image_callbacks(fapl, &cb) >= 0,
+                      H5Pset_fapl_core(fapl, image_increment(s, net), 0) >= 0 && H5Pset_file_image_callbacks(fapl, &cb) >= 0,
                   IoError, "cannot set the HDF5 file format for " << tmp);
     H5Id f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
     SINTER_VERIFY(f.ok(), IoError, "cannot create " << tmp << " in memory");
