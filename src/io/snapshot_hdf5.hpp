@@ -43,20 +43,18 @@ inline hsize_t chunk_rows(hsize_t rows, hsize_t cols, std::size_t bytes) {
   return std::max<hsize_t>(1, (rows + chunks - 1) / std::max<hsize_t>(chunks, 1));
 }
 
-/// The creation properties of a dataset of rows × cols values of `bytes` each: chunked with HDF5's
-/// Fletcher32 checksum per chunk, which HDF5 verifies on every read, so a flipped bit in the data is
-/// refused like one in the headers. An empty dataset stores no data and stays contiguous (a chunk
-/// cannot be larger than a fixed dimension).
-inline hid_t checksummed_layout(hsize_t rows, hsize_t cols, std::size_t bytes) {
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  if (rows * cols == 0) return dcpl;
+/// Sets the creation properties dcpl of a dataset of rows × cols values of `bytes` each: chunked with
+/// HDF5's Fletcher32 checksum per chunk, which HDF5 verifies on every read, so a flipped bit in the
+/// data is refused like one in the headers. An empty dataset stores no data and stays contiguous (a
+/// chunk cannot be larger than a fixed dimension).
+inline void set_checksummed_layout(hid_t dcpl, hsize_t rows, hsize_t cols, std::size_t bytes) {
+  if (rows * cols == 0) return;
   hsize_t chunk[2] = {chunk_rows(rows, cols, bytes), cols};
   // Every value is written, so no fill value is (parallel HDF5 allocates the chunks at creation and
   // would otherwise write each one twice).
   SINTER_VERIFY(dcpl >= 0 && H5Pset_chunk(dcpl, cols > 1 ? 2 : 1, chunk) >= 0 && H5Pset_fletcher32(dcpl) >= 0 &&
                     H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER) >= 0,
                 IoError, "cannot set up the checksummed layout of an HDF5 dataset");
-  return dcpl;
 }
 
 /// Creates dataset `name` of rows × cols and writes data (all rows, or rows.count rows at rows.first
@@ -68,7 +66,8 @@ bool write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsi
   hsize_t dims[2] = {rows, cols};
   const int rank = cols > 1 ? 2 : 1;
   H5Id space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
-  H5Id dcpl(checksummed_layout(rows, cols, sizeof(T)), H5Pclose);
+  H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  set_checksummed_layout(dcpl, rows, cols, sizeof(T));
   H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
   if (part.all) {
@@ -112,16 +111,23 @@ hsize_t dataset_rows(hid_t loc, const char* name, hsize_t cols, const std::strin
   return dims[0];
 }
 
-/// Why dataset ds (`name` in its group) could not be read, naming it by its path in the file: its
-/// checksum, when it has one, or the file.
-inline std::string unreadable(hid_t ds, const char* name) {
+/// True if HDF5's error stack (of the call that just failed) holds a Fletcher32 checksum mismatch.
+inline bool checksum_failed() {
+  bool found = false;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD,
+           [](unsigned, const H5E_error2_t* e, void* found) -> herr_t {
+             if (e->desc && std::strstr(e->desc, "Fletcher32")) *static_cast<bool*>(found) = true;
+             return 0;
+           },
+           &found);
+  return found;
+}
+
+/// Why dataset ds (`name` in its group) could not be read, naming it by its path in the file.
+inline std::string unreadable(hid_t ds, const char* name, bool checksum) {
   char full[256] = {0};
   const std::string where = H5Iget_name(ds, full, sizeof full) > 0 ? std::string(full) : std::string(name);
-  H5Id dcpl(H5Dget_create_plist(ds), H5Pclose);
-  unsigned flags = 0;
-  const bool fletcher = dcpl.ok() && H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, &flags, nullptr, nullptr, 0,
-                                                          nullptr, nullptr) >= 0;
-  return fletcher ? "dataset " + where + " fails its checksum (corrupted data)"
+  return checksum ? "dataset " + where + " fails its checksum (corrupted data)"
                   : "cannot read dataset " + where + " (file corrupted?)";
 }
 
@@ -140,9 +146,9 @@ std::vector<T> read_dataset(hid_t loc, const char* name, hsize_t cols, const std
   const int rank = cols > 1 ? 2 : 1;
   hsize_t start[2] = {first, 0}, n[2] = {count, cols};
   H5Id mem(H5Screate_simple(rank, n, nullptr), H5Sclose);
-  SINTER_VERIFY(H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, n, nullptr) >= 0 &&
-                    H5Dread(ds, h5type<T>(), mem, space, H5P_DEFAULT, v.data()) >= 0,
-                InputError, path << ": " << unreadable(ds, name));
+  const bool ok = H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, n, nullptr) >= 0 &&
+                  H5Dread(ds, h5type<T>(), mem, space, H5P_DEFAULT, v.data()) >= 0;
+  SINTER_VERIFY(ok, InputError, path << ": " << unreadable(ds, name, checksum_failed()));
   return v;
 }
 
