@@ -11,14 +11,19 @@ rm -rf "$tmp"
 mkdir -p "$tmp/case"
 cp "$src/cases/small/case.toml" "$tmp/case/case.toml"
 
-commit=unknown
-if command -v git > /dev/null && git -C "$src" rev-parse --short=12 HEAD > /dev/null 2>&1; then
-  commit=$(git -C "$src" rev-parse --short=12 HEAD)
-fi
+# The commit is the one built: a commit of this repository (HEAD unless commits came after the
+# build), or "unknown" outside a git checkout.
 out=$("$sinter" --version)
 echo "--version: $out"
-re="^sinter ${version//./\\.} \\(commit ${commit}(-dirty)?\\)\$"
+re="^sinter ${version//./\\.} \\(commit (([0-9a-f]{12})(-dirty)?|unknown)\\)\$"
 [[ "$out" =~ $re ]] || fail "--version printed \"$out\", expected /$re/"
+commit=${BASH_REMATCH[2]}
+if command -v git > /dev/null && git -C "$src" rev-parse HEAD > /dev/null 2>&1; then
+  [ -n "$commit" ] && git -C "$src" cat-file -e "$commit^{commit}" 2> /dev/null ||
+    fail "--version names commit \"${commit:-unknown}\", not a commit of $src"
+else
+  [ -z "$commit" ] || fail "--version names commit $commit outside a git checkout"
+fi
 
 # A packing given PETSc options for a backend that reads none: one warning, on stderr and in the log.
 export PETSC_OPTIONS="-no_signal_handler"

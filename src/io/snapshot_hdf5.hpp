@@ -35,8 +35,7 @@ struct Rows {
 };
 
 /// Rows per chunk of a checksummed dataset: at most 64 KiB of data, the rows shared evenly over the
-/// chunks (HDF5 stores the last chunk whole, however few rows it holds). Small chunks keep the
-/// collective write fast: parallel HDF5 sends each filtered chunk to one rank, which writes it.
+/// chunks (HDF5 stores the last chunk whole, however few rows it holds).
 inline hsize_t chunk_rows(hsize_t rows, hsize_t cols, std::size_t bytes) {
   const hsize_t target = std::max<hsize_t>(1, hsize_t(1 << 16) / (cols * bytes));
   const hsize_t chunks = (rows + target - 1) / target;
@@ -66,8 +65,11 @@ bool write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsi
   hsize_t dims[2] = {rows, cols};
   const int rank = cols > 1 ? 2 : 1;
   H5Id space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
+  // Only a file written by one process is checksummed: parallel HDF5 1.10.8 allocates a filtered
+  // dataset's chunks when it creates it, and when that fails on one rank alone (a full disk) the
+  // others wait for it in H5Dwrite's collective calls for ever (tests/distributed_run.sh).
   H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  set_checksummed_layout(dcpl, rows, cols, sizeof(T));
+  if (part.all) set_checksummed_layout(dcpl, rows, cols, sizeof(T));
   H5Id ds(H5Dcreate2(loc, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   SINTER_VERIFY(ds.ok(), IoError, "cannot create dataset " << name << " in " << path);
   if (part.all) {
