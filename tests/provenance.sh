@@ -25,11 +25,13 @@ else
   [ -z "$commit" ] || fail "--version names commit $commit outside a git checkout"
 fi
 
-# A packing given PETSc options for a backend that reads none: one warning, on stderr and in the log.
+# A packing whose case has an implausible temperature: one warning, on stderr and at the log's end.
+sed -i 's/^\[sintering\]$/[sintering]\ntemperature = 5000.0/' "$tmp/case/case.toml"
+line=$(grep -n '^temperature = 5000.0' "$tmp/case/case.toml" | cut -d: -f1)
+[ -n "$line" ] || fail "could not add the temperature to the case"
 export PETSC_OPTIONS="-no_signal_handler"
-"$sinter" pack "$tmp/case" --output "$tmp/out" --quiet --no-figures --backend cholmod -- -ksp_type cg \
-  > /dev/null 2> "$tmp/err"
-warning="warning: PETSc options given but the backend is cholmod; they are ignored"
+"$sinter" pack "$tmp/case" --output "$tmp/out" --quiet --no-figures --backend cholmod > /dev/null 2> "$tmp/err"
+warning="$tmp/case/case.toml:$line: key 'sintering.temperature': warning: 5000 K is outside 300 – 2500 K, the range of furnaces (a temperature in °C?)"
 grep -qxF "$warning" "$tmp/err" || fail "stderr: $(cat "$tmp/err")"
 hash=$(python3 -c '
 import sys
@@ -39,10 +41,10 @@ for c in open(sys.argv[1], "rb").read():
 print("%016x" % h)' "$tmp/case/case.toml")
 log="$tmp/out/log.txt"
 expected=("$out"
-  "command line: $sinter pack $tmp/case --output $tmp/out --quiet --no-figures --backend cholmod -- -ksp_type cg"
+  "command line: $sinter pack $tmp/case --output $tmp/out --quiet --no-figures --backend cholmod"
   "case: $tmp/case/case.toml (hash $hash)"
   "backend: cholmod"
-  "petsc options: command line [-ksp_type cg], PETSC_OPTIONS [-no_signal_handler], case file []")
+  "petsc options: command line [], PETSC_OPTIONS [-no_signal_handler], case file []")
 for k in "${!expected[@]}"; do
   got=$(sed -n "$((k + 1))p" "$log")
   [ "$got" = "${expected[$k]}" ] || fail "log line $((k + 1)): \"$got\", expected \"${expected[$k]}\""
@@ -52,6 +54,7 @@ done
 
 # A run without warnings says so at its end.
 unset PETSC_OPTIONS
-"$sinter" pack "$tmp/case" --output "$tmp/out2" --quiet --no-figures > /dev/null
+mkdir -p "$tmp/plain" && cp "$src/cases/small/case.toml" "$tmp/plain/case.toml"
+"$sinter" pack "$tmp/plain" --output "$tmp/out2" --quiet --no-figures > /dev/null
 [ "$(tail -n 1 "$tmp/out2/log.txt")" = "warnings: none" ] || fail "log end: $(tail -n 1 "$tmp/out2/log.txt")"
 echo "provenance: --version, the log's header and its warnings as expected"
