@@ -1,4 +1,5 @@
 #include "io/case_checks.hpp"
+#include "core/number_text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,11 +11,6 @@ namespace sinter {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 bool fugitive(const CaseSettings& cs, const Species& sp) {
   return cs.materials.items[std::size_t(sp.material)].phase == Phase::Fugitive;
@@ -37,7 +33,7 @@ double smallest_diameter(const Species& sp) {
 void warn_range(const TomlSection& t, const std::string& key, double v, double lo, double hi, const std::string& unit,
                 const std::string& range, const std::string& what) {
   if (v >= lo && v <= hi) return;
-  t.warn(key, num(v) + " " + unit + " is outside " + range + ", the range of " + what);
+  t.warn(key, number_text(v) + " " + unit + " is outside " + range + ", the range of " + what);
 }
 
 }  // namespace
@@ -66,11 +62,11 @@ void check_composition(const CaseSettings& cs, const std::vector<LayerKeys>& key
       const Species& sp = layer.species[k];
       const double share = sp.volume_fraction / sp.mean_volume() / w;  // by number
       const long need = long(std::ceil(1.0 / share));
-      std::string msg = "species \"" + sp.name + "\" would get no particle: it is " + num(100 * share) +
+      std::string msg = "species \"" + sp.name + "\" would get no particle: it is " + number_text(100 * share) +
                         " % of the particles by number and layer \"" + layer.name + "\" has " +
                         std::to_string(total) + "; it needs at least " + std::to_string(need) + " particles";
       if (layer.particles == 0)
-        msg += " (a green thickness of at least " + num(thickness_of(cs, double(need), w, fug)) + " m)";
+        msg += " (a green thickness of at least " + number_text(thickness_of(cs, double(need), w, fug)) + " m)";
       keys[l].species[k].fail("volume_fraction", msg);
     }
   }
@@ -93,11 +89,11 @@ void check_geometry(const CaseSettings& cs, const std::vector<LayerKeys>& keys, 
   if (!(3.0 * d_big <= std::min(lx, ly)))
     box.fail(ly < lx ? "lateral_size_y" : "lateral_size",
              "the box must be at least 3 largest-particle diameters wide: species \"" + big + "\" reaches " +
-                 num(d_big) + " m, so at least " + num(3.0 * d_big) + " m, got " + num(std::min(lx, ly)) + " m");
+                 number_text(d_big) + " m, so at least " + number_text(3.0 * d_big) + " m, got " + number_text(std::min(lx, ly)) + " m");
   const double h = kept / ((1 - cs.packing.porosity) * lx * ly);
   if (!(h > d_big))
-    keys.back().size.fail(keys.back().size_key, "the green stack would be " + num(h) +
-                                                    " m high, less than one largest-particle diameter (" + num(d_big) +
+    keys.back().size.fail(keys.back().size_key, "the green stack would be " + number_text(h) +
+                                                    " m high, less than one largest-particle diameter (" + number_text(d_big) +
                                                     " m, species \"" + big + "\")");
 }
 
@@ -107,8 +103,8 @@ void warn_diameter(const TomlSection& t, const std::string& key, double d) {
 
 void warn_spread(const TomlSection& t, const Species& sp) {
   if (sp.distribution != SizeDistribution::Lognormal || !(sp.spread > 1.0) || sp.d_max > 0) return;
-  t.warn("spread", "a lognormal spread of " + num(sp.spread) + " without d_max: E[D^3] is e^(4.5 spread^2) = " +
-                       num(std::exp(4.5 * sp.spread * sp.spread)) +
+  t.warn("spread", "a lognormal spread of " + number_text(sp.spread) + " without d_max: E[D^3] is e^(4.5 spread^2) = " +
+                       number_text(std::exp(4.5 * sp.spread * sp.spread)) +
                        " times the median's cube, so a few particles take most of the volume; cut the tail with d_max");
 }
 
@@ -128,7 +124,7 @@ void warn_sintering(const TomlSection& s, const CaseSettings& cs) {
       if (!fugitive(cs, x)) d = d > 0 ? std::min(d, smallest_diameter(x)) : smallest_diameter(x);
   const double year = 365.25 * 86400.0, tau = sp.tau(0.5 * d);
   if (d > 0 && tau > year)
-    s.warn("dbD0b", "the time scale tau = " + num(tau) + " s at the smallest diameter (" + num(d) +
+    s.warn("dbD0b", "the time scale tau = " + number_text(tau) + " s at the smallest diameter (" + number_text(d) +
                         " m) is above a year: check the diameters (m), dbD0b, Qb and temperature");
 }
 

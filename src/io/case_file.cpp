@@ -1,4 +1,5 @@
 #include "io/case_file.hpp"
+#include "core/number_text.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -25,25 +26,20 @@ Phase parse_phase(TomlSection& t) {
   return Phase::Inert;
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 double positive(TomlSection& t, const std::string& key, double def) {
   const double v = t.number(key, def);
-  if (!(v > 0)) t.fail(key, "must be > 0, got " + num(v));
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + number_text(v));
   return v;
 }
 double positive(TomlSection& t, const std::string& key) {
   const double v = t.number(key);
-  if (!(v > 0)) t.fail(key, "must be > 0, got " + num(v));
+  if (!(v > 0)) t.fail(key, "must be > 0, got " + number_text(v));
   return v;
 }
 double nonnegative(TomlSection& t, const std::string& key, double def) {
   const double v = t.number(key, def);
-  if (v < 0) t.fail(key, "must be >= 0, got " + num(v));
+  if (v < 0) t.fail(key, "must be >= 0, got " + number_text(v));
   return v;
 }
 
@@ -54,10 +50,10 @@ void parse_truncation(TomlSection& t, Species& sp) {
   if (sp.distribution != SizeDistribution::Lognormal) t.fail(key, "only with distribution = \"lognormal\"");
   sp.d_min = nonnegative(t, "d_min", 0.0);
   sp.d_max = nonnegative(t, "d_max", 0.0);
-  if (sp.d_max > 0 && !(sp.d_max > sp.d_min)) t.fail("d_max", "must be > d_min, got " + num(sp.d_max));
+  if (sp.d_max > 0 && !(sp.d_max > sp.d_min)) t.fail("d_max", "must be > d_min, got " + number_text(sp.d_max));
   const double mass = sp.window_mass();
   if (mass < 0.01)
-    t.fail(key, "[d_min, d_max] holds " + num(mass) + " of the lognormal (median diameter, spread); at least 0.01 is needed");
+    t.fail(key, "[d_min, d_max] holds " + number_text(mass) + " of the lognormal (median diameter, spread); at least 0.01 is needed");
   if (sp.d_min > 0) warn_diameter(t, "d_min", sp.d_min);
   if (sp.d_max > 0) warn_diameter(t, "d_max", sp.d_max);
 }
@@ -90,7 +86,7 @@ std::vector<TomlSection> parse_species(TomlSection& t0, const std::string& key, 
         if (sp.table_fractions[k] < 0) t.fail("fractions", "fractions must be >= 0");
         s += sp.table_fractions[k];
       }
-      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + num(s));
+      if (std::abs(s - 1.0) > 1e-6) t.fail("fractions", "number fractions must sum to 1, got " + number_text(s));
       sp.diameter = sp.table_diameters[0];
     } else {
       sp.diameter = positive(t, "diameter");
@@ -108,7 +104,7 @@ std::vector<TomlSection> parse_species(TomlSection& t0, const std::string& key, 
     t.check_unknown();
   }
   if (std::abs(fsum - 1.0) > 1e-6)
-    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + num(fsum));
+    species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + number_text(fsum));
   return species;
 }
 
@@ -243,7 +239,7 @@ void parse_packing(TomlSection& top, const std::vector<SinteredTarget>& sintered
   cs.packing.porosity = pk.number("porosity", 0.5);
   if (!(cs.packing.porosity > 0.26 && cs.packing.porosity < 0.95))
     pk.fail("porosity", "green porosity must be in (0.26, 0.95) (a sphere packing cannot be denser), got " +
-                            num(cs.packing.porosity));
+                            number_text(cs.packing.porosity));
   for (const auto& st : sintered_targets) {
     if (!(st.porosity > 0 && st.porosity < cs.packing.porosity))
       st.where.fail("sintered_porosity", "must be in (0, packing.porosity)");
@@ -361,8 +357,8 @@ void parse_sintering(TomlSection& top, CaseSettings& cs) {
   for (std::size_t k = 0; k < cs.stop_porosities.size(); ++k) {
     const double e = cs.stop_porosities[k];
     if (!(e > 0 && e < cs.packing.porosity))
-      s.fail("stops", "stop porosity " + num(e) + " must be in (0, green porosity " +
-                          num(cs.packing.porosity) + ")");
+      s.fail("stops", "stop porosity " + number_text(e) + " must be in (0, green porosity " +
+                          number_text(cs.packing.porosity) + ")");
     if (k && !(e < cs.stop_porosities[k - 1])) s.fail("stops", "stop porosities must be strictly decreasing");
   }
   for (std::size_t k = 0; k < cs.stop_times.size(); ++k) {
@@ -428,13 +424,13 @@ void parse_reduction(TomlSection& top, CaseSettings& cs) {
       if (r.product < 0) rd.fail("product", "unknown material \"" + pname + "\" (declare it in [[materials]])");
     }
     r.volume_loss = rd.number("volume_loss", r.volume_loss);
-    if (!(r.volume_loss > 0 && r.volume_loss < 1)) rd.fail("volume_loss", "must be in (0, 1), got " + num(r.volume_loss));
+    if (!(r.volume_loss > 0 && r.volume_loss < 1)) rd.fail("volume_loss", "must be in (0, 1), got " + number_text(r.volume_loss));
     r.increments = int(rd.integer("increments", r.increments));
     if (r.increments < 1) rd.fail("increments", "must be >= 1");
     r.records = rd.numbers("records");
     for (std::size_t k = 0; k < r.records.size(); ++k) {
       if (!(r.records[k] > 0 && r.records[k] <= r.volume_loss))
-        rd.fail("records", "record volume loss " + num(r.records[k]) + " must be in (0, volume_loss]");
+        rd.fail("records", "record volume loss " + number_text(r.records[k]) + " must be in (0, volume_loss]");
       if (k && !(r.records[k] > r.records[k - 1])) rd.fail("records", "record volume losses must be increasing");
     }
     if (r.records.empty() || r.records.back() < r.volume_loss) r.records.push_back(r.volume_loss);
@@ -442,7 +438,7 @@ void parse_reduction(TomlSection& top, CaseSettings& cs) {
       const long stop = long(k);
       const std::size_t nstops = cs.stop_porosities.empty() ? cs.stop_times.size() : cs.stop_porosities.size();
       if (double(stop) != k || stop < 1 || std::size_t(stop) > nstops)
-        rd.fail("from_stops", "stop " + num(k) + " is not one of the sintering stops 1.." + std::to_string(nstops));
+        rd.fail("from_stops", "stop " + number_text(k) + " is not one of the sintering stops 1.." + std::to_string(nstops));
       r.from_stops.push_back(int(stop));
     }
     r.max_cutbacks = int(rd.integer("max_cutbacks", r.max_cutbacks));
@@ -455,7 +451,7 @@ void parse_reduction(TomlSection& top, CaseSettings& cs) {
     r.adaptive_rtol = rd.boolean("adaptive_rtol", r.adaptive_rtol);
     r.linear_rtol_max = positive(rd, "linear_rtol_max", r.linear_rtol_max);
     if (!(r.linear_rtol_max >= r.linear_rtol && r.linear_rtol_max < 1))
-      rd.fail("linear_rtol_max", "must be in [linear_rtol, 1), got " + num(r.linear_rtol_max));
+      rd.fail("linear_rtol_max", "must be in [linear_rtol, 1), got " + number_text(r.linear_rtol_max));
     r.cholmod_lagged = rd.choice("cholmod_reuse", "lagged", {"lagged", "fresh"}) == "lagged";
     r.newton.max_iterations = int(rd.integer("newton_max_iterations", r.newton.max_iterations));
     if (r.newton.max_iterations < 1) rd.fail("newton_max_iterations", "must be >= 1");

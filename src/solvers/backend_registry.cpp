@@ -1,4 +1,5 @@
 #include "solvers/backend_registry.hpp"
+#include "core/number_text.hpp"
 
 #include <sstream>
 
@@ -10,11 +11,6 @@
 namespace sinter {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 /// Joins names as "a, b or c" (quoted: "\"a\" or \"b\"").
 std::string join(const std::vector<std::string>& names, bool quoted = false) {
@@ -36,13 +32,13 @@ std::vector<std::string> distributed_names() {
 
 double SolverKeys::positive(const std::string& key, double def) {
   const double v = number(key, def);
-  if (!(v > 0)) fail(key, "must be > 0, got " + num(v));
+  if (!(v > 0)) fail(key, "must be > 0, got " + number_text(v));
   return v;
 }
 
 double SolverKeys::nonnegative(const std::string& key, double def) {
   const double v = number(key, def);
-  if (v < 0) fail(key, "must be >= 0, got " + num(v));
+  if (v < 0) fail(key, "must be >= 0, got " + number_text(v));
   return v;
 }
 
