@@ -11,7 +11,6 @@ namespace sinter {
 
 namespace {
 
-
 bool fugitive(const CaseSettings& cs, const Species& sp) {
   return cs.materials.items[std::size_t(sp.material)].phase == Phase::Fugitive;
 }

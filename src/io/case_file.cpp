@@ -26,7 +26,6 @@ Phase parse_phase(TomlSection& t) {
   return Phase::Inert;
 }
 
-
 double positive(TomlSection& t, const std::string& key, double def) {
   const double v = t.number(key, def);
   if (!(v > 0)) t.fail(key, "must be > 0, got " + number_text(v));
@@ -107,7 +106,6 @@ std::vector<TomlSection> parse_species(TomlSection& t0, const std::string& key, 
     species[0].fail("volume_fraction", "species volume fractions must sum to 1, got " + number_text(fsum));
   return species;
 }
-
 
 /// The case file's TOML tree; a syntax error names the file, line and column.
 toml::table parse_toml(const std::string& file) {
