@@ -15,7 +15,6 @@ Runner::Runner(const CaseSettings& cs, const RunOptions& opt, const std::string&
 void Runner::open_log(bool append) {
   own_log_ = std::make_unique<RunLog>(out_, append, opt_.quiet, cs_, opt_.record);
   log_ = own_log_.get();
-  for (const auto& w : cs_.warnings) log_->note(w);  // the case's warnings (main prints them on stderr)
 }
 
 void Runner::clear(bool everything) const {
