@@ -129,7 +129,7 @@ void ReductionStage::enter(RunState& st, Runner& runner) {
   const ProcessGroup& group = runner.group();
   set_ = cs_.reduction;
   set_.material = reducing_;
-  runner.clear(false);
+  runner.clear_snapshots();
   // Inexact Newton: each linear solve to linear_rtol; a backend that factorizes reuses a factor as
   // the CG preconditioner while it converges fast (the same result with fewer factorizations).
   SolverOptions so = cs_.solver;

@@ -17,12 +17,9 @@ void Runner::open_log(bool append) {
   log_ = own_log_.get();
 }
 
-void Runner::clear(bool everything) const {
+void Runner::clear_snapshots() const {
   if (!out_.writer) return;
   for (const auto& p : out_.snapshots()) fs::remove(p);
-  if (!everything) return;
-  fs::remove(out_.failed());
-  fs::remove(out_.checkpoint());
 }
 
 fs::path Runner::resume(RunState& st, const std::vector<fs::path>& snapshots, const std::string& hash) {

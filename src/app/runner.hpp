@@ -41,9 +41,9 @@ class Runner {
   /// Logs a line without printing it (rank 0).
   void note(const std::string& line) { log_->note(line); }
 
-  /// Removes a former run's snapshot series (rank 0); with `everything`, also its failed state and
-  /// checkpoint.
-  void clear(bool everything) const;
+  /// Removes a former attempt's snapshot series from the folder (rank 0): a reduction redone on
+  /// resume. A new run's folder is cleared by claim_folder (app/folder_claim.hpp) instead.
+  void clear_snapshots() const;
   /// Reads the newest state of the folder into st: the last of `snapshots`, or the checkpoint when
   /// it is further on (an unreadable one is reported and passed over); the state must come from the
   /// case file of hash `hash`. Returns the file read.
